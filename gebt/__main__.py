@@ -1,0 +1,4 @@
+from gebt.cli import main
+import sys
+
+sys.exit(main())

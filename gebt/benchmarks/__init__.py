@@ -1,0 +1,1 @@
+"""One module per ``gebt bench`` target; each defines ``HELP``, ``run(json_output) -> object``."""

@@ -1,0 +1,159 @@
+"""The behaviour-tree bytecode format: the one owner of opcodes, ids and operand layout.
+
+The compiler (``gebt.compiler``) writes programs in this format and the interpreter
+(``kernels.interpreter``) reads them; neither defines any of these numbers itself.
+
+A program is the preorder list of a tree's nodes, two ``int32`` words per node:
+
+``word0`` (the node)::
+
+    bits  0-1   kind          KIND_SEQUENCE | KIND_SELECTOR | KIND_CONDITION | KIND_ACTION
+    bit   2     invert        condition leaves only (an Inverter decorator)
+    bits  3-7   behaviour     BEHAVIOURS index (leaves), 0 for control nodes
+    bits  8-10  object        OBJECTS index (leaves), OBJ_NONE when absent
+    bits 11-30  leaf ordinal  0, 1, 2 ... in preorder (leaves); used by scripted leaves
+
+``word1`` (the links), program-relative node indices::
+
+    control: bits 0-15 = end      one past the last node of this node's subtree
+    leaf:    bits 0-15 = on_success, bits 16-31 = on_failure
+             where execution goes next; TARGET_SUCCESS / TARGET_FAILURE end the tick
+
+Because a tick is a short-circuit walk, each leaf carries its successor for each status
+(already swapped when inverted), so the interpreter is a flat loop: no stack, no recursion.
+A control node only has to be *entered*: a Selector goes to its first child; a Sequence goes
+to its first child, or, when the agent's previous tick ended RUNNING at a leaf inside this
+Sequence's subtree (memory), to the child that holds that leaf. RUNNING ends the tick at
+once, because every ancestor of a RUNNING child returns RUNNING.
+"""
+
+import numpy as np
+
+# Node kinds.
+KIND_SEQUENCE = 0
+KIND_SELECTOR = 1
+KIND_CONDITION = 2
+KIND_ACTION = 3
+KIND_NAMES = ("sequence", "selector", "condition", "action")
+
+# Tick statuses (what leaves return and what a tick ends with).
+SUCCESS = 0
+FAILURE = 1
+RUNNING = 2
+# Never returned by a leaf: the root status of an agent that has not been ticked since its
+# program was (re)loaded (py_trees' INVALID).
+INVALID = 3
+STATUS_NAMES = ("SUCCESS", "FAILURE", "RUNNING", "INVALID")
+
+# Conditions first, then actions: the ids are stable, append only.
+CONDITIONS = (
+    "NeighbourObjects",
+    "IsDropable",
+    "IsVisitedBefore",
+    "IsCarrying",
+    "IsInPartialAttached",
+)
+ACTIONS = (
+    "MoveTowards",
+    "Explore",
+    "CompositeSingleCarry",
+    "CompositeDrop",
+    "MoveAway",
+    "CompositeMultipleCarry",
+    "CompositeDropPartial",
+    "CompositeDropCue",
+    "CompositePickCue",
+    "CompositeSendSignal",
+    "CompositeReceiveSignal",
+)
+BEHAVIOURS = CONDITIONS + ACTIONS
+BEHAVIOUR_ID = {name: i for i, name in enumerate(BEHAVIOURS)}
+
+# Object types a leaf can name; OBJ_NONE is "no argument".
+OBJECTS = ("None", "Hub", "Sites", "Obstacles", "Food", "Debris", "Signal", "Cue")
+OBJECT_ID = {name: i for i, name in enumerate(OBJECTS)}
+OBJ_NONE = 0
+OBJ_HUB = 1
+OBJ_SITES = 2
+OBJ_OBSTACLES = 3
+OBJ_FOOD = 4
+OBJ_DEBRIS = 5
+OBJ_SIGNAL = 6
+OBJ_CUE = 7
+
+# Behaviour ids, for the device's dispatch.
+B_NEIGHBOUR_OBJECTS = BEHAVIOUR_ID["NeighbourObjects"]
+B_IS_DROPABLE = BEHAVIOUR_ID["IsDropable"]
+B_IS_VISITED_BEFORE = BEHAVIOUR_ID["IsVisitedBefore"]
+B_IS_CARRYING = BEHAVIOUR_ID["IsCarrying"]
+B_IS_IN_PARTIAL_ATTACHED = BEHAVIOUR_ID["IsInPartialAttached"]
+B_MOVE_TOWARDS = BEHAVIOUR_ID["MoveTowards"]
+B_EXPLORE = BEHAVIOUR_ID["Explore"]
+B_COMPOSITE_SINGLE_CARRY = BEHAVIOUR_ID["CompositeSingleCarry"]
+B_COMPOSITE_DROP = BEHAVIOUR_ID["CompositeDrop"]
+B_MOVE_AWAY = BEHAVIOUR_ID["MoveAway"]
+B_COMPOSITE_MULTIPLE_CARRY = BEHAVIOUR_ID["CompositeMultipleCarry"]
+B_COMPOSITE_DROP_PARTIAL = BEHAVIOUR_ID["CompositeDropPartial"]
+B_COMPOSITE_DROP_CUE = BEHAVIOUR_ID["CompositeDropCue"]
+B_COMPOSITE_PICK_CUE = BEHAVIOUR_ID["CompositePickCue"]
+B_COMPOSITE_SEND_SIGNAL = BEHAVIOUR_ID["CompositeSendSignal"]
+B_COMPOSITE_RECEIVE_SIGNAL = BEHAVIOUR_ID["CompositeReceiveSignal"]
+
+WORDS_PER_NODE = 2
+WORD_DTYPE = np.int32
+
+# Link targets that end the tick with the root's status.
+TARGET_SUCCESS = 0xFFFF
+TARGET_FAILURE = 0xFFFE
+MAX_NODES = 0xFFFD  # program-relative indices must stay below the two end targets
+# The per-agent running-leaf slot when the previous tick did not end RUNNING.
+NO_LEAF = -1
+
+KIND_MASK = 0x3
+INVERT_SHIFT = 2
+BEHAVIOUR_SHIFT = 3
+BEHAVIOUR_MASK = 0x1F
+OBJECT_SHIFT = 8
+OBJECT_MASK = 0x7
+ORDINAL_SHIFT = 11
+ORDINAL_MASK = 0xFFFFF
+LINK_MASK = 0xFFFF
+FAILURE_SHIFT = 16
+
+
+def pack_node(kind, invert=0, behaviour=0, obj=OBJ_NONE, ordinal=0):
+    """word0 of a node (works elementwise on numpy arrays)."""
+    return (
+        (np.asarray(kind, np.int64) & KIND_MASK)
+        | ((np.asarray(invert, np.int64) & 1) << INVERT_SHIFT)
+        | ((np.asarray(behaviour, np.int64) & BEHAVIOUR_MASK) << BEHAVIOUR_SHIFT)
+        | ((np.asarray(obj, np.int64) & OBJECT_MASK) << OBJECT_SHIFT)
+        | ((np.asarray(ordinal, np.int64) & ORDINAL_MASK) << ORDINAL_SHIFT)
+    ).astype(WORD_DTYPE)
+
+
+def pack_links(on_success, on_failure=0):
+    """word1 of a node: a leaf's two successors, or a control node's subtree end."""
+    value = (np.asarray(on_success, np.int64) & LINK_MASK) | (
+        (np.asarray(on_failure, np.int64) & LINK_MASK) << FAILURE_SHIFT
+    )
+    # Reinterpret the unsigned 32-bit pattern as int32 (bit 31 may be set).
+    return value.astype(np.uint32).view(np.int32) if value.ndim else np.int32(np.uint32(value).view(np.int32))
+
+
+def unpack_node(word0):
+    """(kind, invert, behaviour, object, ordinal) of a word0 value or array."""
+    w = np.asarray(word0, np.int64) & 0xFFFFFFFF
+    return (
+        w & KIND_MASK,
+        (w >> INVERT_SHIFT) & 1,
+        (w >> BEHAVIOUR_SHIFT) & BEHAVIOUR_MASK,
+        (w >> OBJECT_SHIFT) & OBJECT_MASK,
+        (w >> ORDINAL_SHIFT) & ORDINAL_MASK,
+    )
+
+
+def unpack_links(word1):
+    """(on_success or end, on_failure) of a word1 value or array."""
+    w = np.asarray(word1, np.int64) & 0xFFFFFFFF
+    return w & LINK_MASK, (w >> FAILURE_SHIFT) & LINK_MASK
