@@ -403,7 +403,8 @@ class Mapper:
 
     def map_batch(self, genomes, lengths=None):
         codons, lens = as_batch(genomes, lengths, self.grammar)
-        if self.cache is None:
+        if self.cache is None or len(codons) > self.cache.capacity // 2:
+            # Larger than the table could hold: hashing would cost without a chance to hit.
             return _map_codons(self.grammar, codons, lens, self.max_depth, self.max_wraps)
         return self.cache.map(codons, lens, lambda c, n: _map_codons(self.grammar, c, n, self.max_depth, self.max_wraps))
 

@@ -113,12 +113,14 @@ def _derive(rng, g, n, max_depth, codon_max):
     return codons[:, : max(1, int(used.max()) if n else 1)], used
 
 
-def crossover(rng, a, a_len, a_used, b, b_len, b_used, probability=0.9, within_used=True):
+def crossover(rng, a, a_len, a_used, b, b_len, b_used, probability=0.9, within_used=True, max_width=None):
     """PonyGE2's variable one-point crossover of row pairs (a[i], b[i]).
 
     Cut points ``pa`` in [1, used_a] and ``pb`` in [1, used_b] (``len`` without
     ``within_used``); with the given probability the children are a[:pa] + b[pb:] and
     b[:pb] + a[pa:], otherwise copies of the parents. Returns (c0, c0_len, c1, c1_len).
+    With ``max_width`` the returned arrays hold at most that many codons per row (the lengths
+    stay true, so a caller can reject children longer than its limit without their tails).
     """
     m = len(a)
     la, lb = np.asarray(a_len, np.int64), np.asarray(b_len, np.int64)
@@ -130,20 +132,23 @@ def crossover(rng, a, a_len, a_used, b, b_len, b_used, probability=0.9, within_u
     cross = rng.random(m) < probability
     pa = np.where(cross, pa, la)  # no crossover: a child is its parent
     pb = np.where(cross, pb, lb)
-    c0, n0 = _splice(a, la, pa, b, lb, pb)
-    c1, n1 = _splice(b, lb, pb, a, la, pa)
+    c0, n0 = _splice(a, la, pa, b, lb, pb, max_width)
+    c1, n1 = _splice(b, lb, pb, a, la, pa, max_width)
     return c0, n0, c1, n1
 
 
-def _splice(x, lx, px, y, ly, py):
+def _splice(x, lx, px, y, ly, py, max_width=None):
     """Rows x[:px] + y[py:ly], zero-padded."""
     n = px + (ly - py)
     width = max(1, int(n.max()) if len(n) else 1)
+    if max_width:
+        width = min(width, max_width)
+    rows = np.arange(len(n))[:, None]
     cols = np.arange(width)[None, :]
     from_x = cols < px[:, None]
-    yi = np.clip(cols - px[:, None] + py[:, None], 0, y.shape[1] - 1)
-    xi = np.clip(cols, 0, x.shape[1] - 1)
-    out = np.where(from_x, np.take_along_axis(x, xi, 1), np.take_along_axis(y, yi, 1))
+    xi = rows * x.shape[1] + np.minimum(cols, x.shape[1] - 1)
+    yi = rows * y.shape[1] + np.clip(cols - px[:, None] + py[:, None], 0, y.shape[1] - 1)
+    out = np.where(from_x, x.reshape(-1)[xi], y.reshape(-1)[yi])
     out[cols >= n[:, None]] = 0
     return out, n
 
@@ -151,12 +156,35 @@ def _splice(x, lx, px, y, ly, py):
 def mutate(rng, codons, lengths, probability=0.01, codon_max=1000, used=None):
     """PonyGE2's per-codon integer-flip mutation: each codon becomes a uniform draw in
     [0, codon_max] with the given probability; within ``used`` codons when given (PonyGE2's
-    ``within_used``), else within the whole genome. Returns a new array."""
+    ``within_used``), else within the whole genome. Returns a new array.
+
+    The flipped positions are drawn as a Bernoulli process by geometric gaps, so the cost
+    grows with the number of flips, not with the number of codons.
+    """
     span = np.asarray(lengths if used is None else np.minimum(used, lengths), np.int64)
-    flip = rng.random(codons.shape) < probability
-    flip &= np.arange(codons.shape[1])[None, :] < span[:, None]
-    fresh = rng.integers(0, codon_max + 1, size=codons.shape, dtype=np.int64)
-    return np.where(flip, fresh, codons)
+    out = np.array(codons, np.int64, copy=True)
+    total = int(span.sum())
+    if probability <= 0 or total == 0:
+        return out
+    if probability >= 1:
+        pos = np.arange(total)
+    else:
+        expect = total * probability
+        draws = []
+        reach = 0
+        while reach < total:
+            gaps = rng.geometric(probability, size=int(expect + 6 * np.sqrt(expect) + 16))
+            # Gaps past the end are all alike (and tiny probabilities overflow int64).
+            steps = np.cumsum(np.clip(gaps, 1, total + 1)) + reach
+            draws.append(steps)
+            reach = int(steps[-1])
+        pos = np.concatenate(draws) - 1
+        pos = pos[pos < total]
+    starts = np.cumsum(span) - span
+    row = np.searchsorted(starts, pos, side="right") - 1
+    col = pos - starts[row]
+    out[row, col] = rng.integers(0, codon_max + 1, size=pos.size, dtype=np.int64)
+    return out
 
 
 def rank(rng, fitness, valid=None):

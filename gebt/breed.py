@@ -1,0 +1,160 @@
+"""One GEESE genetic step for many agents at once (SPEC section 5), as a pure function.
+
+Each agent's candidates are its repository (genomes received, with their senders' fitness)
+plus its own current genome. Per agent: keep the best ``parent_fraction`` as parents
+(truncation), breed ``children`` by variable one-point crossover and integer-flip mutation,
+add the best parent (the elite), and pick the one genome with the highest *selection score*
+(diversity fitness by default; ties by a seeded draw). Children that are invalid or break the
+length or depth limit can never be picked, so an agent never adopts an invalid genome.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from gebt import operators as ops
+from gebt.mapper import BatchResult, _popcount
+from kernels.bytecode import BEHAVIOUR_ID
+
+SELECTIONS = ("diversity", "random", "simplified")
+# The simplified genome-selection fitness of the paper's Figure 1 counts these three.
+_SIMPLIFIED_BITS = [BEHAVIOUR_ID[n] for n in ("Explore", "CompositeSingleCarry", "CompositeDrop")]
+
+
+@dataclasses.dataclass(frozen=True)
+class BreedParams:
+    children: int = 9
+    crossover_p: float = 0.9
+    mutation_p: float = 0.01
+    codon_max: int = 1000
+    max_length: int = 50
+    max_depth: int = 10
+    parent_fraction: float = 0.5
+    elite_size: int = 1
+    selection: str = "diversity"
+    mutation_within_used: bool = False
+
+
+@dataclasses.dataclass
+class BreedResult:
+    """Per agent: ``from_child`` tells whether the adopted genome is a new child (its codons,
+    length, used codons and behaviour mask are in the ``child_*`` rows, and ``mapped`` holds
+    its mapping, row for row) or an existing candidate (its column in ``candidate``)."""
+
+    from_child: np.ndarray
+    candidate: np.ndarray
+    child_codons: np.ndarray
+    child_lengths: np.ndarray
+    child_used: np.ndarray
+    child_mask: np.ndarray
+    mapped: BatchResult
+    score: np.ndarray
+    children_valid: np.ndarray  # [k] how many children were eligible
+
+
+def selection_score(rng, mask, n_behaviours, selection):
+    """Genome-selection fitness of genomes with the given behaviour masks (any shape)."""
+    mask = np.asarray(mask, np.int64)
+    if selection == "diversity":
+        return _popcount(mask) / max(1, n_behaviours)
+    if selection == "random":
+        return rng.random(mask.shape)
+    if selection == "simplified":
+        have = sum(((mask >> b) & 1) for b in _SIMPLIFIED_BITS)
+        return np.round(have / 3.0, 2)  # 100 %, 66 %, 33 %, 0 %
+    raise ValueError(f"unknown genome selection {selection!r}; expected one of {SELECTIONS}")
+
+
+def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params=BreedParams()):
+    """The genetic step of k agents; candidates are [k, M] (codons [k, M, L]).
+
+    ``valid[i, j]`` marks filled candidate slots (all stored genomes are valid ones).
+    """
+    k, m, width = codons.shape
+    rows = np.arange(k)
+    order, n_par = ops.truncation(rng, fitness, valid, params.parent_fraction)
+    if np.any(n_par == 0):
+        raise ValueError("an agent breeding with no valid candidate (its own genome is always one)")
+    pairs = -(-params.children // 2)
+    ia = (rng.random((k, pairs)) * n_par[:, None]).astype(np.int64)
+    # The second parent differs from the first whenever there are two parents to choose from.
+    shift = 1 + (rng.random((k, pairs)) * np.maximum(n_par - 1, 1)[:, None]).astype(np.int64)
+    ib = np.where(n_par[:, None] > 1, (ia + shift) % n_par[:, None], ia)
+    pa = order[rows[:, None], ia].reshape(-1)
+    pb = order[rows[:, None], ib].reshape(-1)
+    prow = np.repeat(rows, pairs)
+    c0, n0, c1, n1 = ops.crossover(
+        rng,
+        codons[prow, pa], lengths[prow, pa], used[prow, pa],
+        codons[prow, pb], lengths[prow, pb], used[prow, pb],
+        params.crossover_p,
+        max_width=params.max_length,
+    )
+    w = max(c0.shape[1], c1.shape[1])
+    kids = np.zeros((k, 2 * pairs, w), np.int64)
+    kids[:, 0::2, : c0.shape[1]] = c0.reshape(k, pairs, -1)
+    kids[:, 1::2, : c1.shape[1]] = c1.reshape(k, pairs, -1)
+    kid_len = np.stack([n0.reshape(k, pairs), n1.reshape(k, pairs)], axis=2).reshape(k, 2 * pairs)
+    kids, kid_len = kids[:, : params.children], kid_len[:, : params.children]
+    flat, flat_len = kids.reshape(k * params.children, w), kid_len.reshape(-1)
+    # Children over the length limit are rejected before any mapping (their tails were cut).
+    fits = flat_len <= params.max_length
+    kid_used = None
+    if params.mutation_within_used:
+        kid_used = _map_some(mapper, flat, flat_len, fits).used_codons
+    flat = ops.mutate(rng, flat, np.minimum(flat_len, w), params.mutation_p, params.codon_max, used=kid_used)
+    mapped = _map_some(mapper, flat, flat_len, fits)
+    ok = fits & ops.within_limits(mapped.invalid, flat_len, mapped.depth, params.max_length, params.max_depth)
+    n_b = len(mapper.grammar.behaviours)
+    kid_score = np.where(ok, selection_score(rng, mapped.behaviour_mask, n_b, params.selection), -np.inf)
+    kid_score = kid_score.reshape(k, params.children)
+    elite = order[:, : params.elite_size]
+    elite_ok = np.arange(params.elite_size)[None, :] < n_par[:, None]
+    elite_score = np.where(elite_ok, selection_score(rng, mask[rows[:, None], elite], n_b, params.selection), -np.inf)
+    scores = np.concatenate([kid_score, elite_score], axis=1)
+    best = ops.rank(rng, scores)[:, 0]
+    from_child = best < params.children
+    kid = np.where(from_child, best, 0)
+    chosen = rows * params.children + kid
+    return BreedResult(
+        from_child=from_child,
+        candidate=np.where(from_child, -1, elite[rows, np.clip(best - params.children, 0, params.elite_size - 1)]),
+        child_codons=flat[chosen],
+        child_lengths=flat_len[chosen],
+        child_used=mapped.used_codons[chosen],
+        child_mask=mapped.behaviour_mask[chosen],
+        mapped=_rows(mapped, chosen),
+        score=scores[rows, best],
+        children_valid=ok.reshape(k, params.children).sum(axis=1),
+    )
+
+
+def _map_some(mapper, codons, lengths, which):
+    """Map the rows in ``which``; the others come back invalid."""
+    idx = np.flatnonzero(which)
+    part = mapper.map_batch(codons[idx], lengths[idx])
+    n = len(lengths)
+    out = BatchResult(
+        part.grammar,
+        np.ones(n, bool),
+        np.zeros(n, np.int64),
+        np.zeros(n, np.int64),
+        np.zeros(n, np.int64),
+        np.zeros(n, np.int64),
+        np.full((n, part.derivations.shape[1]), -1, part.derivations.dtype),
+    )
+    out.invalid[idx], out.used_codons[idx], out.depth[idx] = part.invalid, part.used_codons, part.depth
+    out.nodes[idx], out.behaviour_mask[idx], out.derivations[idx] = part.nodes, part.behaviour_mask, part.derivations
+    return out
+
+
+def _rows(batch, idx):
+    return BatchResult(
+        batch.grammar,
+        batch.invalid[idx],
+        batch.used_codons[idx],
+        batch.depth[idx],
+        batch.nodes[idx],
+        batch.behaviour_mask[idx],
+        batch.derivations[idx],
+    )

@@ -1,0 +1,99 @@
+"""The genome pool: immutable genomes shared by reference, with ids, reclaimed when unreferenced.
+
+Agents and repositories hold genome ids, never codons: a genome sent to a hundred receivers
+is stored once. Ids are slots of fixed-width arrays (codons as int16 by default, so a
+50-codon genome costs 100 bytes plus 12 bytes of metadata). When a request finds too few free
+slots the pool sweeps: every id not in the caller's set of live references is freed; only if
+that is still not enough does it grow.
+"""
+
+import numpy as np
+
+
+class GenomePool:
+    def __init__(self, capacity, max_length, codon_dtype=np.int16):
+        self.max_length = int(max_length)
+        self.codon_dtype = codon_dtype
+        self.sweeps = 0
+        self._alloc(int(capacity))
+
+    def _alloc(self, capacity):
+        self.codons = np.zeros((capacity, self.max_length), self.codon_dtype)
+        self.lengths = np.zeros(capacity, np.int16)
+        self.used = np.zeros(capacity, np.int16)
+        self.mask = np.zeros(capacity, np.int32)  # behaviour-name bits of the genome's tree
+        self.alive = np.zeros(capacity, bool)
+        self._free = np.arange(capacity - 1, -1, -1, dtype=np.int64)  # a stack: pop from the end
+        self._n_free = capacity
+
+    @property
+    def capacity(self):
+        return len(self.alive)
+
+    @property
+    def size(self):
+        return self.capacity - self._n_free
+
+    def nbytes(self):
+        return sum(a.nbytes for a in (self.codons, self.lengths, self.used, self.mask, self.alive, self._free))
+
+    def add(self, codons, lengths, used, mask, live_ids=None):
+        """Store genomes (rows of ``codons`` up to ``lengths``); returns their new ids.
+
+        ``live_ids`` is a callable returning every id still referenced (agents' current
+        genomes and repository entries); it is called only when the pool must sweep.
+        """
+        n = len(lengths)
+        if int(np.max(lengths, initial=0)) > self.max_length:
+            raise ValueError(f"genome longer than the pool's max_length {self.max_length}")
+        if n > self._n_free and live_ids is not None:
+            self.sweep(live_ids())
+        if n > self._n_free:
+            self._grow(max(self.capacity + n, self.capacity * 3 // 2))
+        ids = self._free[self._n_free - n : self._n_free][::-1].copy()
+        self._n_free -= n
+        width = min(codons.shape[1], self.max_length)
+        self.codons[ids] = 0
+        self.codons[ids, :width] = codons[:, :width]
+        self.lengths[ids] = lengths
+        self.used[ids] = used
+        self.mask[ids] = mask
+        self.alive[ids] = True
+        return ids
+
+    def sweep(self, live_ids):
+        """Free every stored genome whose id is not in ``live_ids``."""
+        keep = np.zeros(self.capacity, bool)
+        live = np.asarray(live_ids, np.int64)
+        keep[live[(live >= 0) & (live < self.capacity)]] = True
+        dead = np.flatnonzero(self.alive & ~keep)
+        self.alive[dead] = False
+        self.sweeps += 1
+        free = np.flatnonzero(~self.alive)[::-1]
+        self._free[: free.size] = free
+        self._n_free = free.size
+        return dead.size
+
+    def _grow(self, capacity):
+        old = (self.codons, self.lengths, self.used, self.mask, self.alive)
+        n = len(self.alive)
+        self._alloc(capacity)
+        for new, prev in zip((self.codons, self.lengths, self.used, self.mask, self.alive), old):
+            new[:n] = prev
+        free = np.flatnonzero(~self.alive)[::-1]
+        self._free[: free.size] = free
+        self._n_free = free.size
+
+    def get(self, ids):
+        """(codons [.., max_length] int64, lengths, used, mask) of the given ids (any shape)."""
+        ids = np.asarray(ids, np.int64)
+        return (
+            self.codons[ids].astype(np.int64),
+            self.lengths[ids].astype(np.int64),
+            self.used[ids].astype(np.int64),
+            self.mask[ids].astype(np.int64),
+        )
+
+    def genome(self, gid):
+        """One genome as a list of codons."""
+        return self.codons[gid, : self.lengths[gid]].astype(np.int64).tolist()

@@ -1,0 +1,99 @@
+import numpy as np
+import pytest
+
+from gebt import operators as ops
+from gebt.breed import BreedParams, breed, selection_score
+from gebt.mapper import Mapper, map_batch
+from gebt.pool import GenomePool
+from kernels.bytecode import BEHAVIOUR_ID
+
+
+def _population(rng, k, m, grammar="bt"):
+    c, l, u = ops.uniform_tree(rng, grammar, k * m, max_length=50)
+    mapped = map_batch(grammar, c, l)
+    codons = np.zeros((k, m, 50), np.int64)
+    codons[:, :, : c.shape[1]] = c.reshape(k, m, -1)
+    return codons, l.reshape(k, m), u.reshape(k, m), mapped.behaviour_mask.reshape(k, m)
+
+
+@pytest.mark.parametrize("selection", ["diversity", "random", "simplified"])
+@pytest.mark.parametrize("within_used", [False, True])
+def test_a_genetic_step_yields_valid_genomes_within_the_limits(selection, within_used):
+    rng = np.random.default_rng(11)
+    k, m = 300, 11
+    codons, lengths, used, mask = _population(rng, k, m)
+    fitness = rng.random((k, m))
+    valid = rng.random((k, m)) < 0.8
+    valid[:, -1] = True  # the agent's own genome
+    params = BreedParams(children=8, mutation_p=0.2, selection=selection, mutation_within_used=within_used)
+    res = breed(rng, codons, lengths, used, fitness, valid, mask, Mapper("bt"), params)
+    child = res.from_child
+    assert child.any() and (~child).any()
+    # Adopted children: valid, and within the length and depth limits, re-checked independently.
+    again = map_batch("bt", res.child_codons[child], res.child_lengths[child], max_depth=0)
+    assert not again.invalid.any()
+    assert again.depth.max() <= 10 and res.child_lengths[child].max() <= 50
+    assert np.array_equal(again.used_codons, res.child_used[child])
+    # Otherwise the elite, which is always a filled (valid) candidate slot.
+    elite = res.candidate[~child]
+    assert valid[np.flatnonzero(~child), elite].all()
+
+
+def test_the_elite_is_the_best_parent_and_diversity_picks_the_most_diverse():
+    rng = np.random.default_rng(5)
+    codons, lengths, used, mask = _population(rng, 200, 6)
+    fitness = rng.random((200, 6))
+    valid = np.ones((200, 6), bool)
+    res = breed(rng, codons, lengths, used, fitness, valid, mask, Mapper("bt"), BreedParams(children=4))
+    best = fitness.argmax(axis=1)
+    picked_elite = ~res.from_child
+    assert np.array_equal(res.candidate[picked_elite], best[picked_elite])
+    n_b = 16
+    elite_div = selection_score(rng, mask[np.arange(200), best], n_b, "diversity")
+    # Never less diverse than the elite it could have kept.
+    assert np.all(res.score >= elite_div - 1e-12)
+
+
+def test_same_seed_same_step():
+    out = []
+    for _ in range(2):
+        rng = np.random.default_rng(99)
+        codons, lengths, used, mask = _population(rng, 50, 11)
+        fitness = rng.random((50, 11))
+        r = breed(rng, codons, lengths, used, fitness, np.ones((50, 11), bool), mask, Mapper("bt"))
+        out.append(r)
+    assert np.array_equal(out[0].from_child, out[1].from_child)
+    assert np.array_equal(out[0].child_codons, out[1].child_codons)
+    assert np.array_equal(out[0].candidate, out[1].candidate)
+
+
+def test_selection_scores():
+    rng = np.random.default_rng(0)
+    bits = lambda *names: sum(1 << BEHAVIOUR_ID[n] for n in names)
+    m = np.array([bits("Explore"), bits("Explore", "CompositeDrop", "IsCarrying"), bits("CompositeSingleCarry", "CompositeDrop", "Explore"), 0])
+    assert selection_score(rng, m, 16, "simplified").tolist() == [0.33, 0.67, 1.0, 0.0]
+    assert selection_score(rng, m, 16, "diversity").tolist() == [1 / 16, 3 / 16, 3 / 16, 0.0]
+    r = selection_score(rng, m, 16, "random")
+    assert r.shape == (4,) and np.all((r >= 0) & (r < 1))
+    with pytest.raises(ValueError):
+        selection_score(rng, m, 16, "nope")
+
+
+def test_pool_shares_and_reclaims():
+    pool = GenomePool(capacity=4, max_length=10)
+    codons = np.arange(30).reshape(3, 10)
+    ids = pool.add(codons, np.array([10, 5, 3]), np.array([4, 2, 1]), np.array([1, 2, 3]))
+    assert len(set(ids.tolist())) == 3 and pool.size == 3
+    assert pool.genome(ids[1]) == [10, 11, 12, 13, 14]
+    # Two more than fit: the sweep frees what is no longer referenced (ids[0] and ids[2]).
+    more = pool.add(codons[:3], np.array([2, 2, 2]), np.array([1, 1, 1]), np.array([0, 0, 0]),
+                    live_ids=lambda: np.array([ids[1]]))
+    assert pool.sweeps == 1 and pool.capacity == 4 and pool.size == 4
+    assert pool.genome(ids[1]) == [10, 11, 12, 13, 14]
+    assert ids[1] not in more.tolist()
+    # Everything referenced: the pool grows instead.
+    pool.add(codons[:2], np.array([1, 1]), np.array([1, 1]), np.array([0, 0]),
+             live_ids=lambda: np.concatenate([[ids[1]], more]))
+    assert pool.capacity > 4 and pool.genome(ids[1]) == [10, 11, 12, 13, 14]
+    with pytest.raises(ValueError):
+        pool.add(np.zeros((1, 11), int), np.array([11]), np.array([1]), np.array([0]))
