@@ -1,0 +1,35 @@
+"""Summary statistics of test scores: medians, IQRs and the Mann-Whitney U test."""
+
+import numpy as np
+
+
+def summary(values):
+    """Median, quartiles, IQR, mean and count of a 1-D sample (NaN-free)."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return {"n": 0, "median": None, "q1": None, "q3": None, "iqr": None, "mean": None}
+    q1, med, q3 = np.percentile(v, [25, 50, 75])
+    return {"n": int(v.size), "median": float(med), "q1": float(q1), "q3": float(q3),
+            "iqr": float(q3 - q1), "mean": float(v.mean())}
+
+
+def mann_whitney(a, b):
+    """Two-sided Mann-Whitney U test of samples a and b: {"u": U of a, "p": p-value}.
+
+    Identical samples (no variation at all) give p = 1; an empty sample gives None values.
+    """
+    from scipy.stats import mannwhitneyu
+
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    if a.size == 0 or b.size == 0:
+        return {"u": None, "p": None}
+    if np.all(a == a[0]) and np.all(b == a[0]):
+        return {"u": float(a.size * b.size / 2), "p": 1.0}
+    res = mannwhitneyu(a, b, alternative="two-sided")
+    return {"u": float(res.statistic), "p": float(res.pvalue)}
+
+
+def compare(evolved, handcoded):
+    """The summary table row of evolved against hand-coded final scores."""
+    return {"evolved": summary(evolved), "handcoded": summary(handcoded), "mann_whitney": mann_whitney(evolved, handcoded)}
