@@ -11,13 +11,17 @@ A program is the preorder list of a tree's nodes, two ``int32`` words per node:
     bit   2     invert        condition leaves only (an Inverter decorator)
     bits  3-7   behaviour     BEHAVIOURS index (leaves), 0 for control nodes
     bits  8-10  object        OBJECTS index (leaves), OBJ_NONE when absent
-    bits 11-30  leaf ordinal  0, 1, 2 ... in preorder (leaves); used by scripted leaves
+    bits 11-26  leaf ordinal  0, 1, 2 ... in preorder (leaves); used by scripted leaves
+    bits 27-31  chain         leaves: the control nodes just before this leaf in preorder
+                              (the ancestors it is the first leaf of), 0 for control nodes
 
 ``word1`` (the links), program-relative node indices::
 
-    control: bits 0-15 = end      one past the last node of this node's subtree
+    control: bits 0-15 = end         one past the last node of this node's subtree
+             bits 16-31 = first leaf the first leaf of this node's subtree
     leaf:    bits 0-15 = on_success, bits 16-31 = on_failure
-             where execution goes next; TARGET_SUCCESS / TARGET_FAILURE end the tick
+             where execution goes next, as the *first leaf* of the node it goes to;
+             TARGET_SUCCESS / TARGET_FAILURE end the tick
 
 Because a tick is a short-circuit walk, each leaf carries its successor for each status
 (already swapped when inverted), so the interpreter is a flat loop: no stack, no recursion.
@@ -25,6 +29,19 @@ A control node only has to be *entered*: a Selector goes to its first child; a S
 to its first child, or, when the agent's previous tick ended RUNNING at a leaf inside this
 Sequence's subtree (memory), to the child that holds that leaf. RUNNING ends the tick at
 once, because every ancestor of a RUNNING child returns RUNNING.
+
+Entering a control node without memory just goes down to its first leaf, through the
+control nodes in between, which in preorder are consecutive and come right before that leaf:
+so links name the leaf itself, and the leaf's ``chain`` says how many control nodes were
+entered on the way (a link's real target node is ``leaf - chain``, the root is node 0). A tick
+with no RUNNING behind it therefore visits leaves only, with no branch on the node kind;
+a tick that follows a RUNNING one walks the control nodes from ``leaf - chain`` to honour
+Sequence memory.
+
+Per agent the interpreter keeps one running-leaf index (NO_LEAF when the previous tick did
+not end RUNNING) and the last root status (INVALID until the first tick after a program is
+loaded). Selectors restarting and Sequences resuming through that one index reproduce
+py_trees 2.x exactly (checked by tests/test_differential.py).
 """
 
 import numpy as np
@@ -116,29 +133,38 @@ BEHAVIOUR_MASK = 0x1F
 OBJECT_SHIFT = 8
 OBJECT_MASK = 0x7
 ORDINAL_SHIFT = 11
-ORDINAL_MASK = 0xFFFFF
+ORDINAL_MASK = 0xFFFF
+CHAIN_SHIFT = 27
+CHAIN_MASK = 0x1F
+MAX_CHAIN = CHAIN_MASK  # at most this many control nodes in a row without a leaf
 LINK_MASK = 0xFFFF
 FAILURE_SHIFT = 16
+FIRST_LEAF_SHIFT = 16  # control nodes' word1
 
 
-def pack_node(kind, invert=0, behaviour=0, obj=OBJ_NONE, ordinal=0):
+def _as_word(value):
+    # Reinterpret the unsigned 32-bit pattern as int32 (bit 31 may be set).
+    return value.astype(np.uint32).view(np.int32) if value.ndim else np.int32(np.uint32(value).view(np.int32))
+
+
+def pack_node(kind, invert=0, behaviour=0, obj=OBJ_NONE, ordinal=0, chain=0):
     """word0 of a node (works elementwise on numpy arrays)."""
-    return (
+    return _as_word(
         (np.asarray(kind, np.int64) & KIND_MASK)
         | ((np.asarray(invert, np.int64) & 1) << INVERT_SHIFT)
         | ((np.asarray(behaviour, np.int64) & BEHAVIOUR_MASK) << BEHAVIOUR_SHIFT)
         | ((np.asarray(obj, np.int64) & OBJECT_MASK) << OBJECT_SHIFT)
         | ((np.asarray(ordinal, np.int64) & ORDINAL_MASK) << ORDINAL_SHIFT)
-    ).astype(WORD_DTYPE)
+        | ((np.asarray(chain, np.int64) & CHAIN_MASK) << CHAIN_SHIFT)
+    )
 
 
 def pack_links(on_success, on_failure=0):
-    """word1 of a node: a leaf's two successors, or a control node's subtree end."""
+    """word1 of a node: a leaf's two successors, or a control node's (end, first leaf)."""
     value = (np.asarray(on_success, np.int64) & LINK_MASK) | (
         (np.asarray(on_failure, np.int64) & LINK_MASK) << FAILURE_SHIFT
     )
-    # Reinterpret the unsigned 32-bit pattern as int32 (bit 31 may be set).
-    return value.astype(np.uint32).view(np.int32) if value.ndim else np.int32(np.uint32(value).view(np.int32))
+    return _as_word(value)
 
 
 def unpack_node(word0):
@@ -153,7 +179,12 @@ def unpack_node(word0):
     )
 
 
+def unpack_chain(word0):
+    """The chain field of a word0 value or array (see the module docstring)."""
+    return ((np.asarray(word0, np.int64) & 0xFFFFFFFF) >> CHAIN_SHIFT) & CHAIN_MASK
+
+
 def unpack_links(word1):
-    """(on_success or end, on_failure) of a word1 value or array."""
+    """(on_success or end, on_failure or first leaf) of a word1 value or array."""
     w = np.asarray(word1, np.int64) & 0xFFFFFFFF
     return w & LINK_MASK, (w >> FAILURE_SHIFT) & LINK_MASK

@@ -1,0 +1,160 @@
+"""Differential test: the bytecode interpreter against py_trees 2.x on random trees.
+
+Random trees (depth up to 6 levels, up to 40 nodes, inverted conditions) are ticked for 6
+ticks with scripted leaf statuses that include RUNNING, once by py_trees (``Sequence(memory=
+True)``, ``Selector(memory=False)``, ``Inverter``; built here from the canonical JSON, not by
+gebt) and once by the Taichi interpreter, all trees as the agents of one program buffer in one
+launch per tick. The root status, the ordered list of leaves ticked and the number of nodes
+ticked must agree on every tick of every tree.
+
+    GEBT_DIFF_TREES=20000 GEBT_DIFF_SEED=7 python -m pytest -q -k differential
+"""
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+py_trees = pytest.importorskip("py_trees")
+
+from gebt.compiler import compile_many  # noqa: E402
+from gebt.store import ProgramStore  # noqa: E402
+from gebt.tree import random_forest  # noqa: E402
+
+SEED = int(os.environ.get("GEBT_DIFF_SEED", "20190810"))
+N_TREES = int(os.environ.get("GEBT_DIFF_TREES", "1000"))
+N_TICKS = 6
+MAX_DEPTH = 6
+MAX_NODES = 40
+S, F, R = 0, 1, 2  # kernels.bytecode SUCCESS / FAILURE / RUNNING
+PT = {S: py_trees.common.Status.SUCCESS, F: py_trees.common.Status.FAILURE,
+      R: py_trees.common.Status.RUNNING}
+FROM_PT = {v: k for k, v in PT.items()}
+
+
+class ScriptLeaf(py_trees.behaviour.Behaviour):
+    """Returns the scripted status of (its ordinal, the current tick) and logs its ticks."""
+
+    def __init__(self, ordinal, table, clock, log):
+        super().__init__(f"leaf{ordinal}")
+        self.ordinal, self.table, self.clock, self.log = ordinal, table, clock, log
+
+    def update(self):
+        self.log.append(self.ordinal)
+        return PT[int(self.table[self.ordinal, self.clock[0]])]
+
+
+def build_py_trees(node, table, clock, log, counter):
+    """py_trees from canonical JSON, numbering leaves in preorder as the bytecode does."""
+    if node["type"] in ("sequence", "selector"):
+        kids = [build_py_trees(c, table, clock, log, counter) for c in node["children"]]
+        if node["type"] == "sequence":
+            return py_trees.composites.Sequence(name="seq", memory=True, children=kids)
+        return py_trees.composites.Selector(name="sel", memory=False, children=kids)
+    leaf = ScriptLeaf(counter[0], table, clock, log)
+    counter[0] += 1
+    return py_trees.decorators.Inverter(name="inv", child=leaf) if node["invert"] else leaf
+
+
+def memoryless(node, table, t, counter, log):
+    """A tick without any memory (what the trees would do if Sequences forgot): used only to
+    show that the test exercises Sequence memory."""
+    if node["type"] in ("sequence", "selector"):
+        stop = F if node["type"] == "sequence" else S
+        result = S if node["type"] == "sequence" else F
+        for i, c in enumerate(node["children"]):
+            st = memoryless(c, table, t, counter, log)
+            if st == stop or st == R:
+                # skip the remaining leaves' ordinals
+                for rest in node["children"][i + 1:]:
+                    counter[0] += _leaves(rest)
+                return st
+        return result
+    k = counter[0]
+    counter[0] += 1
+    log.append(k)
+    st = int(table[k, t])
+    if node["invert"] and st != R:
+        st = F if st == S else S
+    return st
+
+
+def _leaves(node):
+    if node["type"] in ("sequence", "selector"):
+        return sum(_leaves(c) for c in node["children"])
+    return 1
+
+
+def _depth(node):
+    if node["type"] in ("sequence", "selector"):
+        return 1 + max(_depth(c) for c in node["children"])
+    return 1
+
+
+def test_differential_py_trees(ti_cpu):
+    from kernels.interpreter import Interpreter
+    from kernels.scripted import ScriptedLeaves
+
+    rng = np.random.default_rng(SEED)
+    forest = random_forest(rng, N_TREES, max_depth=MAX_DEPTH, children=(1, 4),
+                           leaf_prob=(0.0, 0.3, 0.45, 0.6, 0.75), p_invert=0.35,
+                           node_range=(1, MAX_NODES))
+    trees = [forest.tree(i).to_json() for i in range(N_TREES)]
+    n_leaves = max(_leaves(t) for t in trees)
+    table = rng.choice([S, F, R], p=[0.45, 0.35, 0.2], size=(N_TREES, n_leaves, N_TICKS)).astype(np.int32)
+
+    # The trees are what the issue asks for.
+    assert max(_depth(t) for t in trees) == MAX_DEPTH
+    assert forest.sizes.max() <= MAX_NODES and forest.sizes.max() >= 35
+    assert forest.invert.sum() > N_TREES // 4
+
+    # py_trees
+    clock = [0]
+    expected = []  # per tree: [(status, leaves, nodes ticked)] per tick
+    for i, t in enumerate(trees):
+        log = []
+        root = build_py_trees(t, table[i], clock, log, [0])
+        ticks = []
+        for tick in range(N_TICKS):
+            clock[0] = tick
+            del log[:]
+            count = sum(1 for node in root.tick() if not isinstance(node, py_trees.decorators.Inverter))
+            ticks.append((FROM_PT[root.status], list(log), count))
+        expected.append(ticks)
+
+    # The interpreter: every tree an agent, one launch per tick.
+    store = ProgramStore(N_TREES)
+    store.set_programs(np.arange(N_TREES), compile_many(trees))
+    leaves = ScriptedLeaves(table, record=True)
+    interp = Interpreter(store.programs, leaves, serial_below=0)  # the parallel kernel, 2 threads
+    got_status, got_count, got_trace = [], [], []
+    for tick in range(N_TICKS):
+        before = store.programs.visited.to_numpy()
+        interp.tick(tick)
+        got_status.append(store.programs.status.to_numpy())
+        got_count.append(store.programs.visited.to_numpy() - before)
+        got_trace.append(leaves.traces(tick))
+
+    for i in range(N_TREES):
+        for tick in range(N_TICKS):
+            want = expected[i][tick]
+            got = (int(got_status[tick][i]), got_trace[tick][i], int(got_count[tick][i]))
+            if got != want:
+                pytest.fail(
+                    f"tree {i}, tick {tick}: py_trees (status, leaves, nodes) {want}, interpreter {got}\n"
+                    f"tree: {json.dumps(trees[i])}\nstatuses[leaf][tick]: {table[i].tolist()}"
+                )
+
+    # The check is not vacuous: RUNNING happens, and after it Sequence memory changes
+    # which leaves tick in a good share of ticks.
+    after_running = differs = 0
+    for i, t in enumerate(trees):
+        for tick in range(1, N_TICKS):
+            if expected[i][tick - 1][0] == R:
+                after_running += 1
+                log = []
+                memoryless(t, table[i], tick, [0], log)
+                differs += log != expected[i][tick][1]
+    assert after_running > N_TREES
+    assert differs > after_running // 20, (differs, after_running)
