@@ -9,6 +9,8 @@ import sys
 from gebt.errors import GebtError
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+# Taichi prints a banner on import to stdout, which would corrupt --json output.
+os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 
 
 def _command_modules():

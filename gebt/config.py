@@ -1,0 +1,739 @@
+"""The configuration schema: every key, its type, default and check, in one place.
+
+A config is a YAML mapping read with ``yaml.safe_load``. Values are resolved in layers, each
+overriding the one before:
+
+1. the schema defaults below;
+2. the task's defaults (``gebt.tasks.TASK_DEFAULTS[task]``: world layout, steps, starts);
+3. the preset's defaults (``preset: paper`` or ``geese2019``, SPEC section 2 table);
+4. the keys in the file;
+5. ``--set dotted.key=value`` overrides (values parsed with ``yaml.safe_load``).
+
+Mappings merge key by key; lists (hubs, sites, obstacles, items) replace as a whole, but a
+dotted override may index into one (``world.hubs.0.radius=5``).
+
+Every problem raises :class:`gebt.errors.GebtError` with a one-line message: an unknown key
+(naming the closest valid key), a wrong type, a value out of range, a missing file.
+``load_config(path, overrides)`` returns a frozen :class:`Config`; ``to_dict(cfg)`` gives the
+fully resolved mapping back (what a run folder records). ``docs/CONFIG.md`` lists every key;
+``schema_markdown()`` generates its tables from this module.
+"""
+
+import copy
+import dataclasses
+import difflib
+import math
+import pathlib
+import typing
+from dataclasses import dataclass, field
+
+import yaml
+
+from gebt.errors import GebtError
+from gebt.tasks import GRAMMAR_2019, TASK_DEFAULTS, TASKS
+
+PRESETS = ("paper", "geese2019")
+ARCHS = ("cpu", "cuda", "vulkan")
+STARTS = ("hub", "uniform")
+ITEM_TYPES = ("food", "debris")
+PLACEMENTS = ("site", "hub", "uniform")
+GENOME_SELECTIONS = ("diversity", "random", "simplified")
+SAMPLINGS = ("top", "best")
+TRIGGER_RULES = ("repository", "geese2019")
+
+
+# --------------------------------------------------------------------------------------------
+# Value checkers. Each takes (value, where) and returns the normalised value or raises.
+
+
+class _Spec:
+    """How one key is checked; ``describe()`` is its type in docs/CONFIG.md."""
+
+    def check(self, value, where):
+        raise NotImplementedError
+
+    def describe(self):
+        raise NotImplementedError
+
+
+def _fail(where, problem):
+    raise GebtError(f"{where}: {problem}")
+
+
+def _number(value, where, want_int):
+    # YAML 1.1 reads "1e4" as a string; accept numeric strings, reject anything else.
+    if isinstance(value, bool):
+        _fail(where, f"expected {'an integer' if want_int else 'a number'}, got {value!r}")
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            _fail(where, f"expected {'an integer' if want_int else 'a number'}, got {value!r}")
+    if not isinstance(value, (int, float)):
+        _fail(where, f"expected {'an integer' if want_int else 'a number'}, got {type(value).__name__} {value!r}")
+    if isinstance(value, float) and not math.isfinite(value):
+        _fail(where, f"expected a finite number, got {value!r}")
+    if want_int:
+        if isinstance(value, float):
+            if not value.is_integer():
+                _fail(where, f"expected an integer, got {value!r}")
+            value = int(value)
+        return int(value)
+    return float(value)
+
+
+class Int(_Spec):
+    def __init__(self, lo=None, hi=None):
+        self.lo, self.hi = lo, hi
+
+    def check(self, value, where):
+        v = _number(value, where, True)
+        if self.lo is not None and v < self.lo:
+            _fail(where, f"{v} is out of range (minimum {self.lo})")
+        if self.hi is not None and v > self.hi:
+            _fail(where, f"{v} is out of range (maximum {self.hi})")
+        return v
+
+    def describe(self):
+        return "int" + _range_text(self.lo, self.hi)
+
+
+class Float(_Spec):
+    def __init__(self, lo=None, hi=None, lo_open=False):
+        self.lo, self.hi, self.lo_open = lo, hi, lo_open
+
+    def check(self, value, where):
+        v = _number(value, where, False)
+        if self.lo is not None and (v < self.lo or (self.lo_open and v == self.lo)):
+            _fail(where, f"{v:g} is out of range (must be {'>' if self.lo_open else '>='} {self.lo:g})")
+        if self.hi is not None and v > self.hi:
+            _fail(where, f"{v:g} is out of range (maximum {self.hi:g})")
+        return v
+
+    def describe(self):
+        if self.lo_open:
+            return f"float > {self.lo:g}" + (f", <= {self.hi:g}" if self.hi is not None else "")
+        return "float" + _range_text(self.lo, self.hi)
+
+
+def _range_text(lo, hi):
+    def num(v):
+        return str(v) if isinstance(v, int) else f"{v:g}"
+
+    if lo is not None and hi is not None:
+        return f" in [{num(lo)}, {num(hi)}]"
+    if lo is not None:
+        return f" >= {num(lo)}"
+    if hi is not None:
+        return f" <= {num(hi)}"
+    return ""
+
+
+class Bool(_Spec):
+    def check(self, value, where):
+        if not isinstance(value, bool):
+            _fail(where, f"expected true or false, got {value!r}")
+        return value
+
+    def describe(self):
+        return "bool"
+
+
+class Choice(_Spec):
+    def __init__(self, choices):
+        self.choices = tuple(choices)
+
+    def check(self, value, where):
+        if not isinstance(value, str) or value not in self.choices:
+            close = difflib.get_close_matches(str(value), self.choices, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            _fail(where, f"expected one of {'|'.join(self.choices)}, got {value!r}{hint}")
+        return value
+
+    def describe(self):
+        return "|".join(self.choices)
+
+
+class Str(_Spec):
+    def check(self, value, where):
+        if not isinstance(value, str) or not value:
+            _fail(where, f"expected a non-empty string, got {value!r}")
+        return value
+
+    def describe(self):
+        return "string"
+
+
+class Optional(_Spec):
+    def __init__(self, inner):
+        self.inner = inner
+
+    def check(self, value, where):
+        return None if value is None else self.inner.check(value, where)
+
+    def describe(self):
+        return self.inner.describe() + " or null"
+
+
+class Pair(_Spec):
+    """Two numbers ``[a, b]``; a single number ``a`` means ``[a, a]`` when ``scalar_ok``."""
+
+    def __init__(self, inner, scalar_ok=False):
+        self.inner, self.scalar_ok = inner, scalar_ok
+
+    def check(self, value, where):
+        if self.scalar_ok and not isinstance(value, (list, tuple)):
+            v = self.inner.check(value, where)
+            return (v, v)
+        if not isinstance(value, (list, tuple)) or len(value) != 2:
+            _fail(where, f"expected a list of two {self.inner.describe()} values, got {value!r}")
+        return (self.inner.check(value[0], f"{where}[0]"), self.inner.check(value[1], f"{where}[1]"))
+
+    def describe(self):
+        one = self.inner.describe()
+        return f"[{one}, {one}]" + (f" or {one}" if self.scalar_ok else "")
+
+
+class WeightRange(_Spec):
+    """An item weight: a number, or ``[lo, hi]`` drawn once per run (integers if both are)."""
+
+    def check(self, value, where):
+        if isinstance(value, (list, tuple)):
+            if len(value) != 2:
+                _fail(where, f"expected a number or [min, max], got {value!r}")
+            lo = Float(0, lo_open=True).check(value[0], f"{where}[0]")
+            hi = Float(0, lo_open=True).check(value[1], f"{where}[1]")
+            if hi < lo:
+                _fail(where, f"range [{lo:g}, {hi:g}] is empty (max below min)")
+            return (lo, hi)
+        v = Float(0, lo_open=True).check(value, where)
+        return (v, v)
+
+    def describe(self):
+        return "float > 0 or [min, max]"
+
+
+class Records(_Spec):
+    """A list of records of one dataclass type."""
+
+    def __init__(self, cls):
+        self.cls = cls
+
+    def check(self, value, where):
+        if not isinstance(value, (list, tuple)):
+            _fail(where, f"expected a list, got {type(value).__name__} {value!r}")
+        return tuple(_build(self.cls, v, f"{where}[{i}]") for i, v in enumerate(value))
+
+    def describe(self):
+        return f"list of {self.cls.__name__}"
+
+
+class Sweep(_Spec):
+    """``dotted.key: [values...]`` pairs; keys and each value are checked against the schema."""
+
+    def check(self, value, where):
+        if value is None:
+            return {}
+        if not isinstance(value, dict):
+            _fail(where, f"expected a mapping of dotted keys to lists, got {value!r}")
+        out = {}
+        for key, values in value.items():
+            if not isinstance(key, str):
+                _fail(where, f"sweep key {key!r} is not a dotted key")
+            if not isinstance(values, (list, tuple)) or not values:
+                _fail(f"{where}.{key}", f"expected a non-empty list of values, got {values!r}")
+            if key.split(".")[0] == "sweep":
+                _fail(f"{where}.{key}", "a sweep cannot sweep itself")
+            _check_dotted_key(key, f"{where}.{key}")
+            out[key] = list(values)
+        return out
+
+    def describe(self):
+        return "mapping: dotted key -> list"
+
+
+def _meta(spec, doc):
+    return {"spec": spec, "doc": doc}
+
+
+def _f(default, spec, doc):
+    if isinstance(default, (list, dict)):
+        return field(default_factory=lambda: copy.deepcopy(default), metadata=_meta(spec, doc))
+    return field(default=default, metadata=_meta(spec, doc))
+
+
+# --------------------------------------------------------------------------------------------
+# The schema.
+
+
+@dataclass(frozen=True)
+class Disc:
+    """A static object (hub, site, obstacle): a disc in tile coordinates."""
+
+    position: tuple = _f((0.0, 0.0), Pair(Float()), "centre (x, y), relative to the tile centre")
+    radius: float = _f(10.0, Float(0, lo_open=True), "radius; > cell size occupies (2k+1)^2 cells, k = floor(r / cell)")
+
+
+@dataclass(frozen=True)
+class ItemGroup:
+    """A group of movable items placed at the start of a run."""
+
+    type: str = _f("food", Choice(ITEM_TYPES), "item type: food (goal: inside a hub) or debris (goal: beyond the boundary)")
+    count: typing.Optional[int] = _f(None, Optional(Int(0)), "items per tile; null = as many as agents per tile")
+    weight: tuple = _f((5.0, 5.0), WeightRange(), "weight; [min, max] draws one value per run (integers when both are)")
+    placement: str = _f("site", Choice(PLACEMENTS), "site: at the tile's sites (round robin); hub: around the hubs; uniform: anywhere")
+    spread: float = _f(0.0, Float(0), "standard deviation of a normal(0, spread) offset per item and axis")
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    size: tuple = _f((100.0, 100.0), Pair(Float(0, lo_open=True), scalar_ok=True), "tile width and height (origin at the centre)")
+    tiles: tuple = _f((1, 1), Pair(Int(1), scalar_ok=True), "tiles across and down: the arena is this grid of copies of the tile")
+    cell_size: float = _f(10.0, Float(0, lo_open=True), "side of a square grid cell (sensing, proximity, exploration)")
+    hubs: tuple = _f((), Records(Disc), "hubs of a tile (agents know their home hub from the start)")
+    sites: tuple = _f((), Records(Disc), "sites of a tile")
+    obstacles: tuple = _f((), Records(Disc), "obstacles of a tile (accept drops, do not block)")
+    items: tuple = _f((), Records(ItemGroup), "item groups of a tile")
+    boundary: float = _f(40.0, Float(0), "debris counts as cleared farther than this from its home hub's centre")
+    sensing_radius: int = _f(0, Int(0, 8), "cells sensed around the agent's own cell (0 = own cell only)")
+    exchange_range: int = _f(0, Int(0, 8), "cells around an agent's cell whose agents exchange genomes with it (0 = same cell)")
+
+
+@dataclass(frozen=True)
+class AgentsConfig:
+    count: int = _f(100, Int(1), "agents per tile")
+    radius: float = _f(3.0, Float(0), "agent radius (informational: an agent occupies its centre's cell)")
+    weight: float = _f(5.0, Float(0, lo_open=True), "agent weight (move step = force / (weight + carried))")
+    force: float = _f(10.0, Float(0, lo_open=True), "agent force")
+    capacity: float = _f(10.0, Float(0, lo_open=True), "carrying capacity; an item fits while remaining capacity > its weight")
+    start: str = _f("hub", Choice(STARTS), "where agents start when a phase does not say: at the hub or uniformly at random")
+
+
+@dataclass(frozen=True)
+class TestConfig:
+    steps: int = _f(5000, Int(1), "steps of a test run")
+    runs: int = _f(50, Int(1), "test runs (fresh worlds, new seeds)")
+    start: typing.Optional[str] = _f(None, Optional(Choice(STARTS)), "agents' start in the test phase; null = agents.start")
+    agents: typing.Optional[int] = _f(None, Optional(Int(1)), "agents per tile in the test phase; null = agents.count")
+
+
+@dataclass(frozen=True)
+class EvolutionConfig:
+    steps: int = _f(12000, Int(1), "steps of the evolution phase")
+    start: typing.Optional[str] = _f(None, Optional(Choice(STARTS)), "agents' start in evolution; null = agents.start")
+    agents: typing.Optional[int] = _f(None, Optional(Int(1)), "agents per tile in evolution; null = agents.count")
+
+
+@dataclass(frozen=True)
+class GEConfig:
+    grammar: str = _f("bt", Str(), "grammar: a shipped name (bt = the paper's full grammar, sf, ct, nm) or a BNF file path")
+    codon_max: int = _f(1000, Int(1), "codon values are 0..codon_max")
+    max_genome_length: int = _f(50, Int(1), "children longer than this many codons are rejected")
+    max_depth: int = _f(10, Int(1), "derivations deeper than this are invalid (start symbol = level 1)")
+    max_wraps: int = _f(0, Int(0), "genome wraps allowed while mapping")
+    trigger: typing.Optional[int] = _f(10, Optional(Int(1)), "genomes collected that trigger a genetic step; null = agents / 10")
+    trigger_rule: str = _f("repository", Choice(TRIGGER_RULES), "repository: breed when the repository holds `trigger`; geese2019: the 2019 code's triggers")
+    stall_steps: int = _f(100, Int(1), "geese2019: an agent with fitness <= 0 after this many steps adds random genomes and breeds")
+    stall_genomes: int = _f(10, Int(1), "geese2019: random genomes added by a stalled agent")
+    min_generation_steps: int = _f(200, Int(0), "geese2019: steps a generation lasts before a full repository triggers")
+    mutation_p: float = _f(0.01, Float(0, 1), "per-codon integer-flip mutation probability")
+    crossover_p: float = _f(0.9, Float(0, 1), "variable one-point crossover probability")
+    crossover_within_used: bool = _f(True, Bool(), "pick crossover points within the used codons")
+    children: int = _f(24, Int(1), "children bred per genetic step")
+    elite_size: int = _f(1, Int(0), "best parents kept unchanged")
+    parent_fraction: float = _f(0.5, Float(0, 1, lo_open=True), "fraction of the repository kept as parents (truncation)")
+    genome_selection: str = _f("diversity", Choice(GENOME_SELECTIONS), "how the adopted genome is chosen among the new population")
+
+
+@dataclass(frozen=True)
+class FitnessConfig:
+    beta: float = _f(0.9, Float(0, 1), "A = beta * A_prev + (wO O + wE E + wP P) (paper Eq. 1)")
+    task_weight: float = _f(1.0, Float(0), "wO: weight of the task fitness O")
+    exploration_weight: float = _f(1.0, Float(0), "wE: weight of the exploration fitness E")
+    prospective_weight: float = _f(1.0, Float(0), "wP: weight of the prospective fitness P")
+
+
+@dataclass(frozen=True)
+class SamplingConfig:
+    method: str = _f("top", Choice(SAMPLINGS), "best: every test agent runs the best BT; top: the best ceil(f N) BTs dealt out")
+    fraction: float = _f(0.1, Float(0, 1, lo_open=True), "f, the top fraction sampled")
+
+
+@dataclass(frozen=True)
+class Config:
+    task: str = _f("foraging", Choice(TASKS), "the swarm task; selects the task's world defaults")
+    preset: str = _f("paper", Choice(PRESETS), "paper (Table 1) or geese2019 (the authors' 2019 code); explicit keys override it")
+    seed: int = _f(0, Int(0, 2**31 - 1), "master seed; every random draw derives from it")
+    threads: int = _f(0, Int(0), "CPU threads for Taichi (cpu_max_num_threads); 0 = all cores")
+    arch: str = _f("cpu", Choice(ARCHS), "Taichi backend")
+    record_every: int = _f(100, Int(1), "steps between two recorded task scores")
+    arenas: int = _f(1, Int(1), "independent arenas (copies of the world) stepped together in the evolution phase")
+    debug: bool = _f(False, Bool(), "check the world invariants after every step (slow)")
+    world: WorldConfig = field(default_factory=WorldConfig, metadata=_meta(None, "the world"))
+    agents: AgentsConfig = field(default_factory=AgentsConfig, metadata=_meta(None, "the agents"))
+    test: TestConfig = field(default_factory=TestConfig, metadata=_meta(None, "the test phase"))
+    evolution: EvolutionConfig = field(default_factory=EvolutionConfig, metadata=_meta(None, "the evolution phase"))
+    ge: GEConfig = field(default_factory=GEConfig, metadata=_meta(None, "grammatical evolution"))
+    fitness: FitnessConfig = field(default_factory=FitnessConfig, metadata=_meta(None, "agent fitness"))
+    sampling: SamplingConfig = field(default_factory=SamplingConfig, metadata=_meta(None, "behaviour sampling"))
+    sweep: dict = _f({}, Sweep(), "batch sweeps: dotted key -> list of values (full cartesian product)")
+
+    def test_agents(self):
+        """Agents per tile in the test phase."""
+        return self.test.agents if self.test.agents is not None else self.agents.count
+
+    def test_start(self):
+        return self.test.start if self.test.start is not None else self.agents.start
+
+    def evolution_agents(self):
+        return self.evolution.agents if self.evolution.agents is not None else self.agents.count
+
+    def evolution_start(self):
+        return self.evolution.start if self.evolution.start is not None else self.agents.start
+
+
+SECTIONS = {
+    "world": WorldConfig,
+    "agents": AgentsConfig,
+    "test": TestConfig,
+    "evolution": EvolutionConfig,
+    "ge": GEConfig,
+    "fitness": FitnessConfig,
+    "sampling": SamplingConfig,
+}
+
+
+def preset_defaults(preset, task):
+    """The keys a preset sets (shaped like a config), possibly depending on the task."""
+    if preset == "paper":
+        return {
+            "ge": {"grammar": "bt", "codon_max": 1000, "mutation_p": 0.01, "trigger": 10, "trigger_rule": "repository"},
+            "fitness": {"beta": 0.9, "task_weight": 1.0, "exploration_weight": 1.0, "prospective_weight": 1.0},
+        }
+    if preset == "geese2019":
+        out = {
+            "ge": {
+                "grammar": GRAMMAR_2019[task],
+                "codon_max": 2000,
+                "mutation_p": 0.1,
+                "trigger": None,
+                "trigger_rule": "geese2019",
+            },
+            # 2019 code: A = E + 4P + 8O, no beta.
+            "fitness": {"beta": 0.0, "task_weight": 8.0, "exploration_weight": 1.0, "prospective_weight": 4.0},
+        }
+        if task == "foraging":
+            out["evolution"] = {"agents": 50}
+        return out
+    raise GebtError(f"unknown preset {preset!r}")
+
+
+# --------------------------------------------------------------------------------------------
+# Building and checking.
+
+
+def _fields(cls):
+    return {f.name: f for f in dataclasses.fields(cls)}
+
+
+def _build(cls, data, where):
+    if data is None:
+        data = {}
+    if dataclasses.is_dataclass(data):
+        data = to_dict(data)
+    if not isinstance(data, dict):
+        _fail(where or "config", f"expected a mapping, got {type(data).__name__} {data!r}")
+    fields = _fields(cls)
+    for key in data:
+        if key not in fields:
+            _unknown(key, list(fields), where)
+    kwargs = {}
+    for name, f in fields.items():
+        sub = f"{where}.{name}" if where else name
+        if name not in data:
+            continue
+        value = data[name]
+        spec = f.metadata.get("spec")
+        if spec is None:  # a nested section
+            kwargs[name] = _build(SECTIONS[name], value, sub)
+        else:
+            kwargs[name] = spec.check(value, sub)
+    return cls(**kwargs)
+
+
+def _unknown(key, valid, where):
+    close = difflib.get_close_matches(str(key), valid, n=1, cutoff=0.5)
+    full = f"{where}.{key}" if where else str(key)
+    hint = f" (did you mean '{where + '.' if where else ''}{close[0]}'?)" if close else ""
+    raise GebtError(f"unknown key '{full}'{hint}")
+
+
+def _check_dotted_key(key, where):
+    """Raise unless ``key`` names a key of the schema (list indices allowed)."""
+    cls, path = Config, []
+    parts = key.split(".")
+    i = 0
+    while i < len(parts):
+        part = parts[i]
+        fields = _fields(cls)
+        if part not in fields:
+            _unknown(part, list(fields), ".".join(path))
+        path.append(part)
+        f = fields[part]
+        spec = f.metadata.get("spec")
+        i += 1
+        if spec is None:
+            cls = SECTIONS[part]
+            continue
+        if isinstance(spec, Records) and i < len(parts):
+            if not parts[i].isdigit():
+                _fail(where, f"'{'.'.join(path)}' is a list: index it with a number")
+            path.append(parts[i])
+            cls = spec.cls
+            i += 1
+            continue
+        if i < len(parts):
+            _fail(where, f"'{'.'.join(path)}' has no sub-keys")
+    return True
+
+
+def _deep_merge(base, top):
+    """``top`` over ``base``: mappings merge, everything else replaces."""
+    if isinstance(base, dict) and isinstance(top, dict):
+        out = copy.deepcopy(base)  # never share (and later mutate) the task/preset tables
+        for k, v in top.items():
+            out[k] = _deep_merge(base[k], v) if k in base else copy.deepcopy(v)
+        return out
+    return copy.deepcopy(top)
+
+
+def _parse_override(text):
+    if not isinstance(text, str) or "=" not in text:
+        raise GebtError(f"bad override {text!r}: expected dotted.key=value")
+    key, _, raw = text.partition("=")
+    key = key.strip()
+    if not key or any(not p for p in key.split(".")):
+        raise GebtError(f"bad override {text!r}: expected dotted.key=value")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else None
+    except yaml.YAMLError as exc:
+        raise GebtError(f"bad override {text!r}: value is not YAML ({_yaml_problem(exc)})") from None
+    return key, value
+
+
+def _set_dotted(data, key, value, strict):
+    """Set ``data[a][b]... = value``; returns False when a list index has nothing to index yet."""
+    parts = key.split(".")
+    node = data
+    for i, part in enumerate(parts[:-1]):
+        if isinstance(node, list):
+            idx = int(part) if part.isdigit() else None
+            if idx is None or idx >= len(node):
+                if strict:
+                    raise GebtError(f"override {key}: no element {part} in '{'.'.join(parts[:i])}'")
+                return False
+            node = node[idx]
+            continue
+        if not isinstance(node, dict):
+            raise GebtError(f"override {key}: '{'.'.join(parts[:i])}' is not a mapping")
+        nxt = node.get(part)
+        if nxt is None:
+            if i + 1 < len(parts) - 0 and parts[i + 1].isdigit():
+                if strict:
+                    raise GebtError(f"override {key}: '{'.'.join(parts[: i + 1])}' is not a list here")
+                return False
+            nxt = node[part] = {}
+        node = nxt
+    last = parts[-1]
+    if isinstance(node, list):
+        idx = int(last) if last.isdigit() else None
+        if idx is None or idx >= len(node):
+            if strict:
+                raise GebtError(f"override {key}: no element {last} in '{'.'.join(parts[:-1])}'")
+            return False
+        node[idx] = value
+    elif isinstance(node, dict):
+        node[last] = value
+    else:
+        raise GebtError(f"override {key}: '{'.'.join(parts[:-1])}' is not a mapping")
+    return True
+
+
+def _resolve(raw, overrides=(), source="config"):
+    """Layer schema, task and preset defaults under ``raw`` and the overrides, then check."""
+    if raw is None:
+        raw = {}
+    if not isinstance(raw, dict):
+        raise GebtError(f"{source}: the top level must be a mapping of keys, got {type(raw).__name__}")
+    raw = copy.deepcopy(raw)
+    parsed = [_parse_override(o) for o in overrides]
+    for key, _ in parsed:
+        _check_dotted_key(key, f"override {key}")
+    deferred = [(k, v) for k, v in parsed if not _set_dotted(raw, k, v, strict=False)]
+    task = Choice(TASKS).check(raw.get("task", "foraging"), "task")
+    preset = Choice(PRESETS).check(raw.get("preset", "paper"), "preset")
+    layered = _deep_merge(_deep_merge(TASK_DEFAULTS[task], preset_defaults(preset, task)), raw)
+    for k, v in deferred:
+        _set_dotted(layered, k, v, strict=True)
+    try:
+        cfg = _build(Config, layered, "")
+    except GebtError as exc:
+        raise GebtError(f"{source}: {exc}") from None
+    _cross_checks(cfg, source)
+    # The sweep's values must each be valid on this config.
+    for key, values in cfg.sweep.items():
+        for v in values:
+            probe = copy.deepcopy(layered)
+            probe.pop("sweep", None)
+            _set_dotted(probe, key, v, strict=True)
+            try:
+                _cross_checks(_build(Config, probe, ""), source)
+            except GebtError as exc:
+                raise GebtError(f"{source}: sweep {key}={v!r}: {exc}") from None
+    return cfg
+
+
+def _cross_checks(cfg, source):
+    w = cfg.world
+    for kind in ("hubs", "sites", "obstacles"):
+        for i, d in enumerate(getattr(w, kind)):
+            x, y = d.position
+            if abs(x) > w.size[0] / 2 or abs(y) > w.size[1] / 2:
+                raise GebtError(f"{source}: world.{kind}[{i}].position {list(d.position)} is outside the {w.size[0]:g} x {w.size[1]:g} tile")
+    if not w.hubs:
+        raise GebtError(f"{source}: world.hubs: at least one hub is needed (every agent knows its home hub)")
+    for i, g in enumerate(w.items):
+        if g.placement == "site" and not w.sites:
+            raise GebtError(f"{source}: world.items[{i}].placement is 'site' but world.sites is empty")
+    cells = math.ceil(w.size[0] * w.tiles[0] / w.cell_size) * math.ceil(w.size[1] * w.tiles[1] / w.cell_size)
+    if cells > 2**31 // 4:
+        raise GebtError(f"{source}: world has {cells} cells, too many (reduce world.size or world.tiles)")
+
+
+def load_config(path, overrides=()):
+    """Read a YAML config file, apply ``--set`` style overrides, return a checked :class:`Config`."""
+    p = pathlib.Path(path)
+    if not p.exists():
+        raise GebtError(f"config file not found: {path}")
+    if p.is_dir():
+        raise GebtError(f"config {path} is a directory, not a YAML file")
+    try:
+        text = p.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise GebtError(f"cannot read config {path}: {exc}") from None
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise GebtError(f"{path}: not valid YAML ({_yaml_problem(exc)})") from None
+    return _resolve(raw, overrides, source=str(path))
+
+
+def config_from_dict(data, overrides=(), source="config"):
+    """A checked :class:`Config` from a mapping (as if it had been read from a file)."""
+    return _resolve(data, overrides, source=source)
+
+
+def default_config(task="foraging", preset="paper"):
+    return _resolve({"task": task, "preset": preset})
+
+
+def apply_overrides(cfg, overrides):
+    """A new config with ``["dotted.key=value", ...]`` applied (values parsed as YAML).
+
+    On a resolved :class:`Config` the overrides edit the resolved values: changing ``task``
+    or ``preset`` this way does not bring in the other task's or preset's defaults (put them
+    in the file, or pass the overrides to :func:`load_config`, for that).
+    """
+    if isinstance(cfg, Config):
+        data = to_dict(cfg)
+        for text in overrides:
+            key, value = _parse_override(text)
+            _check_dotted_key(key, f"override {key}")
+            _set_dotted(data, key, value, strict=True)
+        out = _build(Config, data, "")
+        _cross_checks(out, "config")
+        return out
+    return _resolve(cfg, overrides)
+
+
+def _yaml_problem(exc):
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+    if mark is not None:
+        return f"{problem} at line {mark.line + 1}, column {mark.column + 1}"
+    return problem
+
+
+def to_dict(cfg):
+    """The config as plain YAML/JSON-able data (tuples become lists)."""
+
+    def plain(v):
+        if dataclasses.is_dataclass(v):
+            return {f.name: plain(getattr(v, f.name)) for f in dataclasses.fields(v)}
+        if isinstance(v, (list, tuple)):
+            return [plain(x) for x in v]
+        if isinstance(v, dict):
+            return {k: plain(x) for k, x in v.items()}
+        return v
+
+    out = plain(cfg)
+    # A fixed weight reads back as a plain number.
+    for g in out.get("world", {}).get("items", []) if isinstance(out, dict) else []:
+        lo, hi = g["weight"]
+        if lo == hi:
+            g["weight"] = lo
+    return out
+
+
+def dump_yaml(cfg):
+    """The resolved config as YAML text."""
+    return yaml.safe_dump(to_dict(cfg), sort_keys=False)
+
+
+# --------------------------------------------------------------------------------------------
+# Documentation.
+
+
+def schema_rows():
+    """(dotted key, type, default, meaning) for every leaf key of the schema."""
+    rows = []
+
+    def walk(cls, prefix, instance):
+        for f in dataclasses.fields(cls):
+            key = f"{prefix}{f.name}"
+            spec = f.metadata.get("spec")
+            value = getattr(instance, f.name)
+            if spec is None:
+                walk(SECTIONS[f.name], key + ".", value)
+                continue
+            if isinstance(spec, Records):
+                rows.append((key, spec.describe(), "(task)", f.metadata["doc"]))
+                walk(spec.cls, key + ".N.", spec.cls())
+                continue
+            rows.append((key, spec.describe(), _default_text(value), f.metadata["doc"]))
+
+    walk(Config, "", Config())
+    return rows
+
+
+def _default_text(v):
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, tuple):
+        return "[" + ", ".join(_default_text(x) for x in v) + "]"
+    if isinstance(v, float):
+        return f"{v:g}"
+    if isinstance(v, dict):
+        return "{}"
+    return str(v)
+
+
+def schema_markdown():
+    """The key table of docs/CONFIG.md."""
+    lines = ["| key | type | default | meaning |", "|---|---|---|---|"]
+    for key, typ, default, doc in schema_rows():
+        cells = (f"`{key}`", typ, default, doc)
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)

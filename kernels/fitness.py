@@ -1,0 +1,145 @@
+"""Per-agent fitness accounting (SPEC section 5) and per-arena task scores (SPEC section 3).
+
+Per agent, for the current generation (the GEESE loop resets them with :meth:`reset` when an
+agent adopts a new genome):
+
+``task[a]``         O, task fitness: weight this agent brought to a goal. Foraging: food weight
+                    it dropped inside a hub. Transport: the full weight of every heavy object
+                    that reached a hub while the agent was attached to it. Maintenance: debris
+                    weight it dropped beyond the boundary. Each item is credited once, the first
+                    time it reaches its goal, so carrying an item out and back in earns nothing.
+``explore[a]``      E, exploration: distinct cells of its arena visited (bitset ``visited``).
+``prospective[a]``  P, prospective: weight carried now (its share, weight / attached agents, of a
+                    heavy object it is attached to); filled on demand by
+                    :meth:`compute_prospective` (kernels can call ``prospective_of(a)``).
+
+Goals: a Food item's goal is to be inside a hub's footprint; a Debris item's goal is to be
+farther than ``boundary`` from its home hub's centre. An arena's task score is the percentage
+of its item weight in goal (carried items count where their carrier stands).
+All sums that several threads add to are integers (fixed-point weights), so they do not depend
+on thread order.
+"""
+
+import numpy as np
+import taichi as ti
+
+from kernels import bytecode as bc
+from kernels import rng
+from kernels.world_state import MEM_HUB, WEIGHT_SCALE
+
+
+@ti.data_oriented
+class Fitness:
+    def __init__(self, state, field):
+        self.s = state
+        self.f = field
+        d = state.dims
+        N = max(d.n_agents, 1)
+        self.W = d.explore_words
+        self.exact = d.explore_exact
+        self.bits = d.explore_bits
+        self.task = ti.field(ti.f32, N)
+        self.explore = ti.field(ti.i32, N)
+        self.prospective = ti.field(ti.f32, N)
+        self.visited = ti.field(ti.u32, (N, self.W))
+
+    @ti.func
+    def in_goal(self, i, x, y):
+        """Whether item ``i`` standing at (x, y) is in its goal state."""
+        s = self.s
+        ok = 0
+        if s.item_type[i] == bc.OBJ_DEBRIS:
+            h = s.item_home[i]
+            dx = x - s.static_x[h]
+            dy = y - s.static_y[h]
+            if dx * dx + dy * dy > s.boundary * s.boundary:
+                ok = 1
+        else:
+            c = self.f.cell_of(s.item_arena[i], x, y)
+            if self.f.covers(c, MEM_HUB) >= 0:
+                ok = 1
+        return ok
+
+    @ti.func
+    def account(self, a, cell):
+        """Mark ``cell`` visited by agent ``a`` (E counts newly visited cells)."""
+        bit = self.f.local_cell(cell)
+        if ti.static(not self.exact):
+            bit = ti.cast(rng.mix32(bit) % ti.u32(self.bits), ti.i32)
+        w = bit >> 5
+        m = ti.u32(1) << ti.cast(bit & 31, ti.u32)
+        old = self.visited[a, w]
+        if (old & m) == ti.u32(0):
+            self.visited[a, w] = old | m
+            self.explore[a] += 1
+
+    @ti.func
+    def account_loop(self):
+        for a in range(self.s.N):
+            self.account(a, self.f.agent_cell[a])
+
+    @ti.func
+    def prospective_of(self, a):
+        s = self.s
+        p = ti.cast(s.agent_carried_fx[a], ti.f32) / WEIGHT_SCALE
+        att = s.agent_attached[a]
+        if att >= 0:
+            p += s.item_weight[att] / ti.cast(ti.max(s.item_attached[att], 1), ti.f32)
+        return p
+
+    @ti.func
+    def reset_agent(self, a):
+        self.task[a] = 0.0
+        self.explore[a] = 0
+        for w in range(self.W):
+            self.visited[a, w] = ti.u32(0)
+        self.account(a, self.f.agent_cell[a])  # the cell it stands in is visited: E = 1
+
+    @ti.kernel
+    def _reset(self, ids: ti.types.ndarray(dtype=ti.i32, ndim=1), n: ti.i32):
+        for k in range(n):
+            self.reset_agent(ids[k])
+
+    def reset(self, agent_ids):
+        """Start a new generation for ``agent_ids`` (int array): O := 0, and the visited set
+        and E restart from the cell the agent stands in (E = 1). Cells are counted when an
+        agent enters them (at the end of a step)."""
+        ids = np.ascontiguousarray(agent_ids, dtype=np.int32).ravel()
+        if ids.size:
+            self._reset(ids, ids.size)
+
+    @ti.kernel
+    def reset_all(self):
+        for a in range(self.s.N):
+            self.prospective[a] = 0.0
+            self.reset_agent(a)
+
+    @ti.kernel
+    def compute_prospective(self):
+        for a in range(self.s.N):
+            self.prospective[a] = self.prospective_of(a)
+
+    @ti.kernel
+    def mark_initial_credit(self):
+        """Items placed in their goal are credited already: reaching it earns nobody anything."""
+        s = self.s
+        for i in range(s.M):
+            s.item_credited[i] = self.in_goal(i, s.item_x[i], s.item_y[i])
+
+    @ti.kernel
+    def compute_scores(self):
+        """arena_score_fx[k] := fixed-point item weight in goal in arena k."""
+        s = self.s
+        s.sync_carried_loop()
+        for k in range(s.K):
+            s.arena_score_fx[k] = 0
+        for i in range(s.M):
+            if self.in_goal(i, s.item_x[i], s.item_y[i]):
+                ti.atomic_add(s.arena_score_fx[s.item_arena[i]], s.item_weight_fx[i])
+
+    def scores(self):
+        """Task score of every arena, in percent (numpy float64 array of length K)."""
+        self.compute_scores()
+        got = self.s.arena_score_fx.to_numpy().astype(np.float64)
+        total = self.s.arena_total_fx.to_numpy().astype(np.float64)
+        return np.where(total > 0, 100.0 * got / np.maximum(total, 1), 0.0)

@@ -1,0 +1,395 @@
+"""The world's state as struct-of-arrays Taichi fields: agents, items, static objects, arenas.
+
+One set of arrays holds K independent arenas (copies of the same world), so K runs step in the
+same kernel launches. Agents and items are laid out arena by arena: agent ``a`` belongs to arena
+``a // A`` (A agents per arena) and item ``i`` to arena ``i // I``; ``agent_arena`` and
+``item_arena`` store it explicitly (the invariants check that they agree with the layout, which
+the hot loops use directly). Nothing ever crosses between arenas: sensing, claims and motion only
+look at cells and items of the agent's arena.
+
+All arenas share one coordinate frame, ``[x_min, x_max) x [y_min, y_max)`` with the origin at
+the centre, and one layout of static objects (hubs, sites, obstacles); dynamic things (agents,
+items, cues, signals) are per arena.
+
+Fields are allocated in the constructor, which must run after ``ti.init``. Sizes and physical
+constants come from :class:`Dims` (plain numbers; ``gebt.world`` builds it from the config) and
+become compile-time constants of the kernels.
+
+Ownership during a tick (what makes the data-parallel step deterministic, docs/WORLD.md):
+an agent writes only its own ``agent_*`` fields, the fields of items it carries (no other agent
+can see a carried item: it is in no cell list), and claims (integer ``atomic_min``). Everything
+it reads about others (cell lists, item carriers and attachment counts, signals, cues) was
+written before the tick began and does not change until the resolve loops.
+
+The stored position of a single-carried item is brought up to date with its carrier's lazily
+(``sync_carried``: before scoring, invariant checks and read-back), since nothing reads it in
+between.
+"""
+
+import taichi as ti
+
+from kernels import bytecode as bc
+from kernels import rng
+
+NO_ID = -1
+CLAIM_NONE = 0x7FFFFFFF
+WEIGHT_SCALE = 1000  # weights in fixed point (milli-units) where sums must be exact
+HEADING_SCALE = 65536.0  # heading vectors in fixed point for exact heavy-object sums
+
+# Memory slots of the static object types an agent can remember.
+MEM_HUB = 0
+MEM_SITES = 1
+MEM_OBSTACLES = 2
+N_MEM = 3
+
+# Item type columns of the per-cell type counts.
+T_FOOD = 0
+T_DEBRIS = 1
+N_ITEM_TYPES = 2
+
+SERIAL_BELOW = 25_000  # worlds with fewer agents run their step loops serially (measured)
+
+# agent_flags bits: what the resolve loops have to do for an agent this step.
+F_CLAIM = 1  # pick-up claims were made (agent_claims)
+F_CUE = 2  # a cue claim was made
+F_SIGNAL = 4  # a signal was started
+
+
+class Dims:
+    """Sizes and constants of one world (plain Python numbers, no Taichi)."""
+
+    def __init__(
+        self,
+        *,
+        n_arenas,
+        agents_per_arena,
+        items_per_arena,
+        n_static,
+        nx,
+        ny,
+        cell_size,
+        x_min,
+        y_min,
+        max_carry,
+        agent_weight=5.0,
+        agent_force=10.0,
+        agent_capacity=10.0,
+        boundary=40.0,
+        sensing_radius=0,
+        heavy_possible=True,
+        explore_bits=None,
+        serial=None,
+    ):
+        self.n_arenas = int(n_arenas)
+        self.agents_per_arena = int(agents_per_arena)
+        self.items_per_arena = int(items_per_arena)
+        self.n_agents = self.n_arenas * self.agents_per_arena
+        self.n_items = self.n_arenas * self.items_per_arena
+        self.n_static = int(n_static)
+        self.nx, self.ny = int(nx), int(ny)
+        self.cells_per_arena = self.nx * self.ny
+        self.n_cells = self.n_arenas * self.cells_per_arena
+        self.cell_size = float(cell_size)
+        self.x_min, self.y_min = float(x_min), float(y_min)
+        self.x_max = self.x_min + self.nx * self.cell_size
+        self.y_max = self.y_min + self.ny * self.cell_size
+        self.max_carry = max(1, int(max_carry))
+        self.agent_weight = float(agent_weight)
+        self.agent_force = float(agent_force)
+        self.agent_capacity = float(agent_capacity)
+        self.capacity_fx = int(round(agent_capacity * WEIGHT_SCALE))
+        self.boundary = float(boundary)
+        self.sensing_radius = int(sensing_radius)
+        # Whether some item may be heavy (weight >= capacity): without heavy items the resolve
+        # loops that move them are left out of the kernels altogether.
+        self.heavy_possible = bool(heavy_possible)
+        # Small worlds step faster on one thread: a parallel loop costs a thread-pool hand-off
+        # (tens of microseconds) that a few thousand agents do not repay. Same results.
+        self.serial = self.n_agents < SERIAL_BELOW if serial is None else bool(serial)
+        # Exploration bitset: one bit per cell of the arena, or a hashed 4096-bit set for
+        # arenas with more cells than that (distinct cells are then counted approximately).
+        bits = self.cells_per_arena if explore_bits is None else int(explore_bits)
+        self.explore_exact = bits <= 4096
+        self.explore_bits = bits if self.explore_exact else 4096
+        self.explore_words = (self.explore_bits + 31) // 32
+
+    def as_dict(self):
+        return dict(vars(self))
+
+
+@ti.data_oriented
+class WorldState:
+    """Struct-of-arrays fields of agents, items, static objects and arenas (see module doc)."""
+
+    def __init__(self, dims):
+        self.dims = d = dims
+        N, M, K, S, C = max(d.n_agents, 1), max(d.n_items, 1), d.n_arenas, max(d.n_static, 1), d.max_carry
+        # Compile-time constants used by the ti.funcs of every module.
+        self.A = d.agents_per_arena
+        self.I = max(d.items_per_arena, 1)
+        self.N = d.n_agents
+        self.M = d.n_items
+        self.K = K
+        self.S = d.n_static
+        self.MAXC = C
+        self.HEAVY = d.heavy_possible
+        self.SERIAL = d.serial
+        self.x_min, self.y_min, self.x_max, self.y_max = d.x_min, d.y_min, d.x_max, d.y_max
+        self.weight = d.agent_weight
+        self.force = d.agent_force
+        self.capacity_fx = d.capacity_fx
+        self.boundary = d.boundary
+
+        # Agents.
+        self.agent_arena = ti.field(ti.i32, N)
+        self.agent_x = ti.field(ti.f32, N)
+        self.agent_y = ti.field(ti.f32, N)
+        # Heading as a unit vector: moving, steering and bouncing then need no sin/cos/atan2.
+        self.agent_hx = ti.field(ti.f32, N)
+        self.agent_hy = ti.field(ti.f32, N)
+        self.agent_ncarry = ti.field(ti.i32, N)  # items in agent_carry[a, 0:ncarry]
+        self.agent_carry = ti.field(ti.i32, (N, C))  # carried item ids, oldest first
+        self.agent_pending = ti.field(ti.i32, N)  # bit s set: slot s is an unconfirmed pick-up claim
+        self.agent_carried_fx = ti.field(ti.i32, N)  # carried weight, fixed point
+        self.agent_attached = ti.field(ti.i32, N)  # heavy item the agent is attached to, or -1
+        self.agent_memory = ti.field(ti.i32, (N, N_MEM))  # remembered static object per type, or -1
+        self.agent_signal = ti.field(ti.i32, N)  # broadcast static object id, or -1 (read by others)
+        self.agent_signal_next = ti.field(ti.i32, N)  # set in the tick, published by resolve
+        self.agent_flags = ti.field(ti.i32, N)  # F_* bits set during the tick
+        self.agent_nclaims = ti.field(ti.i32, N)
+        self.agent_claims = ti.field(ti.i32, (N, C))  # items claimed this tick (to reset their claim)
+        self.agent_cue_cell = ti.field(ti.i32, N)  # cell of a cue claim made this tick
+        self.agent_cue_object = ti.field(ti.i32, N)
+        self.agent_cue_x = ti.field(ti.f32, N)
+        self.agent_cue_y = ti.field(ti.f32, N)
+
+        # Items (food and debris; heavy ones, weight >= capacity, are carried by attachment).
+        self.item_arena = ti.field(ti.i32, M)
+        self.item_type = ti.field(ti.i32, M)  # bc.OBJ_FOOD or bc.OBJ_DEBRIS
+        self.item_weight = ti.field(ti.f32, M)
+        self.item_weight_fx = ti.field(ti.i32, M)
+        self.item_x = ti.field(ti.f32, M)
+        self.item_y = ti.field(ti.f32, M)
+        self.item_carrier = ti.field(ti.i32, M)  # single carrier, or -1
+        self.item_claim = ti.field(ti.i32, M)  # lowest claim priority this step (atomic_min)
+        self.item_attached = ti.field(ti.i32, M)  # agents attached (heavy items), as of the last resolve
+        self.item_credited = ti.field(ti.i32, M)  # 1 once the item reached its goal (credited once)
+        self.item_delivered_step = ti.field(ti.i32, M)  # step a heavy item reached a hub, else -1
+        self.item_home = ti.field(ti.i32, M)  # home hub (static id): the boundary is measured from it
+        # Heavy items: their ids, and integer accumulators (sums independent of thread order).
+        H = M if d.heavy_possible else 1
+        self.n_heavy = ti.field(ti.i32, ())
+        self.heavy_ids = ti.field(ti.i32, H)
+        self.acc_n = ti.field(ti.i32, H)  # indexed by item id
+        self.acc_cos = ti.field(ti.i32, H)
+        self.acc_sin = ti.field(ti.i32, H)
+
+        # Static objects (shared by all arenas).
+        self.static_type = ti.field(ti.i32, S)  # bc.OBJ_HUB, OBJ_SITES, OBJ_OBSTACLES
+        self.static_x = ti.field(ti.f32, S)
+        self.static_y = ti.field(ti.f32, S)
+        self.static_radius = ti.field(ti.f32, S)
+        self.static_anchor_x = ti.field(ti.f32, S)  # centre of the (clipped) cell holding the centre
+        self.static_anchor_y = ti.field(ti.f32, S)
+
+        # Arenas.
+        self.arena_seed = ti.field(ti.i32, K)
+        self.arena_key = ti.field(ti.u32, K)  # this step's hash prefix of (seed, 0, step)
+        self.arena_score_fx = ti.field(ti.i32, K)
+        self.arena_total_fx = ti.field(ti.i32, K)
+        self.any_signal = ti.field(ti.i32, ())  # 1 once some agent broadcasts
+        self.arena_items_dirty = ti.field(ti.i32, K)  # 1: an item of the arena changed cell this step
+
+    # ---- small helpers shared by every module ------------------------------------------------
+
+    @ti.func
+    def arena_of(self, a):
+        """Arena of agent ``a`` (from the layout; equal to agent_arena[a])."""
+        return a // self.A
+
+    @ti.func
+    def local_agent(self, a):
+        return a % self.A
+
+    @ti.func
+    def local_item(self, i):
+        return i % self.I
+
+    @ti.func
+    def is_heavy(self, i):
+        return self.item_weight_fx[i] >= self.capacity_fx
+
+    @ti.func
+    def memory_slot(self, obj):
+        """Memory slot of a static object type, or -1."""
+        s = -1
+        if obj == bc.OBJ_HUB:
+            s = MEM_HUB
+        elif obj == bc.OBJ_SITES:
+            s = MEM_SITES
+        elif obj == bc.OBJ_OBSTACLES:
+            s = MEM_OBSTACLES
+        return s
+
+    @ti.func
+    def type_column(self, obj):
+        """Per-cell count column of an item type, or -1."""
+        t = -1
+        if obj == bc.OBJ_FOOD:
+            t = T_FOOD
+        elif obj == bc.OBJ_DEBRIS:
+            t = T_DEBRIS
+        return t
+
+    @ti.func
+    def keep_inside(self, x, y):
+        """(x, y, bounced): a point that left the world is put back 2 units inside (SPEC 3)."""
+        bounced = 0
+        if x < self.x_min:
+            x = self.x_min + 2.0
+            bounced = 1
+        elif x >= self.x_max:
+            x = self.x_max - 2.0
+            bounced = 1
+        if y < self.y_min:
+            y = self.y_min + 2.0
+            bounced = 1
+        elif y >= self.y_max:
+            y = self.y_max - 2.0
+            bounced = 1
+        return x, y, bounced
+
+    # ---- per-step random keys ------------------------------------------------------------------
+
+    @ti.func
+    def prepare_loop(self, step):
+        """arena_key[k] := the (seed, 0, step) prefix of the hash chain (a loop over arenas,
+        run before the tick): a draw keyed by (seed, 0, step, agent, purpose) then costs two
+        rounds instead of five, and gives the same bits as ``rng.hash5``."""
+        ti.loop_config(serialize=self.SERIAL)
+        for k in range(self.K):
+            self.arena_key[k] = rng.hash_prefix(self.arena_seed[k], 0, step)
+
+    @ti.func
+    def draw(self, a, purpose):
+        """``rng.hash5(seed, 0, step, local agent, purpose)`` of agent ``a`` this step."""
+        return rng.hash_suffix(self.arena_key[self.arena_of(a)], self.local_agent(a), purpose)
+
+    @ti.func
+    def claim_priority(self, a):
+        """This step's claim priority of agent ``a``: a rotation of its arena-local index.
+
+        Unique within the arena (the lower wins a contested claim), the same for all claims of
+        the agent in one step, and rotated every step so that no agent always wins.
+        """
+        off = ti.cast(rng.hash_suffix(self.arena_key[self.arena_of(a)], 0, rng.PURPOSE_PRIORITY) % ti.u32(self.A), ti.i32)
+        return (self.local_agent(a) + off) % self.A
+
+    @ti.func
+    def sync_carried_loop(self):
+        """Bring single-carried items to their carrier's position."""
+        for i in range(self.M):
+            c = self.item_carrier[i]
+            if c >= 0:
+                self.item_x[i] = self.agent_x[c]
+                self.item_y[i] = self.agent_y[c]
+
+    @ti.kernel
+    def sync_carried(self):
+        self.sync_carried_loop()
+
+    # ---- host uploads (one kernel each, instead of one small kernel per field) ---------------
+
+    @ti.kernel
+    def load_agents(
+        self,
+        x: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        y: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        hx: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        hy: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        home: ti.types.ndarray(dtype=ti.i32, ndim=1),
+    ):
+        """Place agents (positions, headings, home hub) with empty hands and fresh state."""
+        for a in range(self.N):
+            self.agent_arena[a] = a // self.A
+            self.agent_x[a] = x[a]
+            self.agent_y[a] = y[a]
+            self.agent_hx[a] = hx[a]
+            self.agent_hy[a] = hy[a]
+            self.agent_memory[a, 0] = home[a]
+            for k in ti.static(range(1, N_MEM)):
+                self.agent_memory[a, k] = NO_ID
+            self.agent_ncarry[a] = 0
+            self.agent_pending[a] = 0
+            self.agent_carried_fx[a] = 0
+            self.agent_attached[a] = NO_ID
+            self.agent_signal[a] = NO_ID
+            self.agent_signal_next[a] = NO_ID
+            self.agent_flags[a] = 0
+            self.agent_nclaims[a] = 0
+            self.agent_cue_cell[a] = NO_ID
+            self.agent_cue_object[a] = NO_ID
+            for k in range(self.MAXC):
+                self.agent_carry[a, k] = NO_ID
+                self.agent_claims[a, k] = NO_ID
+
+    @ti.kernel
+    def load_items(
+        self,
+        itype: ti.types.ndarray(dtype=ti.i32, ndim=1),
+        w: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        wfx: ti.types.ndarray(dtype=ti.i32, ndim=1),
+        x: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        y: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        home: ti.types.ndarray(dtype=ti.i32, ndim=1),
+        heavy: ti.types.ndarray(dtype=ti.i32, ndim=1),
+        n_heavy: ti.i32,
+    ):
+        """Place items (type, weight, position, home hub), all lying free and uncredited."""
+        for i in range(self.M):
+            self.item_arena[i] = i // self.I
+            self.item_type[i] = itype[i]
+            self.item_weight[i] = w[i]
+            self.item_weight_fx[i] = wfx[i]
+            self.item_x[i] = x[i]
+            self.item_y[i] = y[i]
+            self.item_home[i] = home[i]
+            self.item_carrier[i] = NO_ID
+            self.item_claim[i] = CLAIM_NONE
+            self.item_attached[i] = 0
+            self.item_credited[i] = 0
+            self.item_delivered_step[i] = -1
+        for j in range(self.heavy_ids.shape[0]):
+            self.acc_n[j] = 0
+            self.acc_cos[j] = 0
+            self.acc_sin[j] = 0
+            self.heavy_ids[j] = NO_ID
+        for j in range(n_heavy):
+            self.heavy_ids[j] = heavy[j]
+        self.n_heavy[None] = n_heavy
+        self.any_signal[None] = 0
+
+    @ti.kernel
+    def load_arenas(self, seed: ti.types.ndarray(dtype=ti.i32, ndim=1), total: ti.types.ndarray(dtype=ti.i32, ndim=1)):
+        for k in range(self.K):
+            self.arena_seed[k] = seed[k]
+            self.arena_total_fx[k] = total[k]
+            self.arena_items_dirty[k] = 1
+
+    @ti.kernel
+    def load_static(
+        self,
+        stype: ti.types.ndarray(dtype=ti.i32, ndim=1),
+        x: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        y: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        r: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        ax: ti.types.ndarray(dtype=ti.f32, ndim=1),
+        ay: ti.types.ndarray(dtype=ti.f32, ndim=1),
+    ):
+        for k in range(self.S):
+            self.static_type[k] = stype[k]
+            self.static_x[k] = x[k]
+            self.static_y[k] = y[k]
+            self.static_radius[k] = r[k]
+            self.static_anchor_x[k] = ax[k]
+            self.static_anchor_y[k] = ay[k]

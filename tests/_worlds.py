@@ -1,0 +1,188 @@
+"""Shared small worlds for the world tests (built once per test session: each World compiles
+its kernels, so tests reuse a few of them and reset their state instead of building more).
+
+The *lab* world: 2 arenas of one 60 x 60 tile (6 x 6 cells of 10, x and y in [-30, 30)),
+8 agents per arena and, per arena, 6 food (weight 5), 2 heavy food (weight 12) and 4 debris
+(weight 2). Static objects (ids): 0 hub at (0, 0) r 10 -> cell (3, 3), anchor (5, 5);
+1 site at (-25, -25) r 10 -> cell (0, 0); 2 obstacle at (25, -25) r 15 -> cells x 4..5,
+y 0..1, anchor (25, -25). Debris boundary 20.
+
+Agent ids: arena 0 has agents 0..7, arena 1 agents 8..15; items of arena 0 are 0..11
+(food 0..5, heavy 6..7, debris 8..11), arena 1 items 12..23.
+"""
+
+import functools
+
+import numpy as np
+
+from kernels import bytecode as bc
+
+LAB = {
+    "task": "foraging",
+    "seed": 11,
+    "world": {
+        "size": [60, 60],
+        "hubs": [{"position": [0, 0], "radius": 10}],
+        "sites": [{"position": [-25, -25], "radius": 10}],
+        "obstacles": [{"position": [25, -25], "radius": 15}],
+        "items": [
+            {"type": "food", "count": 6, "weight": 5, "placement": "site"},
+            {"type": "food", "count": 2, "weight": 12, "placement": "site"},
+            {"type": "debris", "count": 4, "weight": 2, "placement": "hub", "spread": 3},
+        ],
+        "boundary": 20,
+    },
+    "agents": {"count": 8},
+}
+AGENT_PARK = (-25.0, 25.0)  # cell (0, 5): nothing static there
+ITEM_PARK = (25.0, 25.0)  # cell (5, 5)
+HUB, SITE, OBSTACLE = 0, 1, 2
+FOOD = list(range(0, 6))
+HEAVY = [6, 7]
+DEBRIS = list(range(8, 12))
+ARENA1 = 8  # first agent of arena 1
+ITEMS1 = 12  # first item of arena 1
+
+
+def lab_config(**overrides):
+    from gebt.config import config_from_dict
+
+    return config_from_dict(LAB, [f"{k}={v}" for k, v in overrides.items()])
+
+
+@functools.lru_cache(maxsize=None)
+def lab_world():
+    from gebt.world import World
+
+    return World(lab_config(), runs=[0, 1])
+
+
+def fresh_lab():
+    """The lab world with every agent parked at AGENT_PARK (heading +x) and every item at
+    ITEM_PARK, nothing carried, memory = home hub only, step 0."""
+    w = lab_world()
+    w.place()
+    s = w.state
+    n, m = w.n_agents, w.n_items
+    s.agent_x.from_numpy(np.full(n, AGENT_PARK[0], np.float32))
+    s.agent_y.from_numpy(np.full(n, AGENT_PARK[1], np.float32))
+    s.agent_hx.from_numpy(np.ones(n, np.float32))
+    s.agent_hy.from_numpy(np.zeros(n, np.float32))
+    s.item_x.from_numpy(np.full(m, ITEM_PARK[0], np.float32))
+    s.item_y.from_numpy(np.full(m, ITEM_PARK[1], np.float32))
+    s.item_credited.fill(0)
+    settle(w)
+    w.fitness.reset_all()
+    return w
+
+
+def settle(w):
+    """Recompute cells and cell lists after editing positions from the host."""
+    w.resolver.settle()
+
+
+def put_agent(w, a, x, y, hx=1.0, hy=0.0):
+    s = w.state
+    s.agent_x[a] = x
+    s.agent_y[a] = y
+    s.agent_hx[a] = hx
+    s.agent_hy[a] = hy
+
+
+def put_item(w, i, x, y):
+    w.state.item_x[i] = x
+    w.state.item_y[i] = y
+
+
+def probe(w, agents, behaviour, obj=None, step=0, ordinal=0):
+    """Run one leaf for ``agents`` (all in one parallel launch); their statuses as a list."""
+    mask = np.zeros(w.n_agents, np.int32)
+    mask[list(agents)] = 1
+    w.behaviours.probe_mask.from_numpy(mask)
+    w.behaviours.probe_status.fill(-1)
+    b = bc.BEHAVIOUR_ID[behaviour]
+    o = bc.OBJECT_ID[obj] if obj is not None else bc.OBJ_NONE
+    w.behaviours.probe(b, o, ordinal, step)
+    st = w.behaviours.probe_status.to_numpy()
+    return [int(st[a]) for a in agents]
+
+
+def resolve(w, step=0):
+    """Resolve the claims of the probes of ``step`` (and bin for the next)."""
+    w.resolver.post_step(step)
+
+
+S, F = bc.SUCCESS, bc.FAILURE
+
+
+def _c(b, o=None, inv=False):
+    return {"type": "condition", "behavior": b, "object": o, "invert": inv}
+
+
+def _a(b, o=None):
+    return {"type": "action", "behavior": b, "object": o, "invert": False}
+
+
+def _seq(*c):
+    return {"type": "sequence", "children": list(c)}
+
+
+# A tree that exercises every behaviour in the lab world: picking, dropping, attaching,
+# detaching, cues and signals, with exploration in between.
+STRESS_TREE = {"type": "selector", "children": [
+    _seq(_c("IsCarrying", "Food"), _c("IsDropable", "Hub"), _a("CompositeDrop", "Food")),
+    _seq(_c("IsCarrying", "Debris"), _c("NeighbourObjects", "Obstacles"), _a("CompositeDrop", "Debris")),
+    _seq(_c("IsInPartialAttached", "Food"), _c("NeighbourObjects", "Hub"), _a("CompositeDropPartial", "Food")),
+    _seq(_c("IsInPartialAttached", "Food"), _a("MoveTowards", "Hub")),
+    _seq(_c("NeighbourObjects", "Food"), _a("CompositeMultipleCarry", "Food"), _a("MoveTowards", "Hub")),
+    _seq(_c("NeighbourObjects", "Food"), _a("CompositeSingleCarry", "Food"), _a("Explore")),
+    _seq(_c("NeighbourObjects", "Debris"), _a("CompositeSingleCarry", "Debris"), _a("CompositeSingleCarry", "Debris")),
+    _seq(_c("NeighbourObjects", "Sites"), _a("CompositeDropCue", "Sites"), _a("CompositeSendSignal", "Sites")),
+    _seq(_c("IsVisitedBefore", "Obstacles"), _c("IsCarrying", "Debris"), _a("MoveTowards", "Obstacles")),
+    _seq(_c("IsCarrying", "Food"), _a("MoveTowards", "Hub")),
+    _seq(_a("CompositePickCue", "Cue"), _a("CompositeReceiveSignal", "Signal"), _a("MoveAway", "Hub")),
+    _seq(_c("NeighbourObjects"), _c("IsVisitedBefore", "Sites", True), _a("Explore"), _a("Explore")),
+    _a("Explore"),
+]}
+
+
+def stress_trees(n_random=24, seed=5):
+    """STRESS_TREE plus random trees (random behaviours and objects), as a list of trees."""
+    from gebt.tree import from_json, random_forest
+
+    forest = random_forest(np.random.default_rng(seed), n_random, max_depth=5, node_range=(3, 30))
+    return [from_json(STRESS_TREE)] + forest.trees()
+
+
+def pair_counter(world, r=0):
+    """An ``extra`` for ``World.set_extra``: per step, each agent counts the agents sharing a
+    cell with it within ``r`` cells (the genome exchange's neighbour query), into
+    ``counter.pairs`` (this step) and ``counter.total`` (summed over steps)."""
+    import taichi as ti
+
+    @ti.data_oriented
+    class PairCounter:
+        def __init__(self, w, r):
+            self.f = w.field
+            self.N = w.n_agents
+            self.r = r
+            self.pairs = ti.field(ti.i32, self.N)
+            self.total = ti.field(ti.i32, self.N)
+
+        @ti.func
+        def loops(self, step):
+            for a in range(self.N):
+                c = self.f.agent_cell[a]
+                n = 0
+                for dy in ti.static(range(-self.r, self.r + 1)):
+                    for dx in ti.static(range(-self.r, self.r + 1)):
+                        nb = self.f.neighbour_cell(c, dx, dy)
+                        if nb >= 0:
+                            start, end = self.f.agent_span(nb)
+                            for k in range(start, end):
+                                if self.f.cell_agents[k] != a:
+                                    n += 1
+                self.pairs[a] = n
+                self.total[a] += n
+
+    return PairCounter(world, r)

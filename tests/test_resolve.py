@@ -1,0 +1,186 @@
+"""Claims -> grants by the deterministic priority, heavy-object motion, credit, isolation."""
+
+import math
+
+import numpy as np
+import pytest
+
+from _worlds import ARENA1, DEBRIS, FOOD, HEAVY, ITEMS1, F, S, fresh_lab, probe, put_agent, put_item, resolve, settle
+from kernels import rng
+
+
+@pytest.fixture
+def w(ti_cpu):
+    return fresh_lab()
+
+
+def priority(w, a, step):
+    """The claim priority, computed independently on the host (docs/WORLD.md)."""
+    A = w.dims.agents_per_arena
+    arena = a // A
+    seed = int(w.arena_seeds[arena])
+    off = int(rng.hash5_np(seed, 0, step, 0, rng.PURPOSE_PRIORITY)) % A
+    return (a % A + off) % A
+
+
+def test_contested_item_goes_to_the_lowest_priority(w):
+    put_item(w, FOOD[0], -15, 15)
+    agents = [0, 3, 5, 6]
+    for a in agents:
+        put_agent(w, a, -14, 14)
+    settle(w)
+    for step in (0, 1, 2, 3):
+        assert probe(w, agents, "CompositeSingleCarry", "Food", step) == [S] * 4  # every claim is made
+        resolve(w, step)
+        holders = [a for a in agents if int(w.state.agent_ncarry[a]) == 1]
+        expected = min(agents, key=lambda a: priority(w, a, step))
+        assert holders == [expected] and int(w.state.item_carrier[FOOD[0]]) == expected
+        losers = [a for a in agents if a != expected]
+        assert all(int(w.state.agent_carried_fx[a]) == 0 for a in losers)
+        assert w.invariants.check() == []
+        # Put it back for the next round.
+        probe(w, [expected], "CompositeDrop", "Food", step)
+        resolve(w, step)
+        settle(w)
+    # The rotation changes the winner from step to step.
+    winners = {min(agents, key=lambda a: priority(w, a, s)) for s in range(20)}
+    assert len(winners) > 1
+
+
+def test_many_claimants_many_items_no_duplicates(w):
+    for i in FOOD + DEBRIS:
+        put_item(w, i, 5, -15)
+    for a in range(8):
+        put_agent(w, a, 5, -15)
+    settle(w)
+    for step in range(6):
+        probe(w, range(8), "CompositeSingleCarry", "Debris", step)
+        resolve(w, step)
+        assert w.invariants.check() == []
+    carriers = w.state.item_carrier.to_numpy()[DEBRIS]
+    assert (carriers >= 0).all()  # 4 debris, 8 agents, 6 rounds: all taken
+    slots = w.state.agent_carry.to_numpy()[:8]
+    held = [(a, i) for a in range(8) for i in slots[a, : int(w.state.agent_ncarry[a])]]
+    assert sorted(i for _, i in held) == sorted(DEBRIS)  # each item held by exactly one agent
+    assert all(carriers[DEBRIS.index(i)] == a for a, i in held)
+
+
+def test_claims_never_cross_arenas(w):
+    put_item(w, FOOD[0], -15, 15)
+    put_agent(w, ARENA1, -15, 15)  # arena 1 agent where arena 0's food lies
+    put_item(w, ITEMS1 + FOOD[0], 15, -5)
+    put_agent(w, 0, 15, -5)  # arena 0 agent where arena 1's food lies
+    settle(w)
+    assert probe(w, [0, ARENA1], "CompositeSingleCarry", "Food") == [F, F]
+
+
+def test_a_lone_agent_cannot_move_a_heavy_object(w):
+    put_item(w, HEAVY[0], -5, 15)
+    put_agent(w, 0, -5, 15, hx=0.0, hy=-1.0)
+    settle(w)
+    probe(w, [0], "CompositeMultipleCarry", "Food")
+    for step in range(5):
+        resolve(w, step)
+        probe(w, [0], "MoveTowards", "Hub", step + 1)  # steers only
+    assert (float(w.state.item_x[HEAVY[0]]), float(w.state.item_y[HEAVY[0]])) == (-5.0, 15.0)
+    assert (float(w.state.agent_x[0]), float(w.state.agent_y[0])) == (-5.0, 15.0)
+
+
+def test_heavy_object_moves_along_the_mean_heading(w):
+    put_item(w, HEAVY[1], -5, 15)
+    h = math.sqrt(0.5)
+    put_agent(w, 0, -5, 15, hx=1.0, hy=0.0)
+    put_agent(w, 1, -5, 15, hx=h, hy=h)
+    put_agent(w, 2, -5, 15, hx=0.0, hy=-1.0)
+    settle(w)
+    assert probe(w, [0, 1, 2], "CompositeMultipleCarry", "Food") == [S, S, S]
+    resolve(w)
+    # Direction of the summed unit vectors, speed 3 * 10 / (12 + 3 * 5).
+    vx, vy = 1 + h, h - 1
+    n = math.hypot(vx, vy)
+    speed = 30 / 27
+    expect = (-5 + speed * vx / n, 15 + speed * vy / n)
+    got = (float(w.state.item_x[HEAVY[1]]), float(w.state.item_y[HEAVY[1]]))
+    assert got == pytest.approx(expect, abs=1e-4)
+    for a in (0, 1, 2):
+        assert (float(w.state.agent_x[a]), float(w.state.agent_y[a])) == got
+    assert w.invariants.check() == []
+
+
+def test_transport_credit_goes_to_every_attached_agent_once(w):
+    put_item(w, HEAVY[0], -1, 5)
+    put_agent(w, 0, -1, 5)
+    put_agent(w, 1, -1, 5)
+    settle(w)
+    probe(w, [0, 1], "CompositeMultipleCarry", "Food")
+    step = 0
+    while float(w.state.item_x[HEAVY[0]]) < 0 and step < 20:
+        probe(w, [0, 1], "MoveTowards", "Hub", step)
+        resolve(w, step)
+        step += 1
+    task = w.fitness.task.to_numpy()
+    assert task[0] == task[1] == 12.0 and task[2] == 0.0
+    for _ in range(5):
+        probe(w, [0, 1], "MoveTowards", "Hub", step)
+        resolve(w, step)
+        step += 1
+    assert w.fitness.task.to_numpy()[0] == 12.0  # delivered once
+    assert w.fitness_numpy()[2][0] == pytest.approx(6.0)  # half of 12
+
+
+def test_cue_contention_one_cue_per_cell(w):
+    from kernels.world_state import MEM_OBSTACLES, MEM_SITES
+
+    for a in (0, 1, 2):
+        w.state.agent_memory[a, MEM_SITES] = 1
+        w.state.agent_memory[a, MEM_OBSTACLES] = 2
+        put_agent(w, a, 15 + a * 0.5, 15)
+    settle(w)
+    assert probe(w, [0, 1], "CompositeDropCue", "Sites") == [S, S]
+    assert probe(w, [2], "CompositeDropCue", "Obstacles") == [S]
+    resolve(w, 4)
+    winner = min((0, 1, 2), key=lambda a: priority(w, a, 4))
+    cell = int(w.field.agent_cell[0])
+    assert int(w.field.cell_cue[cell]) == (2 if winner == 2 else 1)
+    assert float(w.field.cell_cue_x[cell]) == pytest.approx(15 + winner * 0.5)
+
+
+def test_prospective_is_the_weight_carried_now(w):
+    put_item(w, DEBRIS[0], 15, -5)
+    put_item(w, DEBRIS[1], 15, -5)
+    put_agent(w, 4, 15, -5)
+    settle(w)
+    probe(w, [4], "CompositeSingleCarry", "Debris")
+    probe(w, [4], "CompositeSingleCarry", "Debris")
+    resolve(w)
+    assert w.fitness_numpy()[2][4] == pytest.approx(4.0)
+    probe(w, [4], "CompositeDrop", "Debris", 1)
+    resolve(w, 1)
+    assert w.fitness_numpy()[2][4] == pytest.approx(2.0)
+
+
+def test_exploration_counts_distinct_cells_and_resets_per_agent(w):
+    put_agent(w, 0, -25, 5, hx=1.0, hy=0.0)
+    put_agent(w, 1, -25, 5, hx=1.0, hy=0.0)
+    settle(w)
+    w.fitness.reset_all()
+    for step in range(10):
+        probe(w, [0], "MoveAway", "Sites", step)  # no site remembered: fails, no move
+        resolve(w, step)
+    assert w.fitness.explore.to_numpy()[0] == 1  # cell (0, 3), counted once
+    w.state.agent_memory[0, 1] = 1  # the site at (-25, -25): away is due north along x = -25
+    for step in range(10, 40):
+        probe(w, [0], "MoveAway", "Sites", step)
+        resolve(w, step)
+    # Cells (0, 3), (0, 4), (0, 5); at the border it is put back inside, it never leaves x = -25.
+    assert w.fitness.explore.to_numpy()[0] == 3
+    assert float(w.state.agent_y[0]) >= 20
+    w.fitness.reset(np.array([0]))  # a new generation starts in the cell it stands in
+    assert w.fitness.explore.to_numpy()[0] == 1 and w.fitness.explore.to_numpy()[1] == 1
+    w.state.agent_memory[0, 1] = -1
+    resolve(w, 40)
+    assert w.fitness.explore.to_numpy()[0] == 1
+    put_agent(w, 0, -25, -5)  # back into cell (0, 2), visited before the reset: counted again
+    for step in range(41, 46):
+        resolve(w, step)
+    assert w.fitness.explore.to_numpy()[0] == 2
