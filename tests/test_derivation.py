@@ -1,0 +1,38 @@
+import numpy as np
+import pytest
+
+from gebt import operators as ops
+from gebt.derivation import forest_from_batch
+from gebt.grammar import parse_grammar
+from gebt.mapper import map_batch
+from gebt.tree import Forest
+
+
+@pytest.mark.parametrize("grammar", ["bt", "sf", "ct", "nm"])
+def test_vectorised_trees_equal_the_parsed_phenotypes(grammar):
+    rng = np.random.default_rng(17)
+    codons, lengths, _ = ops.uniform_tree(rng, grammar, 1500)
+    batch = map_batch(grammar, codons, lengths)
+    forest, ok = forest_from_batch(batch)
+    assert ok.all()
+    ref = Forest.from_trees([batch.result(i).tree for i in range(len(batch))])
+    for name in Forest.__slots__:
+        assert np.array_equal(getattr(forest, name), getattr(ref, name)), name
+    forest.validate()
+
+
+def test_rows_that_are_not_a_tree_are_flagged():
+    g = parse_grammar(
+        "<s> ::= <t> | Sequence(Explore) Explore | Foo | IsCarrying Food | Explore invert\n"
+        "<t> ::= Selector(<t>) | IsCarrying Food invert\n"
+    )
+    genomes = [[0, 1], [0, 0, 1], [1], [2], [3], [4]]
+    batch = map_batch(g, genomes)
+    assert not batch.invalid.any()
+    forest, ok = forest_from_batch(batch)
+    # a leaf root, a selector root, two roots, an unknown word, a leaf, invert on an action
+    assert ok.tolist() == [True, True, False, False, True, False]
+    assert forest.n_trees == 3 and forest.sizes.tolist() == [1, 2, 1]
+    forest.validate()
+    for i in np.flatnonzero(~ok):
+        assert batch.result(int(i)).tree is None
