@@ -33,6 +33,7 @@ class BreedParams:
     elite_size: int = 1
     selection: str = "diversity"
     mutation_within_used: bool = False
+    crossover_within_used: bool = True
 
 
 @dataclasses.dataclass
@@ -88,6 +89,7 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params=Breed
         codons[prow, pa], lengths[prow, pa], used[prow, pa],
         codons[prow, pb], lengths[prow, pb], used[prow, pb],
         params.crossover_p,
+        within_used=params.crossover_within_used,
         max_width=params.max_length,
     )
     w = max(c0.shape[1], c1.shape[1])

@@ -22,8 +22,10 @@ class GenomePool:
         self.lengths = np.zeros(capacity, np.int16)
         self.used = np.zeros(capacity, np.int16)
         self.mask = np.zeros(capacity, np.int32)  # behaviour-name bits of the genome's tree
+        self.pheno = np.zeros(capacity, np.uint64)  # hash of the derivation (same tree, same hash)
+        self.tree_size = np.zeros(capacity, np.int16)  # nodes of the genome's behaviour tree
         self.alive = np.zeros(capacity, bool)
-        self._free = np.arange(capacity - 1, -1, -1, dtype=np.int64)  # a stack: pop from the end
+        self._free = np.arange(capacity - 1, -1, -1, dtype=np.int32)  # a stack: pop from the end
         self._n_free = capacity
 
     @property
@@ -35,9 +37,12 @@ class GenomePool:
         return self.capacity - self._n_free
 
     def nbytes(self):
-        return sum(a.nbytes for a in (self.codons, self.lengths, self.used, self.mask, self.alive, self._free))
+        return sum(a.nbytes for a in self._arrays() + (self._free,))
 
-    def add(self, codons, lengths, used, mask, live_ids=None):
+    def _arrays(self):
+        return (self.codons, self.lengths, self.used, self.mask, self.pheno, self.tree_size, self.alive)
+
+    def add(self, codons, lengths, used, mask, live_ids=None, pheno=0, size=0):
         """Store genomes (rows of ``codons`` up to ``lengths``); returns their new ids.
 
         ``live_ids`` is a callable returning every id still referenced (agents' current
@@ -50,7 +55,7 @@ class GenomePool:
             self.sweep(live_ids())
         if n > self._n_free:
             self._grow(max(self.capacity + n, self.capacity * 3 // 2))
-        ids = self._free[self._n_free - n : self._n_free][::-1].copy()
+        ids = self._free[self._n_free - n : self._n_free][::-1].astype(np.int64)
         self._n_free -= n
         width = min(codons.shape[1], self.max_length)
         self.codons[ids] = 0
@@ -58,6 +63,8 @@ class GenomePool:
         self.lengths[ids] = lengths
         self.used[ids] = used
         self.mask[ids] = mask
+        self.pheno[ids] = pheno
+        self.tree_size[ids] = size
         self.alive[ids] = True
         return ids
 
@@ -75,10 +82,10 @@ class GenomePool:
         return dead.size
 
     def _grow(self, capacity):
-        old = (self.codons, self.lengths, self.used, self.mask, self.alive)
+        old = self._arrays()
         n = len(self.alive)
         self._alloc(capacity)
-        for new, prev in zip((self.codons, self.lengths, self.used, self.mask, self.alive), old):
+        for new, prev in zip(self._arrays(), old):
             new[:n] = prev
         free = np.flatnonzero(~self.alive)[::-1]
         self._free[: free.size] = free
@@ -97,3 +104,18 @@ class GenomePool:
     def genome(self, gid):
         """One genome as a list of codons."""
         return self.codons[gid, : self.lengths[gid]].astype(np.int64).tolist()
+
+
+def row_hash(rows, lengths):
+    """64-bit hashes of integer rows up to their lengths (equal rows, equal hashes)."""
+    rows = np.asarray(rows)
+    w = rows.shape[1]
+    weights = np.random.default_rng(0x5EED).integers(1, 2**63, size=w + 1, dtype=np.uint64) | np.uint64(1)
+    keep = np.arange(w)[None, :] < np.asarray(lengths)[:, None]
+    vals = np.where(keep, rows.astype(np.int64) + 2, 0).astype(np.uint64)
+    with np.errstate(over="ignore"):
+        h = vals @ weights[:w] + np.asarray(lengths, np.uint64) * weights[w]
+        h ^= h >> np.uint64(29)
+        h *= np.uint64(0xBF58476D1CE4E5B9)
+        h ^= h >> np.uint64(32)
+    return h

@@ -1,0 +1,321 @@
+"""GEESE evolution: the swarm's decentralised loop of exchange and genetic steps (SPEC section 5).
+
+One simulation step is one kernel launch on the device (tick, resolve, account, bin and the
+genome exchange of :mod:`kernels.geese`, fused by ``World.set_extra``), then, only when some
+agents are listed, one genetic step on the host for all of them at once:
+
+    gather their repositories (one kernel) -> truncation, crossover, mutation, batched mapping
+    with its cache, selection by diversity (gebt.breed) -> new genomes into the pool ->
+    the adopted genomes' derivations -> one Forest -> compile -> one upload to the program store
+    -> adopt (one kernel: A_prev := A, repository cleared) -> reset O/E/P (one kernel)
+
+No Python loop runs over agents. Genomes live in a host pool and agents hold ids
+(:class:`gebt.pool.GenomePool`); unreferenced genomes are reclaimed by a sweep over the ids
+the device still holds. The host's random numbers come from one numpy Generator seeded by the
+config seed, consumed in step order over the sorted list of breeding agents, so the same seed
+repeats an evolution exactly, whatever the thread count.
+
+Triggers: ``repository`` (paper): an agent breeds when its repository holds ``trigger``
+genomes. ``geese2019`` (the 2019 code): an agent with fitness <= 0 after ``stall_steps`` (here: one that
+gained nothing, no task credit, nothing carried, not left the cell it started the generation
+in, since E counts that cell) adds ``stall_genomes`` random genomes and breeds; otherwise it breeds when its repository is full,
+more than ``min_generation_steps`` steps have passed and it delivered nothing with its
+current genome; an agent that has delivered never changes its genome.
+"""
+
+import math
+import time
+
+import numpy as np
+
+from gebt.breed import BreedParams, breed
+from gebt.derivation import forest_from_batch
+from gebt.grammar import load_grammar
+from gebt.mapper import Mapper
+from gebt.operators import uniform_tree
+from gebt.pool import GenomePool, row_hash
+
+RECORD_KEYS = ("step", "task_score", "mean_fitness", "best_fitness", "genetic_steps", "exchanges",
+               "distinct_phenotypes", "mean_tree_size")
+
+
+def breed_params(cfg):
+    ge = cfg.ge
+    return BreedParams(
+        children=ge.children,
+        crossover_p=ge.crossover_p,
+        mutation_p=ge.mutation_p,
+        codon_max=ge.codon_max,
+        max_length=ge.max_genome_length,
+        max_depth=ge.max_depth,
+        parent_fraction=ge.parent_fraction,
+        elite_size=max(1, ge.elite_size),
+        selection=ge.genome_selection,
+        mutation_within_used=getattr(ge, "mutation_within_used", False),
+        crossover_within_used=ge.crossover_within_used,
+    )
+
+
+class Evolution:
+    """K independent evolutions (one per arena) stepped together.
+
+    Args:
+        cfg: a :class:`gebt.config.Config`
+        arenas: number of arenas (default ``cfg.arenas``)
+        seed: master seed (default ``cfg.seed``)
+        binning: force one cell-sort implementation (tests; see :class:`gebt.world.World`)
+    """
+
+    def __init__(self, cfg, arenas=None, seed=None, binning=None):
+        from gebt.store import ProgramStore
+        from gebt.world import World, init_taichi
+        from kernels.geese import Geese
+
+        init_taichi(cfg.arch, cfg.threads)
+        self.cfg = cfg
+        self.seed = cfg.seed if seed is None else int(seed)
+        ge = cfg.ge
+        self.grammar = load_grammar(ge.grammar)
+        self.mapper = Mapper(self.grammar, ge.max_depth, ge.max_wraps)
+        self.params = breed_params(cfg)
+        self.rng = np.random.default_rng([self.seed, 0x6E55E])
+        K = int(arenas or cfg.arenas)
+        per_tile = cfg.evolution_agents()
+        tiles = cfg.world.tiles[0] * cfg.world.tiles[1]
+        self.agents_per_arena = per_tile * tiles
+        n = K * self.agents_per_arena
+        # 32 words (16 nodes) a agent to start with; the store grows if trees grow.
+        self.store = ProgramStore(n, capacity_words=32 * n)
+        self.world = World(cfg, runs=range(K), phase="evolution", seed=self.seed, programs=self.store.programs,
+                           binning=binning)
+        self.n_agents = self.world.n_agents
+        self.trigger = ge.trigger if ge.trigger is not None else max(1, self.agents_per_arena // 10)
+        self.rule_2019 = ge.trigger_rule == "geese2019"
+        self.geese = Geese(self.world.state, self.world.field, self.world.fitness, repo_size=self.trigger,
+                           exchange_range=cfg.world.exchange_range)
+        f = cfg.fitness
+        self.geese.configure(f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, self.trigger,
+                             self.seed, rule_2019=self.rule_2019, stall_steps=ge.stall_steps,
+                             min_generation_steps=ge.min_generation_steps)
+        self.world.set_extra(self.geese)
+        # Current genomes plus a quarter for repository references to older ones; a sweep
+        # reclaims unreferenced genomes and the pool grows only if that is not enough.
+        self.pool = GenomePool(max(1024, self.n_agents + self.n_agents // 4), max_length=ge.max_genome_length)
+        self.genetic_steps = 0
+        self.history = []
+        self.host_seconds = 0.0
+        self.device_seconds = 0.0
+        self._seed_population()
+
+    # -- the population ----------------------------------------------------------------------
+
+    def _random_genomes(self, n):
+        ge = self.cfg.ge
+        return uniform_tree(self.rng, self.grammar, n, max_depth=ge.max_depth, codon_max=ge.codon_max,
+                            max_length=ge.max_genome_length)
+
+    def _seed_population(self):
+        codons, lengths, _ = self._random_genomes(self.n_agents)
+        ids = self._store_genomes(codons, lengths)
+        agents = np.arange(self.n_agents)
+        self._load_programs(agents, ids)
+        self.geese.start(ids.astype(np.int32), self.world.step_index)
+
+    def _store_genomes(self, codons, lengths):
+        """Map and store genomes (all valid); returns their pool ids."""
+        mapped = self.mapper.map_batch(codons, lengths)
+        if mapped.invalid.any():
+            raise AssertionError("storing an invalid genome")
+        forest, ok = forest_from_batch(mapped)
+        if not ok.all():
+            raise ValueError(f"grammar {self.grammar.name} derives phenotypes that are not behaviour trees")
+        return self.pool.add(codons, lengths, mapped.used_codons, mapped.behaviour_mask, live_ids=self._live_ids,
+                             pheno=row_hash(mapped.derivations, mapped.used_codons), size=forest.sizes)
+
+    def _live_ids(self):
+        out = np.empty(self.n_agents * (self.trigger + 1), np.int32)
+        n = self.geese.live_ids(out)
+        return np.unique(out[:n])
+
+    def _load_programs(self, agents, ids):
+        codons, lengths, _, _ = self.pool.get(ids)
+        mapped = self.mapper.map_batch(codons, lengths)
+        forest, _ = forest_from_batch(mapped)
+        self.store.set_programs(agents, forest)
+
+    # -- stepping ----------------------------------------------------------------------------
+
+    def step(self):
+        t0 = time.perf_counter()
+        self.world.step()
+        n = self.geese.n_flagged[None]
+        t1 = time.perf_counter()
+        self.device_seconds += t1 - t0
+        if n:
+            self._genetic_step(n)
+            self.host_seconds += time.perf_counter() - t1
+
+    def run(self, steps, record_every=None, progress=None):
+        every = int(record_every or self.cfg.record_every)
+        if not self.history:
+            self.record()
+        for _ in range(int(steps)):
+            self.step()
+            if self.world.step_index % every == 0:
+                self.record()
+            if progress is not None:
+                progress.update(1)
+        return self.history
+
+    def _genetic_step(self, n):
+        g = self.geese
+        step = self.world.step_index
+        ids = np.empty(n, np.int32)
+        kind = np.empty(n, np.int32)
+        g.flagged_list(ids, kind, n)
+        order = np.argsort(ids, kind="stable")
+        ids, kind = ids[order], kind[order]
+        R = self.trigger
+        cand_id = np.empty((n, R + 1), np.int32)
+        cand_fit = np.empty((n, R + 1), np.float32)
+        cand_n = np.empty(n, np.int32)
+        g.gather(ids, n, cand_id, cand_fit, cand_n)
+        cols = np.arange(R + 1)[None, :]
+        valid = (cols < cand_n[:, None]) | (cols == R)
+        codons, lengths, used, mask = self.pool.get(np.where(valid, cand_id, 0))
+        fitness = cand_fit.astype(np.float64)
+        stalled = np.flatnonzero(kind == 2)
+        if self.rule_2019 and stalled.size:
+            codons, lengths, used, mask, fitness, valid = self._add_random(stalled, codons, lengths, used, mask,
+                                                                         fitness, valid)
+        res = breed(self.rng, codons, lengths, used, fitness, valid, mask, self.mapper, self.params)
+        adopted = np.where(res.from_child, -1, cand_id[np.arange(n), np.clip(res.candidate, 0, R)]).astype(np.int64)
+        # A stalled agent may adopt one of its random genomes: store those like children.
+        extra = res.from_child | (~res.from_child & (res.candidate > R))
+        if extra.any():
+            rows = np.flatnonzero(extra)
+            cod = np.where(res.from_child[rows, None], _pad(res.child_codons[rows], codons.shape[2]),
+                           codons[rows, np.clip(res.candidate[rows], 0, codons.shape[1] - 1)])
+            ln = np.where(res.from_child[rows], res.child_lengths[rows], lengths[rows, np.clip(res.candidate[rows], 0, codons.shape[1] - 1)])
+            adopted[rows] = self._store_genomes(cod, ln)
+        self._load_programs(ids, adopted)
+        g.adopt(ids, adopted.astype(np.int32), n, step)
+        self.world.fitness.reset(ids)
+        self.genetic_steps += n
+
+    def _add_random(self, rows, codons, lengths, used, mask, fitness, valid):
+        s = self.cfg.ge.stall_genomes
+        n, m, w = codons.shape
+        rc, rl, ru = self._random_genomes(rows.size * s)
+        rmask = self.mapper.map_batch(rc, rl).behaviour_mask
+        w2 = max(w, rc.shape[1])
+        out = np.zeros((n, m + s, w2), np.int64)
+        out[:, :m, :w] = codons
+        out[rows, m:, : rc.shape[1]] = rc.reshape(rows.size, s, -1)
+
+        def widen(a, fill, new):
+            b = np.full((n, m + s), fill, a.dtype)
+            b[:, :m] = a
+            b[rows, m:] = new.reshape(rows.size, s)
+            return b
+
+        return (out, widen(lengths, 0, rl), widen(used, 0, ru), widen(mask, 0, rmask),
+                widen(fitness, 0.0, np.zeros(rows.size * s)), widen(valid, False, np.ones(rows.size * s, bool)))
+
+    # -- records ---------------------------------------------------------------------------------
+
+    def fitness(self):
+        out = np.empty(self.n_agents, np.float32)
+        self.geese.fitness_all(out)
+        return out
+
+    def genomes(self):
+        return self.geese.genome.to_numpy()[: self.n_agents]
+
+    def record(self):
+        fit = self.fitness()
+        ids = self.genomes()
+        scores = self.world.scores()
+        rec = {
+            "step": int(self.world.step_index),
+            "task_score": float(np.mean(scores)),
+            "mean_fitness": float(fit.mean()),
+            "best_fitness": float(fit.max()),
+            "genetic_steps": int(self.genetic_steps),
+            "exchanges": int(self.geese.exchanges[None]),
+            "distinct_phenotypes": int(np.unique(self.pool.pheno[ids]).size),
+            "mean_tree_size": float(self.pool.tree_size[ids].mean()),
+        }
+        if len(scores) > 1:
+            rec["arena_task_scores"] = [float(s) for s in scores]
+        self.history.append(rec)
+        return rec
+
+    # -- sampling (SPEC section 6) ---------------------------------------------------------------
+
+    def sample(self, method=None, fraction=None):
+        """Per arena, the sampled trees (canonical JSON), best first: the single best agent's
+        tree (``best``) or the best ceil(f N) agents' trees (``top``)."""
+        method = method or self.cfg.sampling.method
+        fraction = self.cfg.sampling.fraction if fraction is None else fraction
+        fit = self.fitness()
+        ids = self.genomes()
+        A = self.agents_per_arena
+        count = 1 if method == "best" else max(1, math.ceil(fraction * A))
+        out = []
+        for k in range(self.world.n_arenas):
+            f = fit[k * A:(k + 1) * A]
+            order = np.lexsort((np.arange(A), -f.astype(np.float64)))[:count]
+            trees = [self.mapper.map(self.pool.genome(int(ids[k * A + i]))).tree for i in order]
+            out.append({"trees": trees, "fitness": [float(f[i]) for i in order],
+                        "genomes": [self.pool.genome(int(ids[k * A + i])) for i in order]})
+        return out
+
+    def bytes_per_agent(self):
+        """All arrays of the evolution (device fields and host arrays) per agent."""
+        return memory_bytes(self) / self.n_agents
+
+
+def _pad(a, width):
+    if a.shape[1] >= width:
+        return a[:, :width]
+    return np.pad(a, ((0, 0), (0, width - a.shape[1])))
+
+
+def memory_bytes(evo):
+    """Bytes of every Taichi field and host array an evolution holds."""
+    import taichi as ti
+
+    seen, total = set(), 0
+
+    def visit(obj, depth=0):
+        nonlocal total
+        if id(obj) in seen or depth > 3:
+            return
+        seen.add(id(obj))
+        if isinstance(obj, ti.Field) or type(obj).__name__ in ("ScalarField", "MatrixField"):
+            shape = obj.shape
+            size = int(np.prod(shape)) if shape else 1
+            total += size * _dtype_bytes(obj.dtype) * (obj.n * obj.m if hasattr(obj, "n") else 1)
+            return
+        if isinstance(obj, np.ndarray):
+            total += obj.nbytes
+            return
+        if isinstance(obj, (list, tuple)):
+            for x in obj:
+                visit(x, depth + 1)
+            return
+        if hasattr(obj, "__dict__") and type(obj).__module__.split(".")[0] in ("gebt", "kernels"):
+            for v in vars(obj).values():
+                visit(v, depth + 1)
+
+    for part in (evo.world, evo.geese, evo.store, evo.pool):
+        visit(part)
+    return total
+
+
+def _dtype_bytes(dtype):
+    import taichi as ti
+
+    table = {ti.i8: 1, ti.u8: 1, ti.i16: 2, ti.u16: 2, ti.i32: 4, ti.u32: 4, ti.f32: 4, ti.i64: 8, ti.u64: 8, ti.f64: 8}
+    return table.get(dtype, 4)

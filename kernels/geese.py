@@ -1,0 +1,239 @@
+"""GEESE on the device: genomes by reference, repositories, and the genome exchange kernel.
+
+Per agent (struct of arrays):
+
+``genome[a]``            id of the agent's current genome in the host's genome pool
+``fit_prev[a]``          A_prev: the agent's fitness at the end of its previous generation
+``generation[a]``        genetic steps the agent has run
+``gen_start[a]``         the step its current generation began
+``repo_id[a, r]``        repository: genome ids received this generation ...
+``repo_fit[a, r]``       ... with the fitness their senders had when they sent them ...
+``repo_sender[a, r]``    ... and the senders (a sender enters once per receiver generation)
+``repo_n[a]``            entries in use
+
+Fitness (SPEC section 5, paper Eq. 1) is computed where it is needed, from the accounting of
+:mod:`kernels.fitness`: ``A = beta * A_prev + wO * O + wE * E + wP * P``.
+
+Exchange (one launch a step, after the world's step has binned the agents): every agent whose
+repository has room receives from the agents sharing its cell (or within ``exchange_range``
+cells, same arena), each sender at most once per generation. When more senders are at hand
+than free slots, the receiver takes those with the lowest priority hash of (seed, step,
+receiver, sender): the result never depends on the order of ids within a cell, which the
+binning does not fix. Each agent writes only its own repository, so the kernel has no races.
+Agents whose repository reached ``trigger`` are listed for the host's genetic step; the list
+is sorted on the host, so its order does not matter either.
+"""
+
+import numpy as np
+import taichi as ti
+
+from kernels import rng
+
+PURPOSE_EXCHANGE = 40
+NO_GENOME = -1
+
+
+@ti.data_oriented
+class Geese:
+    def __init__(self, state, field, fitness, repo_size, exchange_range=0):
+        N = max(state.dims.n_agents, 1)
+        self.s, self.f, self.fit = state, field, fitness
+        self.N = state.dims.n_agents
+        self.R = int(repo_size)
+        self.range = int(exchange_range)
+        self.genome = ti.field(ti.i32, N)
+        self.fit_prev = ti.field(ti.f32, N)
+        self.generation = ti.field(ti.i32, N)
+        self.gen_start = ti.field(ti.i32, N)
+        self.delivered = ti.field(ti.i32, N)  # geese2019: delivered anything with this genome
+        self.repo_id = ti.field(ti.i32, (N, self.R))
+        self.repo_fit = ti.field(ti.f32, (N, self.R))
+        self.repo_sender = ti.field(ti.i32, (N, self.R))
+        self.repo_n = ti.field(ti.i32, N)
+        self.flagged = ti.field(ti.i32, N)
+        self.flag_kind = ti.field(ti.i32, N)  # 1: repository full, 2: stalled (geese2019)
+        self.n_flagged = ti.field(ti.i32, ())
+        self.exchanges = ti.field(ti.i64, ())
+        self.n_live = ti.field(ti.i32, ())
+        # Fitness weights and the exchange's parameters, set per run (no recompiles).
+        self.beta = ti.field(ti.f32, ())
+        self.w = ti.field(ti.f32, 3)  # O, E, P
+        self.trigger = ti.field(ti.i32, ())
+        self.seed = ti.field(ti.u32, ())
+        self.rule_2019 = ti.field(ti.i32, ())
+        self.stall_steps = ti.field(ti.i32, ())
+        self.min_generation = ti.field(ti.i32, ())
+
+    def configure(self, beta, w_task, w_explore, w_prospective, trigger, seed, rule_2019=False, stall_steps=100,
+                  min_generation_steps=200):
+        self.beta[None] = beta
+        self.w.from_numpy(np.array([w_task, w_explore, w_prospective], np.float32))
+        if not 1 <= trigger <= self.R:
+            raise ValueError(f"trigger {trigger} must be within 1..{self.R} (the repository size)")
+        self.trigger[None] = trigger
+        self.seed[None] = np.uint32(seed & 0xFFFFFFFF)
+        self.rule_2019[None] = int(bool(rule_2019))
+        self.stall_steps[None] = int(stall_steps)
+        self.min_generation[None] = int(min_generation_steps)
+
+    def start(self, genomes, step=0):
+        """Every agent begins its first generation with ``genomes[a]``."""
+        self.genome.from_numpy(np.ascontiguousarray(genomes, np.int32))
+        self.fit_prev.fill(0.0)
+        self.generation.fill(0)
+        self.gen_start.fill(step)
+        self.repo_n.fill(0)
+        self.exchanges[None] = 0
+        self.n_flagged[None] = 0
+
+    # -- fitness ---------------------------------------------------------------------------------
+
+    @ti.func
+    def fitness_of(self, a):
+        return (self.beta[None] * self.fit_prev[a] + self.w[0] * self.fit.task[a]
+                + self.w[1] * ti.cast(self.fit.explore[a], ti.f32) + self.w[2] * self.fit.prospective_of(a))
+
+    @ti.func
+    def idle(self, a):
+        return self.fit.task[a] <= 0.0 and self.fit.explore[a] <= 1 and self.fit.prospective_of(a) <= 0.0
+
+    @ti.kernel
+    def fitness_all(self, out: ti.types.ndarray(dtype=ti.f32, ndim=1)):
+        for a in range(self.N):
+            out[a] = self.fitness_of(a)
+
+    # -- exchange --------------------------------------------------------------------------------
+
+    @ti.func
+    def _known(self, a, b, n):
+        known = 0
+        for r in range(n):
+            if self.repo_sender[a, r] == b:
+                known = 1
+        return known
+
+    @ti.func
+    def _priority(self, a, b, step):
+        # Keyed by (seed, receiver, step, sender); ties fall to the lower sender id.
+        return rng.hash5(self.seed[None], ti.u32(a), ti.u32(step), ti.u32(b), ti.u32(PURPOSE_EXCHANGE))
+
+    @ti.kernel
+    def exchange(self, step: ti.i32) -> ti.i32:
+        """Fill repositories from the agents around each agent; list the agents due for a
+        genetic step. Returns how many are listed (``flagged[:n]``)."""
+        self.loops(step)
+        return self.n_flagged[None]
+
+    @ti.func
+    def loops(self, step):
+        """The exchange as top-level loops, for fusing into the world's step kernel
+        (``World.set_extra``); ``step`` is the step just simulated."""
+        self.n_flagged[None] = 0
+        for a in range(self.N):
+            n = self.repo_n[a]
+            trig = self.trigger[None]
+            added = 0
+            if n < trig:
+                added = self._receive(a, n, trig, step)
+                if added > 0:
+                    self.repo_n[a] = n + added
+                    ti.atomic_add(self.exchanges[None], ti.cast(added, ti.i64))
+            kind = 0
+            if self.rule_2019[None] == 0:
+                if n + added >= trig:
+                    kind = 1
+            else:
+                age = step + 1 - self.gen_start[a]
+                # "Fitness <= 0" of the 2019 code: the agent gained nothing this generation.
+                # E counts the cell it started in, so an idle agent has E = 1, not 0.
+                if age >= self.stall_steps[None] and self.idle(a):
+                    kind = 2
+                elif n + added >= trig and age > self.min_generation[None] and self.fit.task[a] <= 0.0:
+                    kind = 1
+            if kind > 0:
+                k = ti.atomic_add(self.n_flagged[None], 1)
+                self.flagged[k] = a
+                self.flag_kind[k] = kind
+
+    @ti.func
+    def _receive(self, a, n, trig, step):
+        c = self.f.agent_cell[a]
+        last_h, last_b = ti.u32(0), -1
+        added = 0
+        for _pass in range(trig - n):
+            best_h, best_b = ti.u32(0xFFFFFFFF), -1
+            for dy in range(-self.range, self.range + 1):
+                for dx in range(-self.range, self.range + 1):
+                    nc = self.f.neighbour_cell_rt(c, dx, dy)
+                    if nc >= 0:
+                        lo, hi = self.f.agent_span(nc)
+                        for k in range(lo, hi):
+                            b = self.f.cell_agents[k]
+                            if b != a and self.genome[b] >= 0 and self._known(a, b, n + added) == 0:
+                                h = self._priority(a, b, step)
+                                after_last = last_b < 0 or h > last_h or (h == last_h and b > last_b)
+                                better = best_b < 0 or h < best_h or (h == best_h and b < best_b)
+                                if after_last and better:
+                                    best_h, best_b = h, b
+            if best_b < 0:
+                break
+            slot = n + added
+            self.repo_id[a, slot] = self.genome[best_b]
+            self.repo_fit[a, slot] = self.fitness_of(best_b)
+            self.repo_sender[a, slot] = best_b
+            added += 1
+            last_h, last_b = best_h, best_b
+        return added
+
+    @ti.kernel
+    def flagged_list(self, ids: ti.types.ndarray(dtype=ti.i32, ndim=1), kinds: ti.types.ndarray(dtype=ti.i32, ndim=1),
+                     n: ti.i32):
+        """The first ``n`` listed agents and why (1: repository full, 2: stalled)."""
+        for k in range(n):
+            ids[k] = self.flagged[k]
+            kinds[k] = self.flag_kind[k]
+
+    # -- what the host's genetic step reads and writes -------------------------------------------
+
+    @ti.kernel
+    def gather(self, ids: ti.types.ndarray(dtype=ti.i32, ndim=1), n: ti.i32,
+               out_id: ti.types.ndarray(dtype=ti.i32, ndim=2), out_fit: ti.types.ndarray(dtype=ti.f32, ndim=2),
+               out_n: ti.types.ndarray(dtype=ti.i32, ndim=1)):
+        """For agents ``ids[:n]``: repository ids and fitness in columns 0..R-1, the agent's own
+        genome and current fitness in column R, entries in use (without the own genome)."""
+        for k in range(n):
+            a = ids[k]
+            m = self.repo_n[a]
+            out_n[k] = m
+            for r in range(self.R):
+                out_id[k, r] = self.repo_id[a, r] if r < m else NO_GENOME
+                out_fit[k, r] = self.repo_fit[a, r] if r < m else 0.0
+            out_id[k, self.R] = self.genome[a]
+            out_fit[k, self.R] = self.fitness_of(a)
+
+    @ti.kernel
+    def adopt(self, ids: ti.types.ndarray(dtype=ti.i32, ndim=1), genomes: ti.types.ndarray(dtype=ti.i32, ndim=1),
+              n: ti.i32, step: ti.i32):
+        """Agents ``ids[:n]`` start a new generation with the given genomes: A_prev := A,
+        repository cleared. (The caller resets the O/E/P accounting of the same agents.)"""
+        for k in range(n):
+            a = ids[k]
+            self.fit_prev[a] = self.fitness_of(a)
+            self.genome[a] = genomes[k]
+            self.repo_n[a] = 0
+            self.generation[a] += 1
+            self.gen_start[a] = step
+            self.delivered[a] = 0
+
+    @ti.kernel
+    def live_ids(self, out: ti.types.ndarray(dtype=ti.i32, ndim=1)) -> ti.i32:
+        """Every genome id referenced (current genomes, then repository entries); returns how
+        many were written (duplicates included)."""
+        self.n_live[None] = 0
+        for a in range(self.N):
+            m = self.repo_n[a]
+            k = ti.atomic_add(self.n_live[None], 1 + m)
+            out[k] = self.genome[a]
+            for r in range(m):
+                out[k + 1 + r] = self.repo_id[a, r]
+        return self.n_live[None]
