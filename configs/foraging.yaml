@@ -1,7 +1,7 @@
 # Single-source foraging (SPEC section 3): bring the food from the site to the hub.
 # Every key has a default (docs/CONFIG.md); the task's defaults are spelled out here.
 task: foraging
-preset: paper
+preset: paper        # or geese2019: the authors' 2019 code (grammar, triggers, fitness formula)
 seed: 0
 record_every: 100
 

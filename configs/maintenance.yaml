@@ -1,7 +1,7 @@
 # Nest maintenance (SPEC section 3): carry the debris scattered around the hub beyond the
 # boundary, 40 units from the hub's centre; obstacles on the borders accept drops.
 task: maintenance
-preset: paper
+preset: paper        # or geese2019: the authors' 2019 code (grammar, triggers, fitness formula)
 seed: 0
 record_every: 100
 

@@ -1,7 +1,7 @@
 # Cooperative transport (SPEC section 3): heavy objects (11-14, one value per run; an agent
 # carries 10) must be moved by two or more agents from the site to the hub.
 task: transport
-preset: paper
+preset: paper        # or geese2019: the authors' 2019 code (grammar, triggers, fitness formula)
 seed: 0
 record_every: 100
 

@@ -77,6 +77,8 @@ class Evolution:
         ge = cfg.ge
         self.grammar = load_grammar(ge.grammar)
         self.mapper = Mapper(self.grammar, ge.max_depth, ge.max_wraps)
+        # Children are almost never seen before (a few % of hits): no cache for them.
+        self.child_mapper = Mapper(self.grammar, ge.max_depth, ge.max_wraps, cache_size=0)
         self.params = breed_params(cfg)
         self.rng = np.random.default_rng([self.seed, 0x6E55E])
         K = int(arenas or cfg.arenas)
@@ -116,32 +118,34 @@ class Evolution:
 
     def _seed_population(self):
         codons, lengths, _ = self._random_genomes(self.n_agents)
-        ids = self._store_genomes(codons, lengths)
-        agents = np.arange(self.n_agents)
-        self._load_programs(agents, ids)
+        ids, forest = self._store_genomes(codons, lengths)
+        self.store.set_programs(np.arange(self.n_agents), forest)
         self.geese.start(ids.astype(np.int32), self.world.step_index)
 
-    def _store_genomes(self, codons, lengths):
-        """Map and store genomes (all valid); returns their pool ids."""
-        mapped = self.mapper.map_batch(codons, lengths)
+    def _store_genomes(self, codons, lengths, mapped=None):
+        """Store valid genomes (``mapped``: their mapping, if the caller has it); returns their
+        pool ids and their trees as a Forest."""
+        if mapped is None:
+            mapped = self.mapper.map_batch(codons, lengths)
         if mapped.invalid.any():
             raise AssertionError("storing an invalid genome")
         forest, ok = forest_from_batch(mapped)
         if not ok.all():
             raise ValueError(f"grammar {self.grammar.name} derives phenotypes that are not behaviour trees")
-        return self.pool.add(codons, lengths, mapped.used_codons, mapped.behaviour_mask, live_ids=self._live_ids,
-                             pheno=row_hash(mapped.derivations, mapped.used_codons), size=forest.sizes)
+        ids = self.pool.add(codons, lengths, mapped.used_codons, mapped.behaviour_mask, live_ids=self._live_ids,
+                            pheno=row_hash(mapped.derivations, mapped.used_codons), size=forest.sizes)
+        return ids, forest
 
     def _live_ids(self):
         out = np.empty(self.n_agents * (self.trigger + 1), np.int32)
         n = self.geese.live_ids(out)
         return np.unique(out[:n])
 
-    def _load_programs(self, agents, ids):
+    def _trees_of(self, ids):
+        """The Forest of stored genomes ``ids`` (mapped again, through the cache)."""
         codons, lengths, _, _ = self.pool.get(ids)
-        mapped = self.mapper.map_batch(codons, lengths)
-        forest, _ = forest_from_batch(mapped)
-        self.store.set_programs(agents, forest)
+        forest, _ = forest_from_batch(self.mapper.map_batch(codons, lengths))
+        return forest
 
     # -- stepping ----------------------------------------------------------------------------
 
@@ -188,17 +192,35 @@ class Evolution:
         if self.rule_2019 and stalled.size:
             codons, lengths, used, mask, fitness, valid = self._add_random(stalled, codons, lengths, used, mask,
                                                                          fitness, valid)
-        res = breed(self.rng, codons, lengths, used, fitness, valid, mask, self.mapper, self.params)
-        adopted = np.where(res.from_child, -1, cand_id[np.arange(n), np.clip(res.candidate, 0, R)]).astype(np.int64)
-        # A stalled agent may adopt one of its random genomes: store those like children.
-        extra = res.from_child | (~res.from_child & (res.candidate > R))
-        if extra.any():
-            rows = np.flatnonzero(extra)
-            cod = np.where(res.from_child[rows, None], _pad(res.child_codons[rows], codons.shape[2]),
-                           codons[rows, np.clip(res.candidate[rows], 0, codons.shape[1] - 1)])
-            ln = np.where(res.from_child[rows], res.child_lengths[rows], lengths[rows, np.clip(res.candidate[rows], 0, codons.shape[1] - 1)])
-            adopted[rows] = self._store_genomes(cod, ln)
-        self._load_programs(ids, adopted)
+        res = breed(self.rng, codons, lengths, used, fitness, valid, mask, self.child_mapper, self.params)
+        rows = np.arange(n)
+        pick = np.clip(res.candidate, 0, codons.shape[1] - 1)
+        adopted = np.where(res.from_child, -1, cand_id[rows, np.minimum(pick, R)]).astype(np.int64)
+        # New genomes: the children adopted, and a stalled agent's random genome if it won.
+        fresh = res.from_child | (res.candidate > R)
+        forests, order = [], []
+        if fresh.any():
+            child_rows = np.flatnonzero(res.from_child)
+            rand_rows = np.flatnonzero(fresh & ~res.from_child)
+            new_rows = np.concatenate([child_rows, rand_rows])
+            w = codons.shape[2]
+            cod = np.concatenate([_pad(res.child_codons[child_rows], w), codons[rand_rows, pick[rand_rows]]])
+            ln = np.concatenate([res.child_lengths[child_rows], lengths[rand_rows, pick[rand_rows]]])
+            mapped = _take(res.mapped, child_rows)  # breed mapped the children already
+            if rand_rows.size:
+                mapped = _concat(mapped, self.mapper.map_batch(cod[child_rows.size:], ln[child_rows.size:]))
+            new_ids, forest = self._store_genomes(cod, ln, mapped)
+            adopted[new_rows] = new_ids
+            forests.append(forest)
+            order.append(new_rows)
+        old_rows = np.flatnonzero(~fresh)
+        if old_rows.size:
+            forests.append(self._trees_of(adopted[old_rows]))
+            order.append(old_rows)
+        from gebt.tree import Forest
+
+        forest = Forest.concat(forests).take(np.argsort(np.concatenate(order), kind="stable"))
+        self.store.set_programs(ids, forest)
         g.adopt(ids, adopted.astype(np.int32), n, step)
         self.world.fitness.reset(ids)
         self.genetic_steps += n
@@ -274,6 +296,25 @@ class Evolution:
     def bytes_per_agent(self):
         """All arrays of the evolution (device fields and host arrays) per agent."""
         return memory_bytes(self) / self.n_agents
+
+
+def _take(batch, rows):
+    from gebt.breed import _rows
+
+    return _rows(batch, rows)
+
+
+def _concat(a, b):
+    from gebt.mapper import BatchResult
+
+    w = max(a.derivations.shape[1], b.derivations.shape[1])
+
+    def pad(d):
+        return np.pad(d, ((0, 0), (0, w - d.shape[1])), constant_values=-1)
+
+    return BatchResult(a.grammar, *(np.concatenate([getattr(a, k), getattr(b, k)])
+                                    for k in ("invalid", "used_codons", "depth", "nodes", "behaviour_mask")),
+                       np.concatenate([pad(a.derivations), pad(b.derivations)]))
 
 
 def _pad(a, width):

@@ -50,6 +50,10 @@ class Geese:
         self.repo_fit = ti.field(ti.f32, (N, self.R))
         self.repo_sender = ti.field(ti.i32, (N, self.R))
         self.repo_n = ti.field(ti.i32, N)
+        # What the agent saw at its last exchange: a hash of the set of agents around it and
+        # its repository count. Both unchanged: nobody new to receive from (a skip).
+        self.seen_hash = ti.field(ti.u64, N)
+        self.seen_n = ti.field(ti.i32, N)
         self.flagged = ti.field(ti.i32, N)
         self.flag_kind = ti.field(ti.i32, N)  # 1: repository full, 2: stalled (geese2019)
         self.n_flagged = ti.field(ti.i32, ())
@@ -83,6 +87,7 @@ class Geese:
         self.generation.fill(0)
         self.gen_start.fill(step)
         self.repo_n.fill(0)
+        self.seen_n.fill(-1)
         self.exchanges[None] = 0
         self.n_flagged[None] = 0
 
@@ -156,11 +161,37 @@ class Geese:
                 self.flag_kind[k] = kind
 
     @ti.func
+    def _around(self, a, c):
+        """Order-independent hash of the set of agents around ``a`` (XOR of mixed ids)."""
+        h = ti.u64(0)
+        for dy in range(-self.range, self.range + 1):
+            for dx in range(-self.range, self.range + 1):
+                nc = self.f.neighbour_cell_rt(c, dx, dy)
+                if nc >= 0:
+                    lo, hi = self.f.agent_span(nc)
+                    for k in range(lo, hi):
+                        b = self.f.cell_agents[k]
+                        if b != a:
+                            x = ti.cast(b + 1, ti.u64) * ti.u64(0x9E3779B97F4A7C15)
+                            x ^= x >> ti.u64(31)
+                            x *= ti.u64(0xBF58476D1CE4E5B9)
+                            h ^= x ^ (x >> ti.u64(29))
+        return h
+
+    @ti.func
     def _receive(self, a, n, trig, step):
         c = self.f.agent_cell[a]
         last_h, last_b = ti.u32(0), -1
         added = 0
-        for _pass in range(trig - n):
+        passes = trig - n
+        if self.range == 0 and self.f.cell_agent_count[c] <= 1:
+            passes = 0  # alone in its cell (the common case): nobody to receive from
+        if passes > 0:
+            around = self._around(a, c)
+            if around == self.seen_hash[a] and n == self.seen_n[a]:
+                passes = 0  # the same neighbours as last time, all already considered
+            self.seen_hash[a] = around
+        for _pass in range(passes):
             best_h, best_b = ti.u32(0xFFFFFFFF), -1
             for dy in range(-self.range, self.range + 1):
                 for dx in range(-self.range, self.range + 1):
@@ -183,6 +214,7 @@ class Geese:
             self.repo_sender[a, slot] = best_b
             added += 1
             last_h, last_b = best_h, best_b
+        self.seen_n[a] = n + added
         return added
 
     @ti.kernel
