@@ -28,18 +28,19 @@ def read_csv(path):
 
 
 def test_scores(run_dir):
-    """{team: (steps [T], scores [runs, T])} from a run's test_scores.csv."""
+    """{team: (steps [T], scores [runs, T])} from a run's test_scores.csv (a row per
+    (arena, run): every evolution arena's test runs are runs of the team)."""
     rows = read_csv(pathlib.Path(run_dir) / "test_scores.csv")
     out = {}
     for team in sorted({r["team"] for r in rows}):
         mine = [r for r in rows if r["team"] == team]
         steps = sorted({int(r["step"]) for r in mine})
-        runs = sorted({int(r["run"]) for r in mine})
+        runs = sorted({(r.get("arena", ""), int(r["run"])) for r in mine})
         col = {s: i for i, s in enumerate(steps)}
         row = {r: i for i, r in enumerate(runs)}
         scores = np.full((len(runs), len(steps)), np.nan)
         for r in mine:
-            scores[row[int(r["run"])], col[int(r["step"])]] = float(r["score"])
+            scores[row[(r.get("arena", ""), int(r["run"]))], col[int(r["step"])]] = float(r["score"])
         out[team] = (np.array(steps), scores)
     return out
 

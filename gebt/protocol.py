@@ -51,11 +51,12 @@ def test_phase(cfg, sampled):
     rates = []
     for k, s in enumerate(sampled):
         res = simulate(cfg, None, trees=s["trees"], seed=seed)
-        for r in res["runs"]:
-            evolved["runs"].append({"arena": k, **r})
+        for i, r in enumerate(res["runs"]):
+            evolved["runs"].append({"arena": k, "run": i, **r})
         rates.append(res["steps_per_s"])
     evolved["steps_per_s"] = sum(rates) / len(rates) if rates else 0.0
     handcoded = simulate(cfg, handcoded_tree(cfg.task), seed=seed)
+    handcoded["runs"] = [{"run": i, **r} for i, r in enumerate(handcoded["runs"])]
     return {"evolved": evolved, "handcoded": handcoded}
 
 
@@ -80,3 +81,94 @@ def run_all(cfg, steps=None, arenas=None, progress=False):
             "bytes_per_agent": evo.bytes_per_agent(),
         },
     }
+
+
+# -- run folders -------------------------------------------------------------------------------
+
+
+def _versions():
+    import platform
+
+    import numpy
+    import taichi
+
+    import gebt
+
+    return {"gebt": gebt.__version__, "taichi": ".".join(map(str, taichi.__version__)), "numpy": numpy.__version__,
+            "python": platform.python_version()}
+
+
+def _git_revision():
+    import pathlib
+    import subprocess
+
+    root = pathlib.Path(__file__).resolve().parent.parent
+    try:
+        out = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
+def _threads(cfg):
+    import os
+
+    from gebt.world import _TI_STATE
+
+    args = _TI_STATE.get("args") or {}
+    return int(args.get("cpu_max_num_threads") or cfg.threads or os.cpu_count() or 1)
+
+
+def test_rows(test, every):
+    """The test scores in long form: team, arena, run, step, score."""
+    return [{"team": team, "arena": r.get("arena", ""), "run": r["run"], "step": (k + 1) * every, "score": v}
+            for team, res in test.items() for r in res["runs"] for k, v in enumerate(r["scores"])]
+
+
+def run_protocol(cfg, out, progress=False):
+    """The whole protocol into run folder ``out``; returns its summary (also summary.json)."""
+    import pathlib
+
+    from analysis.stats import compare
+    from gebt.config import dump_yaml
+    from gebt.runfolder import atomic_write, mark_done, write_csv, write_json
+
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write(out / "config.yaml", dump_yaml(cfg))
+    t0 = time.time()
+    result = run_all(cfg, progress=progress)
+    hist_fields = ["step", "task_score", "mean_fitness", "best_fitness", "genetic_steps", "exchanges",
+                   "distinct_phenotypes", "mean_tree_size"]
+    write_csv(out / "history.csv", result["history"], hist_fields)
+    write_csv(out / "test_scores.csv", test_rows(result["test"], cfg.record_every),
+              ["team", "arena", "run", "step", "score"])
+    from gebt.tree import from_json
+
+    for s in result["sampled"]:
+        for i, tree in enumerate(s["trees"]):
+            stem = f"arena{s['arena']:03d}_rank{i:03d}"
+            write_json(out / "sampled" / f"{stem}.json", {"tree": tree, "fitness": s["fitness"][i],
+                                                          "genome": s["genomes"][i], "arena": s["arena"], "rank": i})
+            atomic_write(out / "sampled" / f"{stem}.dot", from_json(tree).to_dot())
+    finals = {team: [r["final_score"] for r in res["runs"]] for team, res in result["test"].items()}
+    summary = {
+        "task": cfg.task,
+        "preset": cfg.preset,
+        "seed": cfg.seed,
+        "final_scores": compare(finals["evolved"], finals["handcoded"]),
+        "evolution": {k: result["history"][-1][k] for k in hist_fields},
+        "timings": result["timings"],
+    }
+    write_json(out / "summary.json", summary)
+    write_json(out / "meta.json", {
+        "seed": cfg.seed, "task": cfg.task, "preset": cfg.preset, "versions": _versions(), "git": _git_revision(),
+        "threads": _threads(cfg), "arch": cfg.arch, "started": t0, "wall_s": time.time() - t0,
+        "timings": result["timings"],
+    })
+    mark_done(out)
+    return summary

@@ -60,12 +60,22 @@ class InvariantError(RuntimeError):
     """A world invariant failed (a bug in the world, never a user error)."""
 
 
-def init_taichi(arch="cpu", threads=0, debug=False):
+def init_taichi(arch="cpu", threads=0, debug=False, reinit=False):
     """``ti.init`` once per process (later calls with other arguments are ignored, with the
-    first call's settings kept). ``threads`` 0 means all cores. Returns the taichi module."""
+    first call's settings kept). ``threads`` 0 means all cores. Returns the taichi module.
+
+    ``reinit``: reset Taichi first (all fields and kernels are dropped) and initialise it with
+    these settings; a worker that runs many jobs in one process uses it between jobs.
+    """
     os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
     import taichi as ti
 
+    if reinit and _TI_STATE["initialised"]:
+        from gebt import simulate
+
+        simulate._WORLDS.clear()  # worlds of the old runtime are gone with it
+        ti.reset()
+        _TI_STATE["initialised"] = False
     if _TI_STATE["initialised"]:
         return ti
     # A test session (or another caller) may have initialised Taichi already.

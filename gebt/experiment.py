@@ -1,0 +1,169 @@
+"""Batches of runs: sweep expansion, jobs, and their executors (a local pool or Dask).
+
+A batch config is an ordinary config plus a ``sweep:`` block mapping dotted keys to lists of
+values; the batch is the full cartesian product of the lists, ``runs`` seeds per point (the
+same seeds at every point, so points compare on the same worlds). Each job is one run folder
+``runs/<point>/seed-<seed>``; a folder with a ``DONE`` marker is never run again, so a batch
+killed midway loses at most the runs in flight and rerunning it finishes the rest. A job's
+result depends only on its config and seed, never on the executor, the worker or the
+thread count.
+
+Executors: a pool of spawned local processes (default), or Dask.distributed (``dask="local"``
+starts a LocalCluster of ``workers`` processes; any other value is a scheduler address).
+Each worker initialises Taichi itself with its own thread count.
+"""
+
+import dataclasses
+import itertools
+import json
+import os
+import pathlib
+import re
+import shutil
+import sys
+
+from gebt.errors import GebtError
+from gebt.runfolder import is_done, write_json
+
+
+@dataclasses.dataclass(frozen=True)
+class Job:
+    """One run of a batch: the base config (resolved mapping), the point's overrides, a seed."""
+
+    config: dict
+    overrides: tuple
+    seed: int
+    out: str
+    point: str
+    threads: int = 1
+
+
+def point_name(assignment):
+    """A folder name for one sweep point, e.g. ``ge.genome_selection=random__fitness.beta=0.9``."""
+    if not assignment:
+        return "base"
+    parts = [f"{k}={_short(v)}" for k, v in assignment]
+    return re.sub(r"[^A-Za-z0-9_.=,+-]", "-", "__".join(parts))[:200]
+
+
+def _short(v):
+    return json.dumps(v, separators=(",", ":")) if isinstance(v, (list, dict)) else str(v)
+
+
+def expand(config, sweep, runs, out, threads=1, overrides=()):
+    """The jobs of a batch: the cartesian product of ``sweep`` times ``runs`` seeds.
+
+    ``config`` is the raw config mapping (as in the file, without its sweep): each job
+    resolves it anew with its point's overrides, so a sweep over ``preset`` or ``task`` gets
+    that preset's or task's defaults.
+    """
+    keys = list(sweep)
+    base_seed = int(config.get("seed", 0))
+    jobs = []
+    for values in itertools.product(*(sweep[k] for k in keys)) if keys else [()]:
+        assignment = list(zip(keys, values))
+        name = point_name(assignment)
+        point_overrides = tuple(overrides) + tuple(f"{k}={json.dumps(v)}" for k, v in assignment)
+        for r in range(runs):
+            seed = base_seed + r
+            jobs.append(Job(config, point_overrides, seed, str(pathlib.Path(out) / "runs" / name / f"seed-{seed}"), name,
+                            threads))
+    return jobs
+
+
+def execute(job):
+    """Run one job in this process (a pool or Dask worker); returns its summary."""
+    from gebt.config import config_from_dict
+    from gebt.protocol import run_protocol
+    from gebt.world import init_taichi
+
+    out = pathlib.Path(job.out)
+    if is_done(out):
+        return {"out": str(out), "skipped": True}
+    if out.exists():
+        shutil.rmtree(out)  # a run that died midway: start it again
+    cfg = config_from_dict(job.config, overrides=list(job.overrides) + [f"seed={job.seed}", f"threads={job.threads}"])
+    init_taichi(cfg.arch, cfg.threads, reinit=True)  # a fresh runtime per job, also on Dask
+    summary = run_protocol(cfg, out, progress=False)
+    return {"out": str(out), "skipped": False, "point": job.point, "seed": job.seed, "summary": summary}
+
+
+def _progress(total, desc):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="run", disable=not sys.stderr.isatty(), file=sys.stderr)
+
+
+def run_local(jobs, workers):
+    """Jobs on a pool of spawned processes (Taichi hangs in a process forked after ti.init)."""
+    import concurrent.futures
+    import multiprocessing
+
+    results = []
+    kwargs = {"max_workers": workers, "mp_context": multiprocessing.get_context("spawn")}
+    if sys.version_info >= (3, 11):
+        kwargs["max_tasks_per_child"] = 1  # a fresh process, and a fresh Taichi, per run
+    with concurrent.futures.ProcessPoolExecutor(**kwargs) as pool, _progress(len(jobs), "batch") as bar:
+        futures = [pool.submit(execute, j) for j in jobs]
+        for f in concurrent.futures.as_completed(futures):
+            results.append(f.result())
+            bar.update(1)
+    return results
+
+
+def run_dask(jobs, workers, address):
+    """Jobs on Dask.distributed: a LocalCluster of ``workers`` processes, or a scheduler."""
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise GebtError("Dask is not installed: pip install 'gebt[dask]'") from None
+    cluster = None
+    if address == "local":
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(address, timeout=30)
+        except OSError as exc:
+            raise GebtError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    results = []
+    try:
+        futures = client.map(execute, jobs, pure=False)
+        with _progress(len(jobs), "batch (dask)") as bar:
+            for f in as_completed(futures):
+                results.append(f.result())
+                bar.update(1)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return results
+
+
+def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, overrides=()):
+    """Run (or finish) a batch into ``out``; returns the results of the jobs it ran."""
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if threads is None:
+        threads = max(1, (os.cpu_count() or 1) // max(1, workers))
+    jobs = expand(config, sweep, runs, out, threads, overrides)
+    write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
+                                    "points": sorted({j.point for j in jobs})})
+    todo = [j for j in jobs if not is_done(j.out)]
+    if not todo:
+        return []
+    if dask:
+        return run_dask(todo, workers, dask)
+    if workers <= 1:
+        results = []
+        with _progress(len(todo), "batch") as bar:
+            for j in todo:
+                results.append(_in_child(j))
+                bar.update(1)
+        return results
+    return run_local(todo, workers)
+
+
+def _in_child(job):
+    """One job in a fresh spawned process (keeps this process's Taichi state untouched)."""
+    return run_local([job], 1)[0]

@@ -1,0 +1,119 @@
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+import yaml
+
+from gebt.cli import main
+from gebt.runfolder import atomic_write
+
+TINY = """task: foraging
+preset: geese2019
+seed: 5
+record_every: 10
+world: {size: [60, 60]}
+evolution: {steps: 20, agents: 12}
+test: {steps: 20, runs: 2}
+ge: {stall_steps: 5}
+"""
+
+
+def _tiny(tmp_path, sweep=""):
+    p = tmp_path / "tiny.yaml"
+    p.write_text(TINY + sweep)
+    return p
+
+
+def test_gebt_run_writes_a_complete_run_folder(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert main(["run", str(_tiny(tmp_path)), "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "evolved" in printed and "handcoded" in printed and "plot:" in printed
+    names = {p.name for p in out.iterdir()}
+    assert {"config.yaml", "meta.json", "history.csv", "test_scores.csv", "summary.json", "sampled", "DONE",
+            "figures"} <= names
+    cfg = yaml.safe_load((out / "config.yaml").read_text())
+    assert cfg["seed"] == 5 and cfg["evolution"]["steps"] == 20 and cfg["ge"]["grammar"] == "sf"
+    meta = json.loads((out / "meta.json").read_text())
+    assert {"seed", "versions", "git", "threads", "timings"} <= set(meta) and meta["versions"]["taichi"] == "1.7.4"
+    rows = (out / "test_scores.csv").read_text().splitlines()
+    assert rows[0] == "team,arena,run,step,score" and len(rows) == 1 + 2 * 2 * 2  # teams x runs x records
+    assert len(list((out / "sampled").glob("*.json"))) == len(list((out / "sampled").glob("*.dot"))) >= 1
+    assert (out / "figures" / "test_scores.png").stat().st_size > 1000
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["final_scores"]["handcoded"]["n"] == 2
+    assert not list(out.rglob(".*.*"))  # no temporary files left behind
+    # A finished run folder is never overwritten.
+    assert main(["run", str(_tiny(tmp_path)), "-o", str(out)]) == 2
+
+
+def test_atomic_write_replaces_whole_files(tmp_path):
+    p = tmp_path / "f.txt"
+    atomic_write(p, "one")
+    atomic_write(p, b"two")
+    assert p.read_text() == "two" and [x.name for x in tmp_path.iterdir()] == ["f.txt"]
+
+
+SWEEP = "sweep:\n  ge.genome_selection: [diversity, random]\n"
+
+
+def _done_times(root):
+    return {str(p.parent.relative_to(root)): p.stat().st_mtime_ns for p in root.rglob("DONE")}
+
+
+def test_batch_on_a_local_pool_skips_finished_runs_and_matches_dask(tmp_path, capsys):
+    cfg = _tiny(tmp_path, SWEEP)
+    local = tmp_path / "local"
+    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "-o", str(local)]) == 0
+    first = _done_times(local)
+    assert sorted(first) == sorted(f"runs/ge.genome_selection={s}/seed-{n}" for s in ("diversity", "random")
+                                   for n in (5, 6))
+    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "-o", str(local)]) == 0
+    assert "0 run(s) done now" in capsys.readouterr().out
+    assert _done_times(local) == first
+    dask = tmp_path / "dask"
+    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "--dask", "local", "-o", str(dask)]) == 0
+    for rel in first:
+        for name in ("test_scores.csv", "history.csv"):
+            assert (local / rel / name).read_text() == (dask / rel / name).read_text(), (rel, name)
+    # And the figures and the summary table of the batch.
+    assert main(["plot", str(local)]) == 0
+    out = capsys.readouterr().out
+    assert "ge.genome_selection=random" in out and (local / "figures" / "comparison.png").exists()
+    assert (local / "figures" / "summary.csv").read_text().count("\n") == 3
+
+
+def test_a_killed_batch_loses_only_the_runs_in_flight(tmp_path):
+    cfg = _tiny(tmp_path, "sweep:\n  seed: [1, 2, 3]\n")
+    out = tmp_path / "b"
+    cmd = [sys.executable, "-m", "gebt", "batch", str(cfg), "-o", str(out)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.time() + 300
+        while time.time() < deadline and not list(out.rglob("DONE")):
+            time.sleep(0.2)
+        assert list(out.rglob("DONE")), "no run finished"
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    before = _done_times(out)
+    assert 1 <= len(before) < 3
+    assert subprocess.run(cmd, capture_output=True, timeout=600).returncode == 0
+    after = _done_times(out)
+    assert len(after) == 3 and all(after[k] == v for k, v in before.items())
+
+
+def test_config_errors_are_one_line(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("task: foraging\nevolutoin: {steps: 3}\n")
+    assert main(["run", str(bad)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "evolutoin" in err and "evolution" in err
+    assert main(["batch", str(_tiny(tmp_path)), "--set", "test.runs=-1"]) == 2
+    assert "test.runs" in capsys.readouterr().err
+    assert main(["plot", str(tmp_path / "nothing")]) == 2
