@@ -23,6 +23,8 @@ more than ``min_generation_steps`` steps have passed and it delivered nothing wi
 current genome; an agent that has delivered never changes its genome.
 """
 
+import collections
+import contextlib
 import math
 import time
 
@@ -34,6 +36,8 @@ from gebt.grammar import load_grammar
 from gebt.mapper import Mapper
 from gebt.operators import uniform_tree
 from gebt.pool import GenomePool, row_hash
+
+HOST_PHASES = ("exchange_bookkeeping", "ge_operators", "mapping", "compiling", "uploading")
 
 RECORD_KEYS = ("step", "task_score", "mean_fitness", "best_fitness", "genetic_steps", "exchanges",
                "distinct_phenotypes", "mean_tree_size")
@@ -56,6 +60,36 @@ def breed_params(cfg):
     )
 
 
+class _Clock:
+    """Seconds spent per host phase, accumulated."""
+
+    def __init__(self):
+        self.seconds = collections.defaultdict(float)
+
+    @contextlib.contextmanager
+    def __call__(self, phase):
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[phase] += time.perf_counter() - t0
+
+
+class _TimedMapper:
+    """A Mapper whose batch mappings count as the ``mapping`` phase."""
+
+    def __init__(self, mapper, clock):
+        self.mapper, self.clock = mapper, clock
+        self.grammar = mapper.grammar
+
+    def map_batch(self, *args, **kwargs):
+        with self.clock("mapping"):
+            return self.mapper.map_batch(*args, **kwargs)
+
+    def map(self, genome):
+        return self.mapper.map(genome)
+
+
 class Evolution:
     """K independent evolutions (one per arena) stepped together.
 
@@ -76,9 +110,10 @@ class Evolution:
         self.seed = cfg.seed if seed is None else int(seed)
         ge = cfg.ge
         self.grammar = load_grammar(ge.grammar)
-        self.mapper = Mapper(self.grammar, ge.max_depth, ge.max_wraps)
+        self.clock = _Clock()
+        self.mapper = _TimedMapper(Mapper(self.grammar, ge.max_depth, ge.max_wraps), self.clock)
         # Children are almost never seen before (a few % of hits): no cache for them.
-        self.child_mapper = Mapper(self.grammar, ge.max_depth, ge.max_wraps, cache_size=0)
+        self.child_mapper = _TimedMapper(Mapper(self.grammar, ge.max_depth, ge.max_wraps, cache_size=0), self.clock)
         self.params = breed_params(cfg)
         self.rng = np.random.default_rng([self.seed, 0x6E55E])
         K = int(arenas or cfg.arenas)
@@ -119,7 +154,7 @@ class Evolution:
     def _seed_population(self):
         codons, lengths, _ = self._random_genomes(self.n_agents)
         ids, forest = self._store_genomes(codons, lengths)
-        self.store.set_programs(np.arange(self.n_agents), forest)
+        self._upload(np.arange(self.n_agents), forest)
         self.geese.start(ids.astype(np.int32), self.world.step_index)
 
     def _store_genomes(self, codons, lengths, mapped=None):
@@ -129,7 +164,8 @@ class Evolution:
             mapped = self.mapper.map_batch(codons, lengths)
         if mapped.invalid.any():
             raise AssertionError("storing an invalid genome")
-        forest, ok = forest_from_batch(mapped)
+        with self.clock("compiling"):
+            forest, ok = forest_from_batch(mapped)
         if not ok.all():
             raise ValueError(f"grammar {self.grammar.name} derives phenotypes that are not behaviour trees")
         ids = self.pool.add(codons, lengths, mapped.used_codons, mapped.behaviour_mask, live_ids=self._live_ids,
@@ -144,8 +180,18 @@ class Evolution:
     def _trees_of(self, ids):
         """The Forest of stored genomes ``ids`` (mapped again, through the cache)."""
         codons, lengths, _, _ = self.pool.get(ids)
-        forest, _ = forest_from_batch(self.mapper.map_batch(codons, lengths))
+        mapped = self.mapper.map_batch(codons, lengths)
+        with self.clock("compiling"):
+            forest, _ = forest_from_batch(mapped)
         return forest
+
+    def _upload(self, agents, forest):
+        from gebt.compiler import compile_forest
+
+        with self.clock("compiling"):
+            programs = compile_forest(forest)
+        with self.clock("uploading"):
+            self.store.set_programs(agents, programs)
 
     # -- stepping ----------------------------------------------------------------------------
 
@@ -172,8 +218,11 @@ class Evolution:
         return self.history
 
     def _genetic_step(self, n):
+        clock = self.clock
         g = self.geese
         step = self.world.step_index
+        book = clock("exchange_bookkeeping")
+        book.__enter__()
         ids = np.empty(n, np.int32)
         kind = np.empty(n, np.int32)
         g.flagged_list(ids, kind, n)
@@ -192,7 +241,11 @@ class Evolution:
         if self.rule_2019 and stalled.size:
             codons, lengths, used, mask, fitness, valid = self._add_random(stalled, codons, lengths, used, mask,
                                                                          fitness, valid)
+        book.__exit__(None, None, None)
+        mapping_before = clock.seconds["mapping"]
+        t0 = time.perf_counter()
         res = breed(self.rng, codons, lengths, used, fitness, valid, mask, self.child_mapper, self.params)
+        clock.seconds["ge_operators"] += time.perf_counter() - t0 - (clock.seconds["mapping"] - mapping_before)
         rows = np.arange(n)
         pick = np.clip(res.candidate, 0, codons.shape[1] - 1)
         adopted = np.where(res.from_child, -1, cand_id[rows, np.minimum(pick, R)]).astype(np.int64)
@@ -220,9 +273,10 @@ class Evolution:
         from gebt.tree import Forest
 
         forest = Forest.concat(forests).take(np.argsort(np.concatenate(order), kind="stable"))
-        self.store.set_programs(ids, forest)
-        g.adopt(ids, adopted.astype(np.int32), n, step)
-        self.world.fitness.reset(ids)
+        self._upload(ids, forest)
+        with clock("exchange_bookkeeping"):
+            g.adopt(ids, adopted.astype(np.int32), n, step)
+            self.world.fitness.reset(ids)
         self.genetic_steps += n
 
     def _add_random(self, rows, codons, lengths, used, mask, fitness, valid):

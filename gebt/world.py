@@ -60,7 +60,7 @@ class InvariantError(RuntimeError):
     """A world invariant failed (a bug in the world, never a user error)."""
 
 
-def init_taichi(arch="cpu", threads=0, debug=False, reinit=False):
+def init_taichi(arch="cpu", threads=0, debug=False, reinit=False, profiler=False):
     """``ti.init`` once per process (later calls with other arguments are ignored, with the
     first call's settings kept). ``threads`` 0 means all cores. Returns the taichi module.
 
@@ -88,7 +88,8 @@ def init_taichi(arch="cpu", threads=0, debug=False, reinit=False):
     except Exception:  # pragma: no cover - internal API changed
         pass
     archs = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan}
-    kwargs = dict(arch=archs[arch], default_ip=ti.i32, default_fp=ti.f32, random_seed=0, log_level=ti.WARN, debug=debug)
+    kwargs = dict(arch=archs[arch], default_ip=ti.i32, default_fp=ti.f32, random_seed=0, log_level=ti.WARN, debug=debug,
+                  kernel_profiler=bool(profiler))
     if arch == "cpu":
         kwargs["cpu_max_num_threads"] = int(threads) if threads else (os.cpu_count() or 1)
     with contextlib.redirect_stdout(sys.stderr):

@@ -1,0 +1,46 @@
+import json
+
+from gebt.cli import main
+from gebt.geese import HOST_PHASES
+
+TINY = ["--set", "arenas=2", "--set", "evolution.agents=20", "--set", "preset=geese2019", "--set", "ge.stall_steps=5",
+        "--set", "world.size=[60,60]"]
+
+
+def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, capsys):
+    png = tmp_path / "p.png"
+    assert main(["profile", "configs/foraging.yaml", "--steps", "30", "--warmup", "5", "--repeats", "1",
+                 "--plot", str(png), "--json", *TINY]) == 0
+    res = json.loads(capsys.readouterr().out)
+    names = [k["name"] for k in res["kernels"]]
+    assert "step" in names and all(k["seconds_per_step"] >= 0 for k in res["kernels"])
+    assert set(HOST_PHASES) <= {h["name"] for h in res["host"]}
+    assert sum(h["seconds_per_step"] for h in res["host"]) > 0  # genetic steps did happen
+    assert isinstance(res["overhead"], float) and -1 < res["overhead"] < 5
+    assert png.stat().st_size > 1000
+
+
+def test_scale_points_in_both_modes(tmp_path, capsys):
+    png = tmp_path / "s.png"
+    assert main(["scale", "configs/foraging.yaml", "--agents", "200,800", "--plot", str(png), "--json",
+                 "--set", "world.size=[60,60]"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [(r["phase"], r["agents"]) for r in rows] == [("evolve", 200), ("evolve", 800), ("test", 200), ("test", 800)]
+    for r in rows:
+        for key in ("steps_per_s", "agent_steps_per_s", "peak_bytes", "bytes_per_agent", "compile_s"):
+            assert r[key] >= 0
+        assert r["agent_steps_per_s"] == r["steps_per_s"] * r["agents"] or abs(
+            r["agent_steps_per_s"] / (r["steps_per_s"] * r["agents"]) - 1) < 1e-9
+    assert main(["scale", "configs/foraging.yaml", "--agents", "400", "--mode", "world", "--phase", "test",
+                 "--json", "--plot", ""]) == 0
+    (row,) = json.loads(capsys.readouterr().out)
+    assert row["tiles"] == [2, 2] and row["arenas"] == 1 and row["agents"] == 400
+
+
+def test_selfcheck(capsys):
+    assert main(["selfcheck", "--arch", "cuda"]) == 2  # no GPU on the test machines
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "no cuda device" in err
+    assert main(["selfcheck", "--arch", "cpu", "--steps", "60", "--agents", "2000", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["identical"] is True and res["throughput"][0]["agents"] == 2000
