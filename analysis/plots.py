@@ -76,8 +76,19 @@ def _flat(c):
     return out
 
 
+def _pooled(runs, team):
+    parts = [r["test"][team] for r in runs if team in r["test"]]
+    if not parts:
+        return None, None
+    return parts[0][0], np.concatenate([p[1] for p in parts])
+
+
 def batch_figures(batch_dir, out_dir=None, title=None):
-    """Figures and summary tables of a batch folder; returns the paths written."""
+    """Figures and summary tables of a batch folder; returns the paths written.
+
+    One figure per sweep group (``batch.json``), one panel per task within it: every point's
+    evolved test runs pooled over its seeds, and the hand-coded runs of the same worlds.
+    """
     from gebt.runfolder import atomic_write, write_csv
 
     root = pathlib.Path(batch_dir)
@@ -86,32 +97,64 @@ def batch_figures(batch_dir, out_dir=None, title=None):
     rows, points = batch_table(root)
     if not rows:
         raise ValueError(f"{root}: no finished runs to plot")
-    paths = []
-    # One comparison figure over the sweep points (pooled over seeds), hand-coded once.
-    groups, steps = {}, None
+    batch = json.loads((root / "batch.json").read_text()) if (root / "batch.json").exists() else {}
+    groups = batch.get("groups") or [{"name": "comparison", "title": title or "evolved vs hand-coded",
+                                      "points": sorted(points)}]
+    paths, pairwise = [], []
+    import matplotlib.pyplot as plt
+
+    for g in groups:
+        members = [p for p in g["points"] if p in points]
+        if not members:
+            continue
+        by_task = {}
+        for p in members:
+            by_task.setdefault(points[p][0]["config"]["task"], []).append(p)
+        fig, axes = plt.subplots(len(by_task), 1, figsize=(11, 3.8 * len(by_task)), squeeze=False)
+        for ax, (task, pts) in zip(axes[:, 0], by_task.items()):
+            panel, steps = {}, None
+            for p in pts:
+                steps, scores = _pooled(points[p], "evolved")
+                if scores is not None:
+                    panel[p] = scores
+            hc_steps, hc = _pooled(points[pts[0]], "handcoded")
+            if hc is not None:
+                panel["hand-coded"] = hc
+                steps = steps if steps is not None else hc_steps
+            if steps is not None:
+                score_boxes(panel, steps, f"{g['title']}: {TASK_TITLES.get(task, task)}", ax=ax)
+            ref = panel.get(pts[0])
+            for p in pts[1:]:
+                if ref is not None and p in panel:
+                    c = compare(_finals(panel[p]), _finals(ref))["mann_whitney"]
+                    pairwise.append({"group": g["name"], "task": task, "point": p, "against": pts[0], **c})
+        fig.tight_layout()
+        path = out / f"{g['name']}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
     for point, runs in sorted(points.items()):
-        ev = [r["test"]["evolved"] for r in runs if "evolved" in r["test"]]
-        if ev:
-            steps = ev[0][0]
-            groups[point] = np.concatenate([s for _, s in ev])
-    hc = [r["test"]["handcoded"][1] for runs in points.values() for r in runs[:1] if "handcoded" in r["test"]]
-    if steps is not None:
-        if hc:
-            groups["hand-coded"] = hc[0]
-        batch = json.loads((root / "batch.json").read_text()) if (root / "batch.json").exists() else {}
-        name = title or batch.get("title") or "evolved (per sweep point) vs hand-coded"
-        p = out / "comparison.png"
-        score_boxes(groups, steps, name, path=p)
-        paths.append(p)
-    for point, runs in sorted(points.items()):
-        for rd in runs[:1]:
-            for q in run_figures(rd["path"], out / point):
-                paths.append(q)
-    fields = list(rows[0])
-    write_csv(out / "summary.csv", rows, fields)
-    atomic_write(out / "summary.md", summary_markdown(rows))
+        best = max(runs, key=lambda r: np.median(_finals(r["test"]["evolved"][1])) if "evolved" in r["test"] else -1)
+        for q in run_figures(best["path"], out / "points" / point):
+            paths.append(q)
+    write_csv(out / "summary.csv", rows, list(rows[0]))
+    text = summary_markdown(rows)
+    if pairwise:
+        write_csv(out / "pairwise.csv", pairwise, list(pairwise[0]))
+        text += "\n" + pairwise_markdown(pairwise)
+        paths.append(out / "pairwise.csv")
+    atomic_write(out / "summary.md", text)
     paths += [out / "summary.csv", out / "summary.md"]
     return paths
+
+
+def pairwise_markdown(rows):
+    out = "| group | task | point | against | Mann-Whitney U | p |\n|---|---|---|---|---|---|\n"
+    for r in rows:
+        p = "-" if r["p"] is None else f"{r['p']:.3g}"
+        u = "-" if r["u"] is None else f"{r['u']:.0f}"
+        out += f"| {r['group']} | {r['task']} | {r['point']} | {r['against']} | {u} | {p} |\n"
+    return out
 
 
 def summary_markdown(rows):

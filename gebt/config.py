@@ -229,11 +229,12 @@ class Records(_Spec):
 
 
 class Sweep(_Spec):
-    """``dotted.key: [values...]`` pairs; keys and each value are checked against the schema."""
+    """``dotted.key: [values...]`` pairs (one cartesian product), or a list of *groups*, each
+    ``{name, title, set: {dotted.key: value}, vary: {dotted.key: [values...]}, runs: seeds}``:
+    the batch is the union of the groups' products (and ``gebt plot`` draws one figure a
+    group); ``runs`` (optional) is the group's seeds per point."""
 
-    def check(self, value, where):
-        if value is None:
-            return {}
+    def _pairs(self, value, where):
         if not isinstance(value, dict):
             _fail(where, f"expected a mapping of dotted keys to lists, got {value!r}")
         out = {}
@@ -248,8 +249,46 @@ class Sweep(_Spec):
             out[key] = list(values)
         return out
 
+    def check(self, value, where):
+        if value is None:
+            return {}
+        if isinstance(value, (list, tuple)):
+            groups, names = [], set()
+            for i, g in enumerate(value):
+                w = f"{where}[{i}]"
+                if not isinstance(g, dict):
+                    _fail(w, f"expected a group mapping (name, title, set, vary), got {g!r}")
+                extra = set(g) - {"name", "title", "set", "vary", "runs"}
+                if extra:
+                    bad = sorted(extra)[0]
+                    close = difflib.get_close_matches(bad, ["name", "title", "set", "vary", "runs"], n=1)
+                    _fail(w, f"unknown group key '{bad}'" + (f" (did you mean '{close[0]}'?)" if close else ""))
+                name = str(g.get("name") or f"group{i}")
+                if name in names:
+                    _fail(w, f"two groups are named {name!r}")
+                names.add(name)
+                fixed = g.get("set") or {}
+                if not isinstance(fixed, dict):
+                    _fail(f"{w}.set", f"expected a mapping of dotted keys to values, got {fixed!r}")
+                self._pairs({k: [v] for k, v in fixed.items()}, f"{w}.set")
+                runs = g.get("runs")
+                if runs is not None:
+                    runs = Int(1).check(runs, f"{w}.runs")
+                groups.append({"name": name, "title": str(g.get("title") or name), "set": dict(fixed),
+                               "vary": self._pairs(g.get("vary") or {}, f"{w}.vary") if g.get("vary") else {},
+                               "runs": runs})
+            return groups
+        return self._pairs(value, where)
+
     def describe(self):
-        return "mapping: dotted key -> list"
+        return "mapping: dotted key -> list; or a list of groups {name, title, set, vary}"
+
+
+def sweep_groups(sweep):
+    """The sweep as a list of groups (a plain mapping is one group named ``sweep``)."""
+    if isinstance(sweep, (list, tuple)):
+        return list(sweep)
+    return [{"name": "sweep", "title": "sweep", "set": {}, "vary": dict(sweep or {}), "runs": None}] if sweep else []
 
 
 def _meta(spec, doc):
@@ -376,7 +415,7 @@ class Config:
     ge: GEConfig = field(default_factory=GEConfig, metadata=_meta(None, "grammatical evolution"))
     fitness: FitnessConfig = field(default_factory=FitnessConfig, metadata=_meta(None, "agent fitness"))
     sampling: SamplingConfig = field(default_factory=SamplingConfig, metadata=_meta(None, "behaviour sampling"))
-    sweep: dict = _f({}, Sweep(), "batch sweeps: dotted key -> list of values (full cartesian product)")
+    sweep: dict = _f({}, Sweep(), "batch sweeps: dotted key -> list of values (full cartesian product), or a list of groups {name, title, set, vary} (the union of their products)")
 
     def test_agents(self):
         """Agents per tile in the test phase."""
@@ -581,7 +620,9 @@ def _resolve(raw, overrides=(), source="config"):
         raise GebtError(f"{source}: {exc}") from None
     _cross_checks(cfg, source)
     # The sweep's values must each be valid on this config.
-    for key, values in cfg.sweep.items():
+    pairs = [(k, vs) for g in sweep_groups(cfg.sweep) for k, vs in list(g["vary"].items())
+             + [(k, [v]) for k, v in g["set"].items()]]
+    for key, values in pairs:
         for v in values:
             probe = copy.deepcopy(layered)
             probe.pop("sweep", None)

@@ -47,28 +47,46 @@ def point_name(assignment):
 
 
 def _short(v):
-    return json.dumps(v, separators=(",", ":")) if isinstance(v, (list, dict)) else str(v)
+    if isinstance(v, dict):
+        return ",".join(f"{k}-{_short(x)}" for k, x in v.items())
+    if isinstance(v, (list, tuple)):
+        return "x".join(_short(x) for x in v)
+    return str(v)
 
 
 def expand(config, sweep, runs, out, threads=1, overrides=()):
-    """The jobs of a batch: the cartesian product of ``sweep`` times ``runs`` seeds.
+    """The jobs of a batch and its groups: per group, the cartesian product of its ``vary``
+    lists (with its ``set`` keys) times ``runs`` seeds.
 
     ``config`` is the raw config mapping (as in the file, without its sweep): each job
     resolves it anew with its point's overrides, so a sweep over ``preset`` or ``task`` gets
-    that preset's or task's defaults.
+    that preset's or task's defaults. Points of different groups that resolve to the same
+    config are one point (run once, listed in both groups).
     """
-    keys = list(sweep)
-    base_seed = int(config.get("seed", 0))
-    jobs = []
-    for values in itertools.product(*(sweep[k] for k in keys)) if keys else [()]:
-        assignment = list(zip(keys, values))
-        name = point_name(assignment)
-        point_overrides = tuple(overrides) + tuple(f"{k}={json.dumps(v)}" for k, v in assignment)
-        for r in range(runs):
-            seed = base_seed + r
-            jobs.append(Job(config, point_overrides, seed, str(pathlib.Path(out) / "runs" / name / f"seed-{seed}"), name,
-                            threads))
-    return jobs
+    from gebt.config import config_from_dict, sweep_groups, to_dict
+
+    jobs, groups, seen = [], [], {}
+    for group in sweep_groups(sweep) or [{"name": "base", "title": "base", "set": {}, "vary": {}, "runs": None}]:
+        keys = list(group["vary"])
+        names = []
+        for values in itertools.product(*(group["vary"][k] for k in keys)) if keys else [()]:
+            assignment = list(group["set"].items()) + list(zip(keys, values))
+            point_overrides = tuple(overrides) + tuple(f"{k}={json.dumps(v)}" for k, v in assignment)
+            resolved = to_dict(config_from_dict(config, list(point_overrides)))
+            key = json.dumps(resolved, sort_keys=True)
+            if key in seen:
+                names.append(seen[key])
+                continue
+            name = point_name(assignment)
+            seen[key] = name
+            names.append(name)
+            first = int(resolved["seed"])  # seeds per point start at the point's seed
+            for r in range(group.get("runs") or runs):
+                seed = first + r
+                jobs.append(Job(config, point_overrides, seed, str(pathlib.Path(out) / "runs" / name / f"seed-{seed}"),
+                                name, threads))
+        groups.append({"name": group["name"], "title": group["title"], "points": names})
+    return jobs, groups
 
 
 def execute(job):
@@ -146,9 +164,9 @@ def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, over
     out.mkdir(parents=True, exist_ok=True)
     if threads is None:
         threads = max(1, (os.cpu_count() or 1) // max(1, workers))
-    jobs = expand(config, sweep, runs, out, threads, overrides)
+    jobs, groups = expand(config, sweep, runs, out, threads, overrides)
     write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
-                                    "points": sorted({j.point for j in jobs})})
+                                    "points": sorted({j.point for j in jobs}), "groups": groups})
     todo = [j for j in jobs if not is_done(j.out)]
     if not todo:
         return []

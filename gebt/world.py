@@ -360,7 +360,7 @@ class World:
         it_x, it_y = self._clip(it_x, it_y)
         item_home = self._nearest_hub(np.broadcast_to(it_tile[None, :], (K, I)), it_x, it_y)
         w_fx = np.round(it_w * WEIGHT_SCALE).astype(np.int64)
-        if w_fx.sum(axis=1).max(initial=0) >= 2**31:
+        if w_fx.sum(axis=1).max(initial=0) >= 2**62:
             raise GebtError("the total item weight of an arena is too large for the world's fixed-point sums")
         self._upload(x, y, heading, home, it_x, it_y, it_type, it_w, w_fx, item_home)
 
@@ -396,7 +396,7 @@ class World:
                          flat(it_y, f32), flat(item_home, i32), np.ascontiguousarray(heavy) if heavy.size else np.zeros(1, i32),
                          int(heavy.size))
         totals = w_fx.sum(axis=1).astype(i32) if M else np.zeros(K, i32)
-        s.load_arenas(flat(self.arena_seeds, i32), flat(totals, i32))
+        s.load_arenas(flat(self.arena_seeds, i32), flat(totals, np.int64))
         self.field.clear_cues()
         self._mark_credited_at_start()
         self.resolver.settle()

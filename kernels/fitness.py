@@ -135,7 +135,7 @@ class Fitness:
             s.arena_score_fx[k] = 0
         for i in range(s.M):
             if self.in_goal(i, s.item_x[i], s.item_y[i]):
-                ti.atomic_add(s.arena_score_fx[s.item_arena[i]], s.item_weight_fx[i])
+                ti.atomic_add(s.arena_score_fx[s.item_arena[i]], ti.cast(s.item_weight_fx[i], ti.i64))
 
     def scores(self):
         """Task score of every arena, in percent (numpy float64 array of length K)."""

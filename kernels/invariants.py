@@ -47,7 +47,7 @@ class Invariants:
         self.first = ti.field(ti.i32, len(CHECKS))  # an offending agent / item / arena index
         self.refs = ti.field(ti.i32, max(d.n_items, 1))
         self.attach_count = ti.field(ti.i32, max(d.n_items, 1))
-        self.arena_sum = ti.field(ti.i32, d.n_arenas)
+        self.arena_sum = ti.field(ti.i64, d.n_arenas)
 
     @ti.func
     def flag(self, check, index):
@@ -121,7 +121,7 @@ class Invariants:
                 self.flag(_CARRIER, i)
             if self.attach_count[i] != s.item_attached[i]:
                 self.flag(_ATTACH, i)
-            ti.atomic_add(self.arena_sum[s.item_arena[i]], s.item_weight_fx[i])
+            ti.atomic_add(self.arena_sum[s.item_arena[i]], ti.cast(s.item_weight_fx[i], ti.i64))
         for k in range(s.K):
             if self.arena_sum[k] != s.arena_total_fx[k]:
                 self.flag(_TOTAL, k)

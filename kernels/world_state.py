@@ -33,6 +33,7 @@ from kernels import rng
 
 NO_ID = -1
 CLAIM_NONE = 0x7FFFFFFF
+EXPLORE_BITS_MAX = 2048  # exploration bitset cap per agent (see Dims)
 WEIGHT_SCALE = 1000  # weights in fixed point (milli-units) where sums must be exact
 HEADING_SCALE = 65536.0  # heading vectors in fixed point for exact heavy-object sums
 
@@ -106,11 +107,12 @@ class Dims:
         # Small worlds step faster on one thread: a parallel loop costs a thread-pool hand-off
         # (tens of microseconds) that a few thousand agents do not repay. Same results.
         self.serial = self.n_agents < SERIAL_BELOW if serial is None else bool(serial)
-        # Exploration bitset: one bit per cell of the arena, or a hashed 4096-bit set for
-        # arenas with more cells than that (distinct cells are then counted approximately).
+        # Exploration bitset: one bit per cell of the arena, or a hashed 2048-bit set (256
+        # bytes an agent) for arenas with more cells than that: distinct cells are then counted
+        # approximately (about 2.5 % low for 100 cells in a generation, 5 % for 200).
         bits = self.cells_per_arena if explore_bits is None else int(explore_bits)
-        self.explore_exact = bits <= 4096
-        self.explore_bits = bits if self.explore_exact else 4096
+        self.explore_exact = bits <= EXPLORE_BITS_MAX
+        self.explore_bits = bits if self.explore_exact else EXPLORE_BITS_MAX
         self.explore_words = (self.explore_bits + 31) // 32
 
     def as_dict(self):
@@ -195,8 +197,8 @@ class WorldState:
         # Arenas.
         self.arena_seed = ti.field(ti.i32, K)
         self.arena_key = ti.field(ti.u32, K)  # this step's hash prefix of (seed, 0, step)
-        self.arena_score_fx = ti.field(ti.i32, K)
-        self.arena_total_fx = ti.field(ti.i32, K)
+        self.arena_score_fx = ti.field(ti.i64, K)  # sums of a whole arena: 64-bit
+        self.arena_total_fx = ti.field(ti.i64, K)
         self.any_signal = ti.field(ti.i32, ())  # 1 once some agent broadcasts
         self.arena_items_dirty = ti.field(ti.i32, K)  # 1: an item of the arena changed cell this step
 
@@ -370,7 +372,7 @@ class WorldState:
         self.any_signal[None] = 0
 
     @ti.kernel
-    def load_arenas(self, seed: ti.types.ndarray(dtype=ti.i32, ndim=1), total: ti.types.ndarray(dtype=ti.i32, ndim=1)):
+    def load_arenas(self, seed: ti.types.ndarray(dtype=ti.i32, ndim=1), total: ti.types.ndarray(dtype=ti.i64, ndim=1)):
         for k in range(self.K):
             self.arena_seed[k] = seed[k]
             self.arena_total_fx[k] = total[k]

@@ -84,7 +84,7 @@ def test_batch_on_a_local_pool_skips_finished_runs_and_matches_dask(tmp_path, ca
     # And the figures and the summary table of the batch.
     assert main(["plot", str(local)]) == 0
     out = capsys.readouterr().out
-    assert "ge.genome_selection=random" in out and (local / "figures" / "comparison.png").exists()
+    assert "ge.genome_selection=random" in out and (local / "figures" / "sweep.png").exists()
     assert (local / "figures" / "summary.csv").read_text().count("\n") == 3
 
 
