@@ -125,7 +125,7 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params=Breed
         child_lengths=flat_len[chosen],
         child_used=mapped.used_codons[chosen],
         child_mask=mapped.behaviour_mask[chosen],
-        mapped=_rows(mapped, chosen),
+        mapped=mapped.take(chosen),
         score=scores[rows, best],
         children_valid=ok.reshape(k, params.children).sum(axis=1),
     )
@@ -135,28 +135,6 @@ def _map_some(mapper, codons, lengths, which):
     """Map the rows in ``which``; the others come back invalid."""
     idx = np.flatnonzero(which)
     part = mapper.map_batch(codons[idx], lengths[idx])
-    n = len(lengths)
-    out = BatchResult(
-        part.grammar,
-        np.ones(n, bool),
-        np.zeros(n, np.int64),
-        np.zeros(n, np.int64),
-        np.zeros(n, np.int64),
-        np.zeros(n, np.int64),
-        np.full((n, part.derivations.shape[1]), -1, part.derivations.dtype),
-    )
-    out.invalid[idx], out.used_codons[idx], out.depth[idx] = part.invalid, part.used_codons, part.depth
-    out.nodes[idx], out.behaviour_mask[idx], out.derivations[idx] = part.nodes, part.behaviour_mask, part.derivations
+    out = BatchResult.empty(part.grammar, len(lengths), part.derivations.shape[1])
+    out.put(idx, part)
     return out
-
-
-def _rows(batch, idx):
-    return BatchResult(
-        batch.grammar,
-        batch.invalid[idx],
-        batch.used_codons[idx],
-        batch.depth[idx],
-        batch.nodes[idx],
-        batch.behaviour_mask[idx],
-        batch.derivations[idx],
-    )

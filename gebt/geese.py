@@ -33,7 +33,7 @@ import numpy as np
 from gebt.breed import BreedParams, breed
 from gebt.derivation import forest_from_batch
 from gebt.grammar import load_grammar
-from gebt.mapper import Mapper
+from gebt.mapper import BatchResult, Mapper
 from gebt.operators import uniform_tree
 from gebt.pool import GenomePool, row_hash
 
@@ -259,9 +259,9 @@ class Evolution:
             w = codons.shape[2]
             cod = np.concatenate([_pad(res.child_codons[child_rows], w), codons[rand_rows, pick[rand_rows]]])
             ln = np.concatenate([res.child_lengths[child_rows], lengths[rand_rows, pick[rand_rows]]])
-            mapped = _take(res.mapped, child_rows)  # breed mapped the children already
+            mapped = res.mapped.take(child_rows)  # breed mapped the children already
             if rand_rows.size:
-                mapped = _concat(mapped, self.mapper.map_batch(cod[child_rows.size:], ln[child_rows.size:]))
+                mapped = BatchResult.concat([mapped, self.mapper.map_batch(cod[child_rows.size:], ln[child_rows.size:])])
             new_ids, forest = self._store_genomes(cod, ln, mapped)
             adopted[new_rows] = new_ids
             forests.append(forest)
@@ -350,25 +350,6 @@ class Evolution:
     def bytes_per_agent(self):
         """All arrays of the evolution (device fields and host arrays) per agent."""
         return memory_bytes(self) / self.n_agents
-
-
-def _take(batch, rows):
-    from gebt.breed import _rows
-
-    return _rows(batch, rows)
-
-
-def _concat(a, b):
-    from gebt.mapper import BatchResult
-
-    w = max(a.derivations.shape[1], b.derivations.shape[1])
-
-    def pad(d):
-        return np.pad(d, ((0, 0), (0, w - d.shape[1])), constant_values=-1)
-
-    return BatchResult(a.grammar, *(np.concatenate([getattr(a, k), getattr(b, k)])
-                                    for k in ("invalid", "used_codons", "depth", "nodes", "behaviour_mask")),
-                       np.concatenate([pad(a.derivations), pad(b.derivations)]))
 
 
 def _pad(a, width):

@@ -197,6 +197,39 @@ class BatchResult:
     behaviour_mask: np.ndarray
     derivations: np.ndarray
 
+    FIELDS = ("invalid", "used_codons", "depth", "nodes", "behaviour_mask")
+
+    @classmethod
+    def empty(cls, grammar, n, width=1):
+        """n invalid results (the rows nothing was mapped into)."""
+        return cls(grammar, np.ones(n, bool), np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64),
+                   np.zeros(n, np.int64), np.full((n, max(1, width)), -1, grammar.prod_dtype))
+
+    def take(self, rows):
+        """The results of rows ``rows`` (an index array), in that order."""
+        return BatchResult(self.grammar, *(getattr(self, k)[rows] for k in self.FIELDS), self.derivations[rows])
+
+    def put(self, rows, other):
+        """Write ``other``'s results into rows ``rows`` (widening the derivations if needed)."""
+        w = other.derivations.shape[1]
+        if w > self.derivations.shape[1]:
+            self.derivations = np.pad(self.derivations, ((0, 0), (0, w - self.derivations.shape[1])),
+                                      constant_values=-1)
+        for k in self.FIELDS:
+            getattr(self, k)[rows] = getattr(other, k)
+        self.derivations[rows] = -1
+        self.derivations[rows, :w] = other.derivations
+
+    @classmethod
+    def concat(cls, parts):
+        parts = list(parts)
+        out = cls.empty(parts[0].grammar, sum(len(p) for p in parts), max(p.derivations.shape[1] for p in parts))
+        start = 0
+        for p in parts:
+            out.put(np.arange(start, start + len(p)), p)
+            start += len(p)
+        return out
+
     def __len__(self):
         return len(self.invalid)
 
@@ -241,15 +274,7 @@ def map_batch(grammar, genomes, lengths=None, max_depth=DEFAULT_MAX_DEPTH, max_w
 def _map_codons(grammar, codons, lens, max_depth, max_wraps):
     b = len(codons)
     cap = int(codons.shape[1]) * (max_wraps + 1) + 1
-    out = BatchResult(
-        grammar,
-        np.zeros(b, bool),
-        np.zeros(b, np.int64),
-        np.zeros(b, np.int64),
-        np.zeros(b, np.int64),
-        np.zeros(b, np.int64),
-        np.full((b, cap), -1, grammar.prod_dtype),
-    )
+    out = BatchResult.empty(grammar, b, cap)
     for lo in range(0, b, _CHUNK):
         hi = min(b, lo + _CHUNK)
         _map_chunk(grammar, codons[lo:hi], lens[lo:hi], max_depth, max_wraps, out, lo)
@@ -475,15 +500,7 @@ class GenomeCache:
         self.misses += int(miss.size)
         computed = compute(codons[miss], lens[miss]) if miss.size else None
         dw = max(self.deriv_width, computed.derivations.shape[1] if computed is not None else 1)
-        result = BatchResult(
-            self.grammar,
-            np.zeros(b, bool),
-            np.zeros(b, np.int64),
-            np.zeros(b, np.int64),
-            np.zeros(b, np.int64),
-            np.zeros(b, np.int64),
-            np.full((b, dw), -1, self.grammar.prod_dtype),
-        )
+        result = BatchResult.empty(self.grammar, b, dw)
         hit = np.flatnonzero(found)
         if hit.size:
             f = self.fields[slot[hit]]
@@ -491,12 +508,7 @@ class GenomeCache:
             result.used_codons[hit], result.depth[hit], result.nodes[hit], result.behaviour_mask[hit] = f[:, 1:].T
             result.derivations[hit, : self.deriv_width] = self.derivs[slot[hit]]
         if computed is not None:
-            result.invalid[miss] = computed.invalid
-            result.used_codons[miss] = computed.used_codons
-            result.depth[miss] = computed.depth
-            result.nodes[miss] = computed.nodes
-            result.behaviour_mask[miss] = computed.behaviour_mask
-            result.derivations[miss, : computed.derivations.shape[1]] = computed.derivations
+            result.put(miss, computed)
             self._insert(h[miss], red[miss], lens[miss], computed)
         return result
 
