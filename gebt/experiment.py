@@ -112,20 +112,38 @@ def _progress(total, desc):
     return tqdm(total=total, desc=desc, unit="run", disable=not sys.stderr.isatty(), file=sys.stderr)
 
 
+def _child(job):
+    execute(job)
+
+
 def run_local(jobs, workers):
-    """Jobs on a pool of spawned processes (Taichi hangs in a process forked after ti.init)."""
-    import concurrent.futures
+    """Jobs on up to ``workers`` spawned processes, a fresh one per job (Taichi hangs in a
+    process forked after ti.init; a fresh process also gives each run a fresh Taichi). A job
+    whose process dies (a crash, the OOM killer) is reported and the others go on; its run
+    folder has no DONE, so the next ``gebt batch`` runs it again."""
     import multiprocessing
 
-    results = []
-    kwargs = {"max_workers": workers, "mp_context": multiprocessing.get_context("spawn")}
-    if sys.version_info >= (3, 11):
-        kwargs["max_tasks_per_child"] = 1  # a fresh process, and a fresh Taichi, per run
-    with concurrent.futures.ProcessPoolExecutor(**kwargs) as pool, _progress(len(jobs), "batch") as bar:
-        futures = [pool.submit(execute, j) for j in jobs]
-        for f in concurrent.futures.as_completed(futures):
-            results.append(f.result())
-            bar.update(1)
+    ctx = multiprocessing.get_context("spawn")
+    todo, running, results = list(jobs), [], []
+    with _progress(len(jobs), "batch") as bar:
+        while todo or running:
+            while todo and len(running) < workers:
+                job = todo.pop(0)
+                proc = ctx.Process(target=_child, args=(job,), daemon=False)
+                proc.start()
+                running.append((proc, job))
+            for proc, job in list(running):
+                proc.join(timeout=0.05)
+                if proc.exitcode is None:
+                    continue
+                running.remove((proc, job))
+                ok = proc.exitcode == 0 and is_done(job.out)
+                results.append({"out": job.out, "point": job.point, "seed": job.seed, "skipped": False, "ok": ok,
+                                "exitcode": proc.exitcode})
+                if not ok:
+                    print(f"gebt batch: run {job.out} failed (exit code {proc.exitcode}); rerun the batch to retry it",
+                          file=sys.stderr)
+                bar.update(1)
     return results
 
 
@@ -172,16 +190,4 @@ def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, over
         return []
     if dask:
         return run_dask(todo, workers, dask)
-    if workers <= 1:
-        results = []
-        with _progress(len(todo), "batch") as bar:
-            for j in todo:
-                results.append(_in_child(j))
-                bar.update(1)
-        return results
-    return run_local(todo, workers)
-
-
-def _in_child(job):
-    """One job in a fresh spawned process (keeps this process's Taichi state untouched)."""
-    return run_local([job], 1)[0]
+    return run_local(todo, max(1, workers))

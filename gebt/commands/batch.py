@@ -1,6 +1,7 @@
 """``gebt batch CONFIG``: a sweep of runs on a local process pool or on Dask."""
 
 import pathlib
+import sys
 
 import yaml
 
@@ -37,7 +38,11 @@ def run(args):
     out = pathlib.Path(args.out or f"results/{pathlib.Path(args.config).stem}")
     results = run_batch(raw, cfg.sweep, runs, out, workers=workers, dask=args.dask, threads=args.threads,
                         overrides=args.set)
-    done = sum(1 for r in results if not r.get("skipped"))
+    done = sum(1 for r in results if not r.get("skipped") and r.get("ok", True))
+    failed = [r for r in results if r.get("ok") is False]
     print(f"batch folder: {out}: {done} run(s) done now, the others were finished before")
+    if failed:
+        print(f"{len(failed)} run(s) failed; run the same command again to retry them", file=sys.stderr)
+        return 1
     print(f"next: gebt plot {out}")
     return 0

@@ -126,13 +126,14 @@ def run(args):
 
     import numpy as np
 
-    from gebt.world import World, init_taichi
+    from gebt.world import init_taichi
 
     init_taichi(cfg.arch, cfg.threads)
-    world = World(cfg, runs=[args.run], phase="test", seed=seed)
-    world.set_trees(trees)
+    world, buffer = rp.replay_world(cfg, [args.run], seed)
+    world.set_trees(trees)  # dealt out in turn, as the test phase does
     A = world.dims.agents_per_arena
-    rec = rp.Recorder(world, every=args.every, agent_tree=np.arange(A) % len(trees), n_trees=len(trees))
+    rec = rp.Recorder(world, every=args.every, agent_tree=np.arange(A) % len(trees), n_trees=len(trees),
+                      buffer=buffer)
     t0 = time.perf_counter()
     if args.live:
         frames = []

@@ -8,7 +8,7 @@ def add_arguments(parser):
     parser.add_argument("results", metavar="RUN_DIR|BATCH_DIR", help="a run folder (gebt run) or a batch folder (gebt batch)")
     parser.add_argument("-o", "--out", metavar="FILE.html", help="where to write it (default: RESULTS/report.html)")
     parser.add_argument("--replay", metavar="FILE.gif|FILE.mp4",
-                        help="embed this replay (default: a run folder's replay.gif or replay.mp4, if any)")
+                        help="a run folder: embed this replay (default: its replay.gif or replay.mp4, if any)")
     parser.add_argument("--title", help="the page title (default: from the task and seed)")
 
 
