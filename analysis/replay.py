@@ -12,19 +12,17 @@ one device-to-host copy per few hundred frames (``measure_overhead`` times it; s
 
 A :class:`Replay` is plain numpy data (frames, the static layout, the colours' meaning);
 :func:`render` draws it frame by frame with matplotlib (the figure is built once and only the
-moving artists change) and streams the frames into the encoder, so memory does not grow with
-the number of frames.
+moving artists change) into the encoder: ffmpeg takes the frames as they come (MP4); Pillow
+keeps the palette frames, about 0.4 MB each, until it writes the GIF.
 
-Typical use::
+Typical use (what ``gebt replay`` does)::
 
-    world = World(cfg, runs=[run], phase="test", seed=seed)
+    world, buffer = replay_world(cfg, [run], seed)   # or any World: Recorder(world) fuses one in
     world.set_trees(trees)
-    replay = Recorder(world, every=10).record(steps, title="...")
+    replay = Recorder(world, every=25, buffer=buffer).record(steps, title="...")
     render(replay, "replay.gif")
 """
 
-import io
-import math
 import os
 import sys
 import time
@@ -83,30 +81,61 @@ class Replay:
     def n_frames(self):
         return len(self.steps)
 
-    def save(self, path):
-        """Write the replay as a compressed ``.npz`` (numbers only; statics as arrays)."""
-        data = {k: v for k, v in self.__dict__.items() if isinstance(v, np.ndarray)}
-        kinds = [s[0] for s in self.statics]
-        np.savez_compressed(path, **data, static_kind=np.array(kinds, dtype="U8"),
-                            static_xyr=np.array([s[1:] for s in self.statics], np.float64).reshape(-1, 3),
-                            bounds=np.array(self.bounds, np.float64),
-                            boundary=np.array(np.nan if self.boundary is None else self.boundary),
-                            scalars=np.array([self.n_trees, self.agent_radius, self.capacity], np.float64),
-                            title=np.array(self.title))
-
-    @classmethod
-    def load(cls, path):
-        z = np.load(path)
-        kw = {k: z[k] for k in ("steps", "agent_xy", "agent_code", "item_xy", "item_code", "score", "item_food",
-                                "item_weight", "agent_tree")}
-        n_trees, radius, capacity = z["scalars"]
-        b = float(z["boundary"])
-        return cls(**kw, statics=[(str(k), *map(float, xyr)) for k, xyr in zip(z["static_kind"], z["static_xyr"])],
-                   bounds=tuple(map(float, z["bounds"])), boundary=None if math.isnan(b) else b,
-                   n_trees=int(n_trees), agent_radius=float(radius), capacity=float(capacity), title=str(z["title"]))
-
 
 # ---- recording -------------------------------------------------------------------------------
+
+
+def default_capacity(world):
+    d = world.dims
+    return max(1, min(256, MAX_BUFFER_VALUES // max(d.agents_per_arena + d.items_per_arena, 1)))
+
+
+def attach_buffer(world, capacity=None):
+    """Fuse a new :class:`kernels.frames.FrameBuffer` into ``world``'s step (recording off
+    until a :class:`Recorder` turns it on); returns it. The step kernel is compiled anew once."""
+    from kernels.frames import FrameBuffer
+
+    buf = FrameBuffer(world.state, world.fitness, int(capacity or default_capacity(world)))
+    buf.configure(0, 0)
+    world.set_extra(buf)
+    return buf
+
+
+_WORLDS = {}  # replay worlds kept for reuse within a process: a new World compiles its kernels anew
+_KEEP_WORLDS = 2
+
+
+def _taichi_program():
+    try:
+        from taichi.lang import impl
+
+        return impl.get_runtime().prog
+    except Exception:  # pragma: no cover - internal API changed: no reuse across a reset then
+        return None
+
+
+def replay_world(cfg, runs, seed=None):
+    """A test-phase world of run indices ``runs`` with a frame buffer fused into its step,
+    freshly placed: ``(world, buffer)``. Like ``gebt.simulate.world_for_runs``, a world of the
+    same shape from an earlier call in this process is reseeded and reused (no compilation)."""
+    from gebt.simulate import _world_key
+    from gebt.world import World
+
+    runs = [int(r) for r in runs]
+    # The Taichi runtime is part of the key: after init_taichi(reinit=True) kept worlds are dead.
+    key = (_world_key(cfg, len(runs)), id(_taichi_program()))
+    entry = _WORLDS.pop(key, None)
+    if entry is None:
+        world = World(cfg, runs=runs, phase="test", seed=seed)
+        entry = (world, attach_buffer(world))
+    else:
+        world = entry[0]
+        world.debug = cfg.debug
+        world.reseed(runs, seed=cfg.seed if seed is None else seed)
+    _WORLDS[key] = entry
+    while len(_WORLDS) > _KEEP_WORLDS:
+        _WORLDS.pop(next(iter(_WORLDS)))
+    return entry
 
 
 class Recorder:
@@ -121,11 +150,11 @@ class Recorder:
             big arenas, ``MAX_BUFFER_VALUES``)
         agent_tree: which tree each of the arena's agents runs (for colouring by tree;
             default: every agent runs tree 0), and ``n_trees``
+        buffer: the :class:`kernels.frames.FrameBuffer` already fused into ``world``'s step
+            (:func:`attach_buffer`, :func:`replay_world`); default: fuse a new one in
     """
 
-    def __init__(self, world, *, arena=0, every=DEFAULT_EVERY, capacity=None, agent_tree=None, n_trees=1):
-        from kernels.frames import FrameBuffer
-
+    def __init__(self, world, *, arena=0, every=DEFAULT_EVERY, capacity=None, agent_tree=None, n_trees=1, buffer=None):
         if not 0 <= int(arena) < world.n_arenas:
             raise GebtError(f"arena {arena} is not in this world (it has {world.n_arenas})")
         if int(every) < 1:
@@ -135,12 +164,11 @@ class Recorder:
         self.every = int(every)
         d = world.dims
         self.A, self.I = d.agents_per_arena, d.items_per_arena
-        if capacity is None:
-            capacity = max(1, min(256, MAX_BUFFER_VALUES // max(self.A + self.I, 1)))
-        self.buffer = FrameBuffer(world.state, world.fitness, int(capacity))
+        if buffer is None:
+            buffer = attach_buffer(world, capacity)
+        self.buffer = buffer
         self.buffer.configure(0, self.arena)
-        world.set_extra(self.buffer)
-        self.copies = 0  # device-to-host copies of the frame buffer (two to_numpy calls each)
+        self.copies = 0  # device-to-host copies of the frame buffer (three to_numpy calls each)
         self.agent_tree = np.zeros(self.A, np.int64) if agent_tree is None else np.asarray(agent_tree, np.int64)
         self.n_trees = int(n_trees)
         self._static = None
@@ -154,10 +182,11 @@ class Recorder:
 
     def _copy(self, counts):
         """Frames for step counts ``counts`` (all in the buffer now) as numpy arrays."""
-        from kernels.frames import COL_SCORE, COL_STEP
+        from kernels.frames import COL_STEP
 
         pos = self.buffer.pos.to_numpy()
         codes = self.buffer.codes.to_numpy()
+        score = self.buffer.score.to_numpy()
         self.copies += 1
         slots = np.array([self._slot(n) for n in counts], np.int64)
         A, I = self.A, self.I
@@ -166,7 +195,7 @@ class Recorder:
             raise RuntimeError(f"internal: frame buffer holds steps {got.tolist()}, expected {list(counts)}")
         return {"steps": np.asarray(counts, np.int64), "agent_xy": pos[slots, :A], "item_xy": pos[slots, A:A + I],
                 "agent_code": codes[slots, :A].astype(np.int8), "item_code": codes[slots, A:A + I].astype(np.int8),
-                "score_fx": codes[slots, A + I + COL_SCORE].astype(np.float64)}
+                "score_fx": score[slots].astype(np.float64)}
 
     def _record_now(self, counts):
         """Pack the world as it is now into the slot of step count ``counts[-1]`` and copy."""
@@ -259,15 +288,16 @@ def measure_overhead(cfg, tree, *, every=(DEFAULT_EVERY,), steps=5000, repeats=5
     of ``steps`` steps (both worlds compiled beforehand). Returns one dict per interval:
     ``{"every", "plain_us_per_step", "recorded_us_per_step", "overhead" (a fraction),
     "frames", "copies", "agents", "items"}``."""
-    from gebt.world import World, init_taichi
+    from gebt.simulate import world_for_runs
+    from gebt.world import init_taichi
 
     ti = init_taichi(cfg.arch, threads or cfg.threads)
-    plain = World(cfg, runs=[0], phase="test")
+    plain = world_for_runs(cfg, [0])
     plain.set_trees([tree])
     plain.warm_up()
-    rec_world = World(cfg, runs=[0], phase="test")
+    rec_world, buffer = replay_world(cfg, [0])
     rec_world.set_trees([tree])
-    rec = Recorder(rec_world, every=1)
+    rec = Recorder(rec_world, every=1, buffer=buffer)
     rec_world.warm_up()
     list(rec.chunks(2))  # compile the record kernel and the copies
 
@@ -361,8 +391,15 @@ class Painter:
         if self.trails:
             self.trail = LineCollection([], colors=[TRAIL_COLOUR], linewidths=0.8, zorder=2)
             ax.add_collection(self.trail)
-        self.items = ax.scatter(np.full(max(I, 1), np.nan), np.full(max(I, 1), np.nan),
-                                s=self.item_s if I else 1, marker="s", lw=0.4, ec="0.15", zorder=5)
+        # Light items above the agents (they pile up where agents drop them), heavy ones below
+        # (the agents attached to one stand at its centre).
+        heavy = np.asarray(replay.item_weight) >= replay.capacity
+        self._item_sets = []
+        for sel, z in ((np.flatnonzero(~heavy), 5), (np.flatnonzero(heavy), 3)):
+            if sel.size:
+                sc = ax.scatter(np.full(sel.size, np.nan), np.full(sel.size, np.nan), s=self.item_s[sel], marker="s",
+                                lw=0.4, ec="0.15", zorder=z)
+                self._item_sets.append((sel, sc))
         self.agents = ax.scatter(nan[:, 0], nan[:, 1], s=agent_d ** 2, marker="o", zorder=4)
         self.text = ax.text(0.0, 1.012, "", transform=ax.transAxes, ha="left", va="bottom", fontsize=10.5,
                             family="monospace")
@@ -436,8 +473,10 @@ class Painter:
         if len(xy):
             xy[(icode & fr.ITEM_CARRIED) != 0] = np.nan  # drawn as its carrier's colour
             goal = ((icode & fr.ITEM_IN_GOAL) != 0)[:, None]
-            self.items.set_offsets(xy)
-            self.items.set_facecolor(np.where(goal, self._item_goal, self._item_base))
+            face = np.where(goal, self._item_goal, self._item_base)
+            for sel, sc in self._item_sets:
+                sc.set_offsets(xy[sel])
+                sc.set_facecolor(face[sel])
         if self.trails and trail_xy is not None and len(trail_xy) > 1:
             paths = np.swapaxes(np.asarray(trail_xy, np.float64), 0, 1)  # [A, T, 2]
             self.trail.set_segments(list(paths))
@@ -479,6 +518,8 @@ def render(replay, path, *, fps=DEFAULT_FPS, colour="carry", trails=0):
     if n == 0:
         raise GebtError("the replay has no frames")
     painter = Painter(replay, colour=colour, trails=trails)
+    parent = os.path.dirname(os.path.abspath(path))
+    os.makedirs(parent, exist_ok=True)
     tmp = path + ".part" + ext  # written whole, then renamed: never a half-written file at path
     try:
         if ext == ".gif":
@@ -503,15 +544,6 @@ def render(replay, path, *, fps=DEFAULT_FPS, colour="carry", trails=0):
         if os.path.exists(tmp):
             os.remove(tmp)
     return n
-
-
-def frame_png(replay, k, colour="carry", trails=0):
-    """Frame ``k`` as PNG bytes (a still for reports and tests)."""
-    from PIL import Image
-
-    buf = io.BytesIO()
-    Image.fromarray(Painter(replay, colour=colour, trails=trails).frame(k)).save(buf, format="PNG")
-    return buf.getvalue()
 
 
 # ---- live view -------------------------------------------------------------------------------
@@ -547,7 +579,12 @@ def live(recorder, steps, *, title="gebt replay", colour="carry", on_frame=None,
     def hexint(h):
         return int(h.lstrip("#"), 16)
 
-    agent_pal = np.array([hexint(AGENT_COLOURS[k]) for k in ("idle", "food", "debris", "attached")], np.uint32)
+    from kernels import frames as fr
+
+    agent_pal = np.zeros(4, np.uint32)  # indexed by the agent state codes
+    for code, name in ((fr.AGENT_IDLE, "idle"), (fr.AGENT_FOOD, "food"), (fr.AGENT_DEBRIS, "debris"),
+                       (fr.AGENT_ATTACHED, "attached")):
+        agent_pal[code] = hexint(AGENT_COLOURS[name])
     if colour == "tree":
         from matplotlib import colormaps
         from matplotlib.colors import to_hex
@@ -565,8 +602,6 @@ def live(recorder, steps, *, title="gebt replay", colour="carry", on_frame=None,
         raise GebtError(f"--live could not open a window: {str(exc).splitlines()[0] if str(exc) else exc}") from None
     shown = 0
     end = recorder.world.step_index + int(steps)
-    from kernels import frames as fr
-
     frames = recorder.frames(steps)
     try:
         for frame in frames:

@@ -145,16 +145,17 @@ def _history_figure(history, task):
         return np.array([float(r[name]) for r in history if r.get(name) not in (None, "")])
 
     steps = col("step")
+    mark = "o" if len(steps) < 40 else None  # a short history is a few points: show them
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.2))
     for name, style in (("best_fitness", "-"), ("mean_fitness", "--")):
         if history and name in history[0]:
-            a1.plot(steps, col(name), style, label=name.replace("_", " "))
+            a1.plot(steps, col(name), style, marker=mark, ms=3, label=name.replace("_", " "))
     a1.set_xlabel("evolution step")
     a1.set_ylabel("fitness")
     a1.legend(fontsize=8)
     a1.grid(alpha=0.3)
     if history and "task_score" in history[0]:
-        a2.plot(steps, col("task_score"), color="#2ca02c")
+        a2.plot(steps, col("task_score"), color="#2ca02c", marker=mark, ms=3)
     a2.set_xlabel("evolution step")
     a2.set_ylabel("task score (%)")
     a2.set_ylim(-3, 103)

@@ -36,6 +36,7 @@ class Job:
     out: str
     point: str
     threads: int = 1
+    cache_root: str = ""  # Taichi kernel caches, one per worker (see execute)
 
 
 def point_name(assignment):
@@ -89,8 +90,12 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
     return jobs, groups
 
 
-def execute(job):
-    """Run one job in this process (a pool or Dask worker); returns its summary."""
+def execute(job, slot=None):
+    """Run one job in this process (a pool or Dask worker); returns its summary.
+
+    Each worker compiles into its own Taichi offline cache (``<batch>/.ticache/<slot>``):
+    two processes writing one cache at the same time have crashed Taichi here.
+    """
     from gebt.config import config_from_dict
     from gebt.protocol import run_protocol
     from gebt.world import init_taichi
@@ -101,6 +106,9 @@ def execute(job):
     if out.exists():
         shutil.rmtree(out)  # a run that died midway: start it again
     cfg = config_from_dict(job.config, overrides=list(job.overrides) + [f"seed={job.seed}", f"threads={job.threads}"])
+    if job.cache_root:
+        name = f"slot{slot}" if slot is not None else f"pid{os.getpid()}"
+        os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = str(pathlib.Path(job.cache_root) / name)
     init_taichi(cfg.arch, cfg.threads, reinit=True)  # a fresh runtime per job, also on Dask
     summary = run_protocol(cfg, out, progress=False)
     return {"out": str(out), "skipped": False, "point": job.point, "seed": job.seed, "summary": summary}
@@ -112,8 +120,8 @@ def _progress(total, desc):
     return tqdm(total=total, desc=desc, unit="run", disable=not sys.stderr.isatty(), file=sys.stderr)
 
 
-def _child(job):
-    execute(job)
+def _child(job, slot=None):
+    execute(job, slot)
 
 
 def run_local(jobs, workers):
@@ -125,18 +133,20 @@ def run_local(jobs, workers):
 
     ctx = multiprocessing.get_context("spawn")
     todo, running, results = list(jobs), [], []
+    free = list(range(workers))
     with _progress(len(jobs), "batch") as bar:
         while todo or running:
-            while todo and len(running) < workers:
-                job = todo.pop(0)
-                proc = ctx.Process(target=_child, args=(job,), daemon=False)
+            while todo and free:
+                job, slot = todo.pop(0), free.pop(0)
+                proc = ctx.Process(target=_child, args=(job, slot), daemon=False)
                 proc.start()
-                running.append((proc, job))
-            for proc, job in list(running):
+                running.append((proc, job, slot))
+            for proc, job, slot in list(running):
                 proc.join(timeout=0.05)
                 if proc.exitcode is None:
                     continue
-                running.remove((proc, job))
+                running.remove((proc, job, slot))
+                free.append(slot)
                 ok = proc.exitcode == 0 and is_done(job.out)
                 results.append({"out": job.out, "point": job.point, "seed": job.seed, "skipped": False, "ok": ok,
                                 "exitcode": proc.exitcode})
@@ -183,6 +193,7 @@ def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, over
     if threads is None:
         threads = max(1, (os.cpu_count() or 1) // max(1, workers))
     jobs, groups = expand(config, sweep, runs, out, threads, overrides)
+    jobs = [dataclasses.replace(j, cache_root=str(out / ".ticache")) for j in jobs]
     write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
                                     "points": sorted({j.point for j in jobs}), "groups": groups})
     todo = [j for j in jobs if not is_done(j.out)]

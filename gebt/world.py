@@ -74,6 +74,12 @@ def init_taichi(arch="cpu", threads=0, debug=False, reinit=False, profiler=False
         from gebt import simulate
 
         simulate._WORLDS.clear()  # worlds of the old runtime are gone with it
+        try:
+            from analysis import replay
+
+            replay._WORLDS.clear()
+        except (ImportError, AttributeError):
+            pass
         ti.reset()
         _TI_STATE["initialised"] = False
     if _TI_STATE["initialised"]:

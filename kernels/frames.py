@@ -2,20 +2,23 @@
 
 A replay records the world every K steps. Reading Taichi fields back one by one costs about
 100 us per field (a kernel launch and an allocation each), several times a whole step of a
-100-agent world (~30 us), so recording that way would slow the simulation down many times
-over. Instead one small kernel (:meth:`FrameBuffer.record`) packs what a frame needs into slot
-``slot`` of a buffer that holds many frames, on the device; the host copies the whole buffer
-back in one go when it is full (two ``to_numpy`` calls per ``capacity`` frames). Recording then
-costs one kernel launch per frame.
+100-agent world (~30 us), and even one extra kernel launch per frame costs about a step, so
+recording that way would slow a small world down by tens of percent. Instead the recording is
+fused into the world's step kernel (``World.set_extra(buffer)``: :meth:`FrameBuffer.loops`
+runs at the end of every step's launch): after every K-th step it packs the frame into slot
+``(steps // K) % capacity`` of a buffer of many frames on the device; on other steps it is a
+test and a branch. The host copies the whole buffer back when it is full (three ``to_numpy``
+calls per ``capacity`` frames). :meth:`FrameBuffer.record` packs a frame in a launch of its
+own (the first frame of a replay, the last when it is no multiple of K).
 
 Per frame and arena-local agent ``j``: position and a state code (``AGENT_*``: what it
 carries). Per arena-local item ``k``: position (a single-carried item is where its carrier
 stands: the stored item position is synchronised lazily, see ``WorldState.sync_carried``) and
-state bits (``ITEM_*``). Per frame: the step and the arena's task score as fixed-point item
-weight in goal, summed with integer atomics (independent of thread order, and the same sum as
-``Fitness.compute_scores``).
+state bits (``ITEM_*``). Per frame: the step count and the arena's task score as fixed-point
+item weight in goal, an integer sum, so exactly the sum of ``Fitness.compute_scores``.
+K and the arena are data (0-d fields), so one compiled step serves every frame interval.
 
-The kernel only reads the world's fields: recording never changes a run.
+The loops only read the world's fields: recording never changes a run.
 """
 
 import taichi as ti
@@ -33,9 +36,8 @@ ITEM_CARRIED = 1  # single-carried (drawn with its carrier)
 ITEM_IN_GOAL = 2  # in its goal state (counts for the task score)
 ITEM_HELD = 4  # a heavy item with agents attached
 
-# Columns of FrameBuffer.codes after the agents' and items' codes.
+# Column of FrameBuffer.codes after the agents' and items' codes.
 COL_STEP = 0
-COL_SCORE = 1
 
 
 @ti.data_oriented
@@ -51,7 +53,8 @@ class FrameBuffer:
 
     Fields (``A`` agents and ``I`` items per arena):
         ``pos[slot, j, 0:2]``     agent ``j`` (``j < A``) or item ``j - A`` position
-        ``codes[slot, j]``        agent codes, then item bits, then step and score (fixed point)
+        ``codes[slot, j]``        agent codes, then item bits, then the frame's step count
+        ``score[slot]``           the arena's item weight in goal (fixed point, 64-bit)
     """
 
     def __init__(self, state, fitness, capacity):
@@ -61,9 +64,10 @@ class FrameBuffer:
         self.A = d.agents_per_arena
         self.I = d.items_per_arena
         self.capacity = int(capacity)
-        self.extra_cols = 2
+        self.extra_cols = 1
         self.pos = ti.field(ti.f32, (self.capacity, max(self.A + self.I, 1), 2))
         self.codes = ti.field(ti.i32, (self.capacity, self.A + self.I + self.extra_cols))
+        self.score = ti.field(ti.i64, self.capacity)  # an arena's weight sum: 64-bit, as arena_score_fx
         self.every = ti.field(ti.i32, ())  # 0: the fused recording is off
         self.arena = ti.field(ti.i32, ())
 
@@ -91,7 +95,7 @@ class FrameBuffer:
                     code = AGENT_FOOD
             self.codes[slot, j] = code
         self.codes[slot, A + I + COL_STEP] = step
-        score = 0
+        score = ti.i64(0)
         for k in range(I):
             i = arena * I + k
             x = s.item_x[i]
@@ -104,13 +108,13 @@ class FrameBuffer:
                 bits |= ITEM_CARRIED
             if self.fit.in_goal(i, x, y):
                 bits |= ITEM_IN_GOAL
-                score += s.item_weight_fx[i]
+                score += ti.cast(s.item_weight_fx[i], ti.i64)
             if s.item_attached[i] > 0:
                 bits |= ITEM_HELD
             self.pos[slot, A + k, 0] = x
             self.pos[slot, A + k, 1] = y
             self.codes[slot, A + k] = bits
-        self.codes[slot, A + I + COL_SCORE] = score
+        self.score[slot] = score
 
     @ti.kernel
     def record(self, slot: ti.i32, arena: ti.i32, step: ti.i32):

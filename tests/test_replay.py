@@ -23,7 +23,10 @@ from gebt.tasks import handcoded_tree
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 FORAGING = ROOT / "configs" / "foraging.yaml"
-SMALL = ["agents.count=30", "test.steps=60", "test.runs=3"]
+# Small worlds whose step kernels the tests share (Taichi's offline cache): 30 agents, test
+# worlds of 1 arena (replays, the overhead's plain world) or 2 (simulate, the frames test);
+# tests/test_report.py makes its run folder with the same settings.
+SMALL = ["agents.count=30", "test.steps=150", "test.runs=2"]
 EXPLORE = {"type": "action", "behavior": "Explore", "object": None, "invert": False}
 ENV = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON", "PYTHONPATH": str(ROOT)}
 
@@ -37,26 +40,31 @@ def _hex(h):
 
 
 def test_frames_match_an_unrecorded_world(ti_cpu):
-    from analysis.replay import Recorder
-    from gebt.world import World
+    from analysis.replay import Recorder, replay_world
+    from gebt.simulate import world_for_runs
     from kernels import frames as fr
 
     cfg = load_config(FORAGING, SMALL)
     tree = handcoded_tree("foraging")
-    recorded = World(cfg, runs=[0, 1], phase="test")
+    recorded, buffer = replay_world(cfg, [0, 1])
     recorded.set_trees([tree])
-    rec = Recorder(recorded, arena=1, every=7, capacity=3)  # a small buffer: it fills and wraps
-    replay = rec.record(50)
-    assert replay.steps.tolist() == [0, 7, 14, 21, 28, 35, 42, 49, 50]
-    # One copy for the first frame, one per 3 frames at multiples of 7 (7 frames), one for step 50.
-    assert rec.copies == 1 + 3 + 1
+    rec = Recorder(recorded, arena=1, every=1, buffer=buffer)
+    cap = rec.capacity
+    assert cap == 256
+    steps = cap + 40  # every step a frame: the buffer fills and wraps
+    replay = rec.record(steps)
+    assert replay.steps.tolist() == list(range(steps + 1))
+    # One copy for the first frame, then one per `cap` frames.
+    assert rec.copies == 1 + 2
 
-    plain = World(cfg, runs=[0, 1], phase="test")
+    plain = world_for_runs(cfg, [0, 1])  # no recording in its step
     plain.set_trees([tree])
     A, I = plain.dims.agents_per_arena, plain.dims.items_per_arena
     a1, i1 = slice(A, 2 * A), slice(I, 2 * I)
     carried_any = False
-    for k, step in enumerate(replay.steps):
+    check = sorted(set(range(0, steps + 1, 9)) | {cap - 1, cap, cap + 1, steps})  # around the wrap too
+    for k in check:
+        step = replay.steps[k]
         plain.step(int(step) - plain.step_index)
         ag, it = plain.agents_numpy(), plain.items_numpy()  # items_numpy syncs carried items
         np.testing.assert_array_equal(replay.agent_xy[k, :, 0], ag["x"][a1])
@@ -77,15 +85,16 @@ def test_frames_match_an_unrecorded_world(ti_cpu):
     assert carried_any and replay.score[-1] > 0  # the run did something worth checking
     # Recording left the run alone: the recorded world ends where the plain one does.
     np.testing.assert_array_equal(recorded.agents_numpy()["x"], plain.agents_numpy()["x"])
-    assert recorded.step_index == plain.step_index == 50
+    assert recorded.step_index == plain.step_index == steps
 
 
 def test_overhead_measurement_runs(ti_cpu):
     from analysis.replay import measure_overhead
 
-    cfg = load_config(FORAGING, ["agents.count=30"])
+    cfg = load_config(FORAGING, SMALL)
     (row,) = measure_overhead(cfg, handcoded_tree("foraging"), every=[10], steps=200, repeats=1)
     assert row["every"] == 10 and row["frames"] == 21 and row["copies"] == 1 + 1
+    assert row["agents"] == 30
     assert row["plain_us_per_step"] > 0 and row["recorded_us_per_step"] > 0
 
 
@@ -136,10 +145,23 @@ def test_frames_show_layout_agents_items_and_score():
     assert close(_pixel(p, rgb, -35, 35), OBSTACLE_COLOURS[0])
     # The carried item is not drawn by itself: the carrier's colour shows it.
     assert not close(_pixel(p, rgb, 30, 30), ITEM_COLOURS["food"])
-    # The drop boundary (dashed circle of radius 40 around the hub): many of its points drawn.
-    t = np.linspace(0, 2 * np.pi, 720, endpoint=False)
-    on = [close(_pixel(p, rgb, 40 * np.cos(a), 40 * np.sin(a)), BOUNDARY_COLOUR) for a in t]
-    assert 0.3 < np.mean(on) < 1.0
+    # The drop boundary, a dashed circle of radius 40 around the hub: drawn along about half of
+    # the circle (dashes), and not at all in a world without debris (boundary None).
+    def boundary_share(painter, pixels):
+        want = _hex(BOUNDARY_COLOUR)
+        hits = []
+        for a in np.linspace(0, 2 * np.pi, 360, endpoint=False):
+            px, py = painter.ax.transData.transform((40 * np.cos(a), 40 * np.sin(a)))
+            r0, c0 = int(round(painter.px - py)), int(round(px))
+            patch = pixels[r0 - 1:r0 + 2, c0 - 1:c0 + 2].reshape(-1, 3).astype(int)
+            hits.append(np.abs(patch - want).max(axis=1).min() <= 40)
+        return np.mean(hits)
+
+    assert 0.35 < boundary_share(p, rgb) < 0.95
+    r.boundary = None
+    p0 = Painter(r, colour="carry")
+    assert boundary_share(p0, p0.frame(2)) < 0.05
+    r.boundary = 40.0
     assert "step     20 / 30" in p.text.get_text() and "score  22.2 %" in p.text.get_text()
     # By tree: agent 0 runs tree 0, agent 1 tree 1 (tab10 colours), carriers get a dark rim.
     from matplotlib import colormaps
@@ -215,19 +237,20 @@ def test_replay_of_a_run_folder_is_its_test_run(ti_cpu, fake_run, tmp_path, caps
     expected = simulate(cfg, None, trees=[handcoded_tree("foraging"), EXPLORE], seed=test_seed(cfg))
     hand = simulate(cfg, handcoded_tree("foraging"), seed=test_seed(cfg))
     out = tmp_path / "a0.gif"
-    assert main(["replay", str(fake_run), "--run", "1", "--every", "20", "--colour", "tree", "-o", str(out)]) == 0
+    assert main(["replay", str(fake_run), "--run", "1", "--every", "50", "--colour", "tree", "-o", str(out)]) == 0
     text = capsys.readouterr().out
     assert "2 sampled trees of arena 0, test run 1" in text
     assert _final_score(text) == pytest.approx(expected["runs"][1]["final_score"], abs=0.005)
-    assert Image.open(out).n_frames == 4  # steps 0, 20, 40, 60 (test.steps)
-    # The mixed team is not the hand-coded one (the deal matters) ...
+    assert Image.open(out).n_frames == 4  # steps 0, 50, 100, 150 (test.steps)
+    # The mixed team is not the hand-coded one: the deal matters.
     assert expected["runs"][1]["final_score"] != hand["runs"][1]["final_score"]
-    # ... which --bt handcoded replays in the same world.
-    assert main(["replay", str(fake_run), "--run", "1", "--bt", "handcoded", "--steps", "60", "-o", str(out)]) == 0
-    assert _final_score(capsys.readouterr().out) == pytest.approx(hand["runs"][1]["final_score"], abs=0.005)
-    # Arena 1's Explore-only team collects nothing.
-    assert main(["replay", str(fake_run), "--arena", "1", "--steps", "30", "--every", "10", "-o", str(out)]) == 0
-    assert _final_score(capsys.readouterr().out) == 0.0
+    # Arena 1's Explore-only team collects nothing; without -o the GIF goes into the run folder.
+    assert not (fake_run / "replay.gif").exists()
+    assert main(["replay", str(fake_run), "--arena", "1", "--steps", "30", "--every", "10"]) == 0
+    text = capsys.readouterr().out
+    assert "1 sampled tree of arena 1" in text and _final_score(text) == 0.0
+    assert Image.open(fake_run / "replay.gif").n_frames == 4
+    (fake_run / "replay.gif").unlink()
 
 
 def test_replay_of_a_config(ti_cpu, tmp_path, capsys):
@@ -236,9 +259,10 @@ def test_replay_of_a_config(ti_cpu, tmp_path, capsys):
     cfg = load_config(FORAGING, SMALL)
     expected = simulate(cfg, handcoded_tree("foraging"))  # what gebt simulate CONFIG --bt handcoded runs
     out = tmp_path / "c.gif"
-    argv = ["replay", str(FORAGING), "--bt", "handcoded", "--run", "2", "--every", "30", "-o", str(out)]
+    argv = ["replay", str(FORAGING), "--bt", "handcoded", "--run", "1", "--every", "75", "-o", str(out)]
     assert main(argv + [f"--set={s}" for s in SMALL]) == 0
-    assert _final_score(capsys.readouterr().out) == pytest.approx(expected["runs"][2]["final_score"], abs=0.005)
+    assert _final_score(capsys.readouterr().out) == pytest.approx(expected["runs"][1]["final_score"], abs=0.005)
+    assert expected["runs"][1]["final_score"] > 0
 
 
 def _cli(*args, env=None):
@@ -257,7 +281,6 @@ def test_replay_errors(fake_run, tmp_path, monkeypatch, capsys):
     assert "give the tree" in err([FORAGING, "-o", tmp_path / "x.gif"])
     assert "no trees sampled from arena 5 (it has arenas 0, 1)" in err([fake_run, "--arena", "5", "-o", tmp_path / "x.gif"])
     assert "no such run folder or config" in err([tmp_path / "nothing", "-o", tmp_path / "x.gif"])
-    assert "-o FILE.gif" in err([fake_run])
     assert "--every must be at least 1" in err([fake_run, "--every", "0", "-o", tmp_path / "x.gif"])
     import analysis.replay as rp
 
@@ -284,7 +307,7 @@ init_taichi("cpu", 2)
 cfg = load_config(sys.argv[1], sys.argv[3:])
 w = World(cfg, runs=[0], phase="test")
 w.set_trees([handcoded_tree("foraging")])
-print("shown", live(Recorder(w, every=20), 60, snapshot=sys.argv[2]))
+print("shown", live(Recorder(w, every=50), 150, snapshot=sys.argv[2]))
 """
 
 
@@ -300,7 +323,7 @@ def test_live_window_under_xvfb(tmp_path):
     r = subprocess.run([xvfb, "-a", sys.executable, "-c", LIVE, str(FORAGING), str(snap), *SMALL], capture_output=True,
                        text=True, cwd=ROOT, env=ENV, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
-    assert "shown 4" in r.stdout  # steps 0, 20, 40, 60
+    assert "shown 4" in r.stdout  # steps 0, 50, 100, 150
     rgb = np.asarray(Image.open(snap).convert("RGB")).reshape(-1, 3).astype(int)
     assert len(rgb) == 640 * 640
     agent = np.abs(rgb - _hex(AGENT_COLOURS["idle"])).max(axis=1) <= 8

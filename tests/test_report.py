@@ -15,31 +15,48 @@ import re
 import select
 import shutil
 import subprocess
-import sys
 import time
 
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-ENV = {**os.environ, "TI_SKIP_VERSION_CHECK": "ON", "PYTHONPATH": str(ROOT)}
 
 
-def gebt(*args, timeout=300):
-    return subprocess.run([sys.executable, "-m", "gebt", *map(str, args)], capture_output=True, text=True, env=ENV,
-                          cwd=ROOT, timeout=timeout)
+class Result:
+    def __init__(self, returncode, stdout, stderr):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+def gebt(*args):
+    """``gebt ARGS`` in this process (Taichi is initialised once per test session)."""
+    import contextlib
+    import io
+
+    from gebt.cli import main
+
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main([str(a) for a in args])
+    return Result(code, out.getvalue(), err.getvalue())
 
 
 # ---- a small real run folder (gebt run), with a replay ---------------------------------------
 
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
+def run_dir(tmp_path_factory, ti_cpu):
+    # The world settings of tests/test_replay.py (30 agents; 2 test runs): shared kernels.
     d = tmp_path_factory.mktemp("report") / "run"
     r = gebt("run", ROOT / "configs" / "foraging.yaml", "-o", d, "--set", "evolution.steps=200", "--set",
-             "test.runs=4", "--set", "test.steps=200", "--set", "agents.count=40")
+             "test.runs=2", "--set", "test.steps=200", "--set", "agents.count=30")
     assert r.returncode == 0, r.stderr
-    r = gebt("replay", d, "--bt", "handcoded", "--steps", "100", "--every", "20", "-o", d / "replay.gif")
+    r = gebt("replay", d, "--bt", "handcoded", "--every", "40", "-o", d / "replay.gif")
     assert r.returncode == 0, r.stderr
+    # The replay is the test phase's run 0 of the hand-coded team: the same score at the end.
+    row = next(ln.split(",") for ln in (d / "test_scores.csv").read_text().splitlines()
+               if ln.startswith("handcoded,") and ln.split(",")[2:4] == ["0", "200"])
+    replayed = float(r.stdout.split("final score")[1].split("%")[0])
+    assert replayed == pytest.approx(float(row[4]), abs=0.005) and replayed > 0
     return d
 
 
@@ -110,7 +127,7 @@ def test_report_of_a_batch(tmp_path, run_dir):
 
 def test_report_errors(tmp_path, run_dir):
     r = gebt("report", tmp_path / "nope", "-o", tmp_path / "x.html")
-    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "no such results folder" in r.stderr
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "no such results folder" in r.stderr, r.stderr
     r = gebt("report", tmp_path, "-o", tmp_path / "x.html")  # an empty folder
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "neither" in r.stderr
     r = gebt("report", run_dir, "-o", tmp_path / "x.pdf")

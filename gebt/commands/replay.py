@@ -1,4 +1,4 @@
-"""``gebt replay (RUN_DIR | CONFIG --bt FILE.json|handcoded) -o FILE.gif|FILE.mp4``: watch a test run.
+"""``gebt replay (RUN_DIR | CONFIG --bt FILE.json|handcoded) [-o FILE.gif|FILE.mp4]``: watch a test run.
 
 From a run folder (``gebt run``) it replays one test run of the trees sampled from evolution
 arena ``--arena``, dealt out to the agents in turn exactly as the test phase did (the run's
@@ -35,7 +35,9 @@ def add_arguments(parser):
     parser.add_argument("--threads", type=int, metavar="K", help="CPU threads (default: threads)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="override a config key (dotted, value parsed as YAML); repeatable")
-    parser.add_argument("-o", "--out", metavar="FILE.gif|FILE.mp4", help="the animation to write")
+    parser.add_argument("-o", "--out", metavar="FILE.gif|FILE.mp4",
+                        help="the animation to write (default: RUN_DIR/replay.gif, or replay.gif here for a CONFIG; "
+                             "none with --live)")
 
 
 def _sampled_trees(run_dir, arena):
@@ -103,8 +105,9 @@ def run(args):
     from analysis import replay as rp
     from gebt.errors import GebtError
 
-    if not args.out and not args.live:
-        raise GebtError("give the animation to write (-o FILE.gif or FILE.mp4), or --live to watch")
+    if not args.out and not args.live:  # a GIF by default: into the run folder (gebt report embeds it)
+        src = pathlib.Path(args.source)
+        args.out = str(src / "replay.gif") if src.is_dir() else "replay.gif"
     if args.out:
         ext = os.path.splitext(args.out)[1].lower()
         if ext not in (".gif", ".mp4"):
