@@ -118,7 +118,7 @@ def plot(result, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(6, 5))
+    fig, ax = plt.subplots(figsize=(7, 5))
     bottom = 0.0
     parts = [("kernel " + r["name"], r["seconds_per_step"]) for r in result["kernels"]]
     parts += [("host " + r["name"], r["seconds_per_step"]) for r in result["host"]]
@@ -130,10 +130,11 @@ def plot(result, path):
     ax.set_xticks([0])
     ax.set_xticklabels([f"{result['agents']:,} agents"])
     ax.set_ylabel("ms per step")
-    ax.set_title(f"Evolution step time ({100 * result['overhead']:+.1f} % profiler overhead)")
+    ax.set_title(f"Evolution step time\n({100 * result['overhead']:+.1f} % profiler overhead)")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1))
     ax.set_xlim(-0.6, 0.6)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    # the legend sits outside the axes; "tight" keeps it and the title inside the image
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
     return path
