@@ -37,6 +37,22 @@ class Job:
     point: str
     threads: int = 1
     cache_root: str = ""  # Taichi kernel caches, one per worker (see execute)
+    cost: float = 0.0  # estimated work (see job_cost): the longest jobs start first
+
+
+def job_cost(cfg):
+    """Agent-steps of the evolution plus a tenth of the test's (a test step is several times
+    cheaper than an evolution step): an estimate to order jobs by, longest first, so that a
+    batch does not end with one long run on one worker while the others sit idle."""
+    tiles = cfg.world.tiles[0] * cfg.world.tiles[1]
+    evolve = cfg.arenas * tiles * cfg.evolution_agents() * cfg.evolution.steps
+    test = cfg.arenas * cfg.test.runs * tiles * cfg.test_agents() * cfg.test.steps * 2  # evolved and hand-coded
+    return float(evolve + test / 10)
+
+
+def schedule(jobs):
+    """Longest (estimated) first; equal costs keep the sweep's order (the sort is stable)."""
+    return sorted(jobs, key=lambda j: -j.cost)
 
 
 def point_name(assignment):
@@ -73,7 +89,8 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
         for values in itertools.product(*(group["vary"][k] for k in keys)) if keys else [()]:
             assignment = list(group["set"].items()) + list(zip(keys, values))
             point_overrides = tuple(overrides) + tuple(f"{k}={json.dumps(v)}" for k, v in assignment)
-            resolved = to_dict(config_from_dict(config, list(point_overrides)))
+            cfg = config_from_dict(config, list(point_overrides))
+            resolved = to_dict(cfg)
             key = json.dumps(resolved, sort_keys=True)
             if key in seen:
                 names.append(seen[key])
@@ -85,7 +102,7 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
             for r in range(group.get("runs") or runs):
                 seed = first + r
                 jobs.append(Job(config, point_overrides, seed, str(pathlib.Path(out) / "runs" / name / f"seed-{seed}"),
-                                name, threads))
+                                name, threads, cost=job_cost(cfg)))
         groups.append({"name": group["name"], "title": group["title"], "points": names})
     return jobs, groups
 
@@ -196,7 +213,7 @@ def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, over
     jobs = [dataclasses.replace(j, cache_root=str(out / ".ticache")) for j in jobs]
     write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
                                     "points": sorted({j.point for j in jobs}), "groups": groups})
-    todo = [j for j in jobs if not is_done(j.out)]
+    todo = schedule(j for j in jobs if not is_done(j.out))
     if not todo:
         return []
     if dask:

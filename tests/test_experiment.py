@@ -117,3 +117,18 @@ def test_config_errors_are_one_line(tmp_path, capsys):
     assert main(["batch", str(_tiny(tmp_path)), "--set", "test.runs=-1"]) == 2
     assert "test.runs" in capsys.readouterr().err
     assert main(["plot", str(tmp_path / "nothing")]) == 2
+
+
+def test_a_batch_starts_its_longest_runs_first(tmp_path):
+    from gebt.config import load_config
+    from gebt.experiment import expand, schedule
+
+    path = _tiny(tmp_path, """sweep:
+  - {name: small, vary: {evolution.steps: [20, 40]}, runs: 2}
+  - {name: big, set: {arenas: 8}, vary: {task: [foraging]}, runs: 1}
+""")
+    jobs, _ = expand(yaml.safe_load(TINY), load_config(path).sweep, 1, tmp_path)
+    order = [(j.point, j.seed) for j in schedule(jobs)]
+    # 8 arenas x 20 steps > 1 arena x 40 steps > 1 arena x 20 steps; seeds stay in order
+    assert order == [("arenas=8__task=foraging", 5), ("evolution.steps=40", 5), ("evolution.steps=40", 6),
+                     ("evolution.steps=20", 5), ("evolution.steps=20", 6)]
