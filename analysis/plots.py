@@ -15,7 +15,7 @@ import numpy as np
 
 from analysis.figures import draw_tree, score_boxes
 from analysis.results import find_runs, load_run
-from analysis.stats import compare
+from analysis.stats import compare, format_p
 
 TASK_TITLES = {"foraging": "Foraging", "transport": "Cooperative transport", "maintenance": "Nest maintenance"}
 
@@ -151,7 +151,7 @@ def batch_figures(batch_dir, out_dir=None, title=None):
 def pairwise_markdown(rows):
     out = "| group | task | point | against | Mann-Whitney U | p |\n|---|---|---|---|---|---|\n"
     for r in rows:
-        p = "-" if r["p"] is None else f"{r['p']:.3g}"
+        p = format_p(r["p"])
         u = "-" if r["u"] is None else f"{r['u']:.0f}"
         out += f"| {r['group']} | {r['task']} | {r['point']} | {r['against']} | {u} | {p} |\n"
     return out
@@ -166,7 +166,7 @@ def summary_markdown(rows):
             if r[f"{t}_n"] == 0:
                 return "-"
             return f"{r[f'{t}_median']:.1f} [{r[f'{t}_q1']:.1f}-{r[f'{t}_q3']:.1f}] ({r[f'{t}_n']})"
-        p = "-" if r["mwu_p"] is None else f"{r['mwu_p']:.3g}"
+        p = format_p(r["mwu_p"])
         u = "-" if r["mwu_u"] is None else f"{r['mwu_u']:.0f}"
         lines.append(f"| {r['point']} | {r['seeds']} | {cell('evolved')} | {cell('handcoded')} | {u} | {p} |")
     return head + "\n".join(lines) + "\n"

@@ -30,6 +30,20 @@ def mann_whitney(a, b):
     return {"u": float(res.statistic), "p": float(res.pvalue)}
 
 
+P_FLOOR = 1e-10
+
+
+def format_p(p):
+    """A p-value for tables. scipy's Mann-Whitney U uses the normal approximation (with the
+    tie correction) for samples this large or this tied, and far in the tail that
+    approximation is not accurate: two fully separated samples of 1,280 and 10 tied scores
+    give 3e-282 where the exact permutation p is about 6e-25. Values below ``P_FLOOR`` are
+    therefore shown as "< 1e-10"; the CSV and JSON files keep the computed value."""
+    if p is None or not np.isfinite(p):
+        return "-"
+    return f"< {P_FLOOR:.0e}" if p < P_FLOOR else f"{p:.3g}"
+
+
 def compare(evolved, handcoded):
     """The summary table row of evolved against hand-coded final scores."""
     return {"evolved": summary(evolved), "handcoded": summary(handcoded), "mann_whitney": mann_whitney(evolved, handcoded)}
