@@ -386,7 +386,6 @@ class Painter:
         self.item_s = np.where(np.asarray(replay.item_weight) >= replay.capacity,
                                (agent_d * 1.8) ** 2, (max(agent_d * 0.6, 2.0)) ** 2)
         A = replay.agent_xy.shape[1]
-        I = replay.item_xy.shape[1]
         nan = np.full((max(A, 1), 2), np.nan)
         if self.trails:
             self.trail = LineCollection([], colors=[TRAIL_COLOUR], linewidths=0.8, zorder=2)

@@ -23,13 +23,12 @@ import copy
 import dataclasses
 import difflib
 import math
-import pathlib
 import typing
 from dataclasses import dataclass, field
 
 import yaml
 
-from gebt.errors import GebtError
+from gebt.errors import GebtError, read_text
 from gebt.tasks import GRAMMAR_2019, TASK_DEFAULTS, TASKS
 
 PRESETS = ("paper", "geese2019")
@@ -653,15 +652,9 @@ def _cross_checks(cfg, source):
 
 def load_config(path, overrides=()):
     """Read a YAML config file, apply ``--set`` style overrides, return a checked :class:`Config`."""
-    p = pathlib.Path(path)
-    if not p.exists():
-        raise GebtError(f"config file not found: {path}")
-    if p.is_dir():
-        raise GebtError(f"config {path} is a directory, not a YAML file")
-    try:
-        text = p.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GebtError(f"cannot read config {path}: {exc}") from None
+    if str(path) == "-":
+        raise GebtError("a config must be a file, not standard input")
+    text = read_text(path, "config file")
     try:
         raw = yaml.safe_load(text)
     except yaml.YAMLError as exc:

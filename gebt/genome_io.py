@@ -1,8 +1,7 @@
 """Reading genomes from the command line and from files (one comma-separated genome a line)."""
 
-import sys
 
-from gebt.errors import GebtError
+from gebt.errors import GebtError, read_text
 
 
 def parse_genome(text, where="--genome"):
@@ -24,18 +23,8 @@ def parse_genome(text, where="--genome"):
 def read_genomes(path):
     """Genomes from a file, or from standard input when path is '-'; blank lines and
     lines starting with '#' are skipped."""
-    if path == "-":
-        lines = sys.stdin.read().splitlines()
-        name = "<stdin>"
-    else:
-        try:
-            with open(path) as fh:
-                lines = fh.read().splitlines()
-        except OSError as exc:
-            raise GebtError(f"cannot read genomes from {path}: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise GebtError(f"cannot read genomes from {path}: not a text file") from None
-        name = path
+    lines = read_text(path, "genomes file", missing=f"cannot read genomes from {path}: no such file").splitlines()
+    name = "<stdin>" if path == "-" else path
     genomes = []
     for n, line in enumerate(lines, 1):
         line = line.strip()

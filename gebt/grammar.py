@@ -23,7 +23,7 @@ import warnings
 
 import numpy as np
 
-from gebt.errors import GebtError, GrammarError
+from gebt.errors import GrammarError, read_text
 from kernels.bytecode import BEHAVIOURS
 
 SHIPPED = ("bt", "sf", "ct", "nm")
@@ -339,14 +339,7 @@ def load_grammar(name_or_path):
         text = importlib.resources.files("gebt").joinpath("grammars", f"{key}.bnf").read_text()
         return parse_grammar(text, name=key, source=f"{key}.bnf")
     path = pathlib.Path(key)
-    if not path.exists():
-        raise GebtError(f"unknown grammar {key!r}: not one of {', '.join(SHIPPED)} and no such file")
-    if path.is_dir():
-        raise GebtError(f"grammar {key!r} is a directory, not a BNF file")
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GebtError(f"cannot read grammar {key}: {exc}") from None
+    text = read_text(path, "grammar", missing=f"unknown grammar {key!r}: not one of {', '.join(SHIPPED)} and no such file")
     grammar = parse_grammar(text, name=path.stem, source=str(path))
     for w in grammar.warnings():
         warnings.warn(w, stacklevel=2)

@@ -8,12 +8,11 @@ arenas (a run's result does not depend on which batch it is in, nor on the threa
 
 import json
 import math
-import pathlib
 import time
 
 import numpy as np
 
-from gebt.errors import GebtError
+from gebt.errors import GebtError, read_text
 from gebt.tasks import handcoded_tree
 
 MAX_AGENTS_PER_WORLD = 2_000_000
@@ -61,13 +60,7 @@ def load_tree(bt, task):
 
     if bt == "handcoded":
         return from_json(handcoded_tree(task))
-    path = pathlib.Path(bt)
-    if not path.exists():
-        raise GebtError(f"tree file not found: {bt} (give a canonical JSON tree file or 'handcoded')")
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise GebtError(f"cannot read tree file {bt}: {exc}") from None
+    text = read_text(bt, "tree file", missing=f"tree file not found: {bt} (give a canonical JSON tree file or 'handcoded')")
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:

@@ -1,12 +1,10 @@
 import json
 import os
-import pathlib
 import signal
 import subprocess
 import sys
 import time
 
-import pytest
 import yaml
 
 from gebt.cli import main

@@ -102,8 +102,9 @@ def test_binning_matches_a_brute_force_sort(grid, which):
     for c in range(d.n_cells):
         assert sorted(lists[start[c]:start[c] + count[c]]) == np.flatnonzero(a_cell == c).tolist()
         assert sorted(ilists[istart[c]:istart[c] + icount[c]]) == np.flatnonzero(i_cell == c).tolist()
-    # Each arena's agents and items occupy that arena's slot range.
-    A, I = d.agents_per_arena, d.items_per_arena
+    # Each arena's agents occupy that arena's slot range (free items too, but carried ones
+    # are not listed, so only agents fill their range exactly).
+    A = d.agents_per_arena
     for k in range(d.n_arenas):
         assert set(lists[k * A:(k + 1) * A]) == set(range(k * A, (k + 1) * A))
 

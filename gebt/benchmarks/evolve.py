@@ -41,7 +41,7 @@ def measure(n, blocks=3, config=None, overrides=()):
     steps = _steps_for(evo.n_agents)
     rates, shares = [], []
     for _ in range(blocks):
-        h0, d0, g0 = evo.host_seconds, evo.device_seconds, evo.genetic_steps
+        h0, d0 = evo.host_seconds, evo.device_seconds
         t = time.perf_counter()
         evo.run(steps, record_every=10**9)
         dt = time.perf_counter() - t

@@ -5,6 +5,8 @@ import sys
 
 import yaml
 
+from gebt.commands import add_set_argument
+
 NAME = "batch"
 HELP = "run a batch: the config's sweep (cartesian product) x seeds, locally or on Dask; reruns skip finished runs"
 
@@ -17,8 +19,7 @@ def add_arguments(parser):
     parser.add_argument("--dask", metavar="local|ADDRESS", help="run on Dask: a local cluster of W workers, or a scheduler")
     parser.add_argument("--threads", type=int, metavar="K", help="Taichi threads per worker (default: cores / workers)")
     parser.add_argument("-o", "--out", metavar="DIR", help="batch folder (default: results/<config name>)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a config key (dotted, value parsed as YAML); repeatable")
+    add_set_argument(parser)
 
 
 def run(args):

@@ -1,9 +1,9 @@
 """``gebt evolve CONFIG``: evolution, behaviour sampling and the test phase."""
 
-import json
-import sys
 
 import numpy as np
+
+from gebt.commands import add_set_argument, add_threads_argument, print_json
 
 NAME = "evolve"
 HELP = "evolve a swarm with GEESE, sample its behaviours and test them against the hand-coded tree"
@@ -14,9 +14,8 @@ def add_arguments(parser):
     parser.add_argument("--steps", type=int, metavar="S", help="evolution steps (default: evolution.steps)")
     parser.add_argument("--seed", type=int, metavar="X", help="master seed (default: seed)")
     parser.add_argument("--arenas", type=int, metavar="A", help="independent evolutions stepped together (default: arenas)")
-    parser.add_argument("--threads", type=int, metavar="K", help="CPU threads (default: threads)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a config key (dotted, value parsed as YAML); repeatable")
+    add_threads_argument(parser)
+    add_set_argument(parser)
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object: history, sampled (trees) and test (evolved, handcoded)")
 
@@ -39,8 +38,7 @@ def run(args):
     result = run_all(cfg, progress=not args.json)
     if args.json:
         out = {k: result[k] for k in ("history", "sampled", "test")}
-        json.dump(out, sys.stdout)
-        sys.stdout.write("\n")
+        print_json(out)
         return 0
     last = result["history"][-1]
     t = result["timings"]

@@ -1,7 +1,7 @@
 """``gebt profile CONFIG``: the cost of every kernel and host phase of an evolution step."""
 
-import json
-import sys
+
+from gebt.commands import add_set_argument, add_threads_argument, print_json
 
 NAME = "profile"
 HELP = "profile an evolution step: Taichi kernels and host phases per step, with the profiler's overhead"
@@ -11,11 +11,10 @@ def add_arguments(parser):
     parser.add_argument("config", metavar="CONFIG", help="YAML config file")
     parser.add_argument("--steps", type=int, default=100, metavar="N", help="profiled steps (default 100)")
     parser.add_argument("--warmup", type=int, default=20, metavar="N", help="steps before profiling (default 20)")
-    parser.add_argument("--threads", type=int, metavar="K", help="CPU threads (default: threads)")
+    add_threads_argument(parser)
     parser.add_argument("--repeats", type=int, default=2, metavar="R",
                         help="plain and profiled runs, alternating (medians; default 2)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a config key (dotted, value parsed as YAML); repeatable")
+    add_set_argument(parser)
     parser.add_argument("--plot", default="profile.png", metavar="FILE", help="stacked-bar plot (default profile.png)")
     parser.add_argument("--json", action="store_true", help="print one JSON object: kernels, host, overhead")
 
@@ -32,8 +31,7 @@ def run(args):
     if args.plot:
         plot(res, args.plot)
     if args.json:
-        json.dump(res, sys.stdout)
-        sys.stdout.write("\n")
+        print_json(res)
         return 0
     ms = 1e3
     print(f"{res['agents']:,} agents, {res['steps']} steps after {args.warmup} warm-up steps: "

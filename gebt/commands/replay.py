@@ -10,6 +10,8 @@ From a config it replays run ``--run`` of ``gebt simulate CONFIG --bt ...``.
 
 import pathlib
 
+from gebt.commands import add_set_argument, add_threads_argument
+
 NAME = "replay"
 HELP = "animate a test run (GIF, or MP4 with the 'video' extra) of a run folder's sampled trees or a given tree"
 
@@ -32,9 +34,8 @@ def add_arguments(parser):
                         help="draw each agent's path over its last N frames (default 0: none)")
     parser.add_argument("--fps", type=float, default=DEFAULT_FPS, metavar="F", help=f"frames per second (default {DEFAULT_FPS})")
     parser.add_argument("--live", action="store_true", help="show the swarm in a window (Taichi GUI) while it runs")
-    parser.add_argument("--threads", type=int, metavar="K", help="CPU threads (default: threads)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a config key (dotted, value parsed as YAML); repeatable")
+    add_threads_argument(parser)
+    add_set_argument(parser)
     parser.add_argument("-o", "--out", metavar="FILE.gif|FILE.mp4",
                         help="the animation to write (default: RUN_DIR/replay.gif, or replay.gif here for a CONFIG; "
                              "none with --live)")

@@ -3,6 +3,8 @@
 import pathlib
 import time
 
+from gebt.commands import add_set_argument, add_threads_argument
+
 NAME = "run"
 HELP = "run the protocol (evolution, sampling, test, hand-coded baseline) into a run folder"
 
@@ -11,9 +13,8 @@ def add_arguments(parser):
     parser.add_argument("config", metavar="CONFIG", help="YAML config file")
     parser.add_argument("-o", "--out", metavar="DIR", help="run folder (default: results/<config name>-seed<seed>)")
     parser.add_argument("--seed", type=int, metavar="X", help="master seed (default: seed)")
-    parser.add_argument("--threads", type=int, metavar="K", help="CPU threads (default: threads)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a config key (dotted, value parsed as YAML); repeatable")
+    add_threads_argument(parser)
+    add_set_argument(parser)
     parser.add_argument("--no-plots", action="store_true", help="do not draw the figures")
 
 

@@ -1,7 +1,7 @@
 """``gebt scale CONFIG --agents 1e3,1e4,...``: cost against swarm size, both phases."""
 
-import json
-import sys
+
+from gebt.commands import add_set_argument, add_threads_argument, print_json
 
 NAME = "scale"
 HELP = "measure how steps/s, memory and compile time grow with the swarm (arenas or one large world)"
@@ -13,9 +13,8 @@ def add_arguments(parser):
     parser.add_argument("--mode", choices=("arenas", "world"), default="arenas",
                         help="grow by independent arenas or as one large world of tiles")
     parser.add_argument("--phase", choices=("both", "evolve", "test"), default="both")
-    parser.add_argument("--threads", type=int, metavar="K", help="CPU threads (default: threads)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a config key (dotted, value parsed as YAML); repeatable")
+    add_threads_argument(parser)
+    add_set_argument(parser)
     parser.add_argument("--plot", default="scale.png", metavar="FILE", help="log-log plot (default scale.png)")
     parser.add_argument("--json", action="store_true", help="print one JSON list of points")
 
@@ -47,8 +46,7 @@ def run(args):
     if args.plot:
         plot(rows, args.plot)
     if args.json:
-        json.dump(rows, sys.stdout)
-        sys.stdout.write("\n")
+        print_json(rows)
         return 0
     for phase in phases:
         s = fitted_slope(rows, phase)

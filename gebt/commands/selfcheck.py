@@ -8,10 +8,10 @@ with all of them (a check that runs anywhere).
 """
 
 import hashlib
-import json
 import multiprocessing
-import sys
 import time
+
+from gebt.commands import print_json
 
 NAME = "selfcheck"
 HELP = "check a Taichi backend against the CPU (same seed, integer state) and measure its throughput"
@@ -111,8 +111,7 @@ def run(args):
               "mismatched": sorted(k for k in reference if reference[k] != other.get(k)), "throughput": speed,
               "seconds": time.perf_counter() - t0}
     if args.json:
-        json.dump(result, sys.stdout)
-        sys.stdout.write("\n")
+        print_json(result)
     else:
         verdict = "identical" if same else f"DIFFERENT ({', '.join(result['mismatched'])})"
         base = "CPU, one thread" if args.arch == "cpu" else "CPU"

@@ -1,7 +1,7 @@
 """``gebt simulate CONFIG --bt (FILE.json | handcoded)``: fixed-tree test runs."""
 
-import json
-import sys
+
+from gebt.commands import add_set_argument, add_threads_argument, print_json
 
 NAME = "simulate"
 HELP = "run fixed-tree test runs of a task world (hand-coded baseline or a tree file)"
@@ -14,9 +14,8 @@ def add_arguments(parser):
     parser.add_argument("--runs", type=int, metavar="R", help="test runs (default: test.runs)")
     parser.add_argument("--steps", type=int, metavar="S", help="steps per run (default: test.steps)")
     parser.add_argument("--seed", type=int, metavar="X", help="master seed (default: seed)")
-    parser.add_argument("--threads", type=int, metavar="K", help="CPU threads (default: threads)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                        help="override a config key (dotted, value parsed as YAML); repeatable")
+    add_threads_argument(parser)
+    add_set_argument(parser)
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object: runs (final_score, scores per run) and steps_per_s")
 
@@ -34,8 +33,7 @@ def run(args):
     tree = load_tree(args.bt, cfg.task)
     result = simulate(cfg, tree)
     if args.json:
-        json.dump(result, sys.stdout)
-        sys.stdout.write("\n")
+        print_json(result)
         return 0
     every = cfg.record_every
     print(f"{cfg.task}: {len(result['runs'])} runs x {cfg.test.steps} steps, {cfg.test_agents()} agents per tile, tree {args.bt}")

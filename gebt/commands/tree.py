@@ -3,7 +3,7 @@
 import json
 import sys
 
-from gebt.errors import GebtError
+from gebt.errors import GebtError, read_text
 
 NAME = "tree"
 HELP = "show or export a behaviour tree (ascii, json, dot, svg, png, btcpp) from a JSON file or a genome"
@@ -23,17 +23,8 @@ def add_arguments(p):
 
 
 def _read_json(path):
-    if path == "-":
-        text, name = sys.stdin.read(), "<stdin>"
-    else:
-        try:
-            with open(path, encoding="utf-8") as fh:
-                text = fh.read()
-        except OSError as exc:
-            raise GebtError(f"cannot read {path}: {exc.strerror}") from None
-        except UnicodeDecodeError:
-            raise GebtError(f"cannot read {path}: not a text file") from None
-        name = path
+    text = read_text(path, "tree file", missing=f"cannot read {path}: no such file")
+    name = "<stdin>" if path == "-" else path
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
