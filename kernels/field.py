@@ -155,12 +155,7 @@ class Field:
         (``dx``, ``dy`` compile-time integers)."""
         out = cell
         if ti.static(dx != 0 or dy != 0):
-            local = cell % self.CPA
-            cx = local % self.nx + dx
-            cy = local // self.nx + dy
-            out = -1
-            if cx >= 0 and cx < self.nx and cy >= 0 and cy < self.ny:
-                out = cell - local + cy * self.nx + cx
+            out = self.neighbour_cell_rt(cell, dx, dy)
         return out
 
     @ti.func
