@@ -138,17 +138,20 @@ def crossover(rng, a, a_len, a_used, b, b_len, b_used, probability=0.9, within_u
 
 
 def _splice(x, lx, px, y, ly, py, max_width=None):
-    """Rows x[:px] + y[py:ly], zero-padded."""
+    """Rows x[:px] + y[py:ly], zero-padded (and cut at ``max_width`` columns)."""
     n = px + (ly - py)
     width = max(1, int(n.max()) if len(n) else 1)
     if max_width:
         width = min(width, max_width)
-    rows = np.arange(len(n))[:, None]
-    cols = np.arange(width)[None, :]
-    from_x = cols < px[:, None]
-    xi = rows * x.shape[1] + np.minimum(cols, x.shape[1] - 1)
-    yi = rows * y.shape[1] + np.clip(cols - px[:, None] + py[:, None], 0, y.shape[1] - 1)
-    out = np.where(from_x, x.reshape(-1)[xi], y.reshape(-1)[yi])
+    # Shift each row of y by its own offset with one gather, then lay x's prefix over it:
+    # two passes over [rows, width], no per-element row-offset arithmetic in int64.
+    cols = np.arange(width, dtype=np.int32)[None, :]
+    if y.shape[1] < width:
+        y = np.pad(y, ((0, 0), (0, width - y.shape[1])))
+    yi = np.clip(cols + (py - px).astype(np.int32)[:, None], 0, y.shape[1] - 1)
+    out = np.take_along_axis(y, yi, axis=1)
+    xw = min(width, x.shape[1])
+    np.copyto(out[:, :xw], x[:, :xw], where=cols[:, :xw] < px[:, None])
     out[cols >= n[:, None]] = 0
     return out, n
 

@@ -46,10 +46,26 @@ def test_random_genomes():
     assert codons.min() >= 0 and codons.max() <= 7
 
 
+@settings(max_examples=200, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(0, 25), wx=st.integers(1, 30), wy=st.integers(1, 30),
+       max_width=st.one_of(st.none(), st.integers(1, 70)))
+def test_splice_matches_row_by_row_slicing(seed, n, wx, wy, max_width):
+    rng = _rng(seed)
+    x, y = rng.integers(1, 1000, (n, wx)), rng.integers(1, 1000, (n, wy))
+    lx, ly = rng.integers(1, wx + 1, n), rng.integers(1, wy + 1, n)
+    px, py = (rng.random(n) * (lx + 1)).astype(np.int64), (rng.random(n) * (ly + 1)).astype(np.int64)
+    out, length = ops._splice(x, lx, px, y, ly, py, max_width)
+    rows = [np.concatenate([x[i, : px[i]], y[i, py[i]: ly[i]]]) for i in range(n)]
+    width = min(max([len(r) for r in rows] + [1]), max_width or 10**9)
+    assert out.shape == (n, width) and length.tolist() == [len(r) for r in rows]
+    for i, r in enumerate(rows):
+        assert np.array_equal(out[i], np.pad(r[:width], (0, width - len(r[:width]))))
+
+
 @settings(max_examples=100, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 30), p=st.sampled_from([0.0, 0.5, 0.9, 1.0]),
-       within=st.booleans())
-def test_crossover_keeps_lengths_and_codons_in_range(seed, n, p, within):
+       within=st.booleans(), max_width=st.one_of(st.none(), st.integers(1, 90)))
+def test_crossover_keeps_lengths_and_codons_in_range(seed, n, p, within, max_width):
     rng = _rng(seed)
     la = rng.integers(1, 40, size=n)
     lb = rng.integers(1, 40, size=n)
@@ -59,14 +75,19 @@ def test_crossover_keeps_lengths_and_codons_in_range(seed, n, p, within):
     b = np.where(cols < lb[:, None], rng.integers(501, 1001, (n, 40)), 0)
     ua = np.minimum(la, rng.integers(1, 40, size=n))
     ub = np.minimum(lb, rng.integers(1, 40, size=n))
-    c0, n0, c1, n1 = ops.crossover(rng, a, la, ua, b, lb, ub, probability=p, within_used=within)
+    c0, n0, c1, n1 = ops.crossover(rng, a, la, ua, b, lb, ub, probability=p, within_used=within,
+                                   max_width=max_width)
+    if max_width:
+        assert c0.shape[1] <= max_width and c1.shape[1] <= max_width
     assert np.all(n0 >= 1) and np.all(n1 >= 1)
     assert np.all(n0 + n1 == la + lb)  # one-point: the codons are redistributed, none lost
     assert c0.min() >= 0 and c0.max() <= 1000 and c1.min() >= 0 and c1.max() <= 1000
     for i in range(n):
-        child0, child1 = c0[i, : n0[i]], c1[i, : n1[i]]
+        child0, child1 = c0[i, : n0[i]], c1[i, : n1[i]]  # cut at max_width when there is one
         pa = int(np.sum(child0 <= 500))  # a's prefix, then b's suffix
         pb = int(np.sum(child1 > 500))
+        if n0[i] > c0.shape[1] or n1[i] > c1.shape[1]:
+            continue  # a cut child need not show both parents; its shape is checked above
         assert np.array_equal(child0, np.concatenate([a[i, :pa], b[i, pb: lb[i]]]))
         assert np.array_equal(child1, np.concatenate([b[i, :pb], a[i, pa: la[i]]]))
         crossed = (pa, pb) != (la[i], lb[i])
