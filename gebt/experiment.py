@@ -137,39 +137,65 @@ def _progress(total, desc):
     return tqdm(total=total, desc=desc, unit="run", disable=not sys.stderr.isatty(), file=sys.stderr)
 
 
-def _child(job, slot=None):
+def _child(job, slot=None, log=None):
+    if log:
+        # A crash inside Taichi's C++ (a signal) leaves the Python stacks here, not nothing.
+        import faulthandler
+
+        pathlib.Path(log).parent.mkdir(parents=True, exist_ok=True)
+        faulthandler.enable(open(log, "w"), all_threads=True)  # the file stays open until the process ends
     execute(job, slot)
 
 
-def run_local(jobs, workers):
+def crash_log(job):
+    """Where a run's fault log goes: beside the run folder, which a retry deletes."""
+    out = pathlib.Path(job.out)
+    return out.parent / f"{out.name}.fault.log"
+
+
+def run_local(jobs, workers, retries=1, target=_child):
     """Jobs on up to ``workers`` spawned processes, a fresh one per job (Taichi hangs in a
-    process forked after ti.init; a fresh process also gives each run a fresh Taichi). A job
-    whose process dies (a crash, the OOM killer) is reported and the others go on; its run
-    folder has no DONE, so the next ``gebt batch`` runs it again."""
+    process forked after ti.init; a fresh process also gives each run a fresh Taichi).
+
+    A job whose process is killed by a signal (a crash inside Taichi, seen here about once
+    in a hundred runs; the OOM killer) is started again up to ``retries`` times: a run is a
+    pure function of its config and seed, so a retry gives the result the first try would
+    have. A job that still fails is reported and the others go on; its run folder has no
+    DONE, so the next ``gebt batch`` runs it again. Python stacks of a crash are in the
+    run's ``seed-N.fault.log``. ``target(job, slot, log)`` runs a job (tests replace it)."""
     import multiprocessing
 
     ctx = multiprocessing.get_context("spawn")
-    todo, running, results = list(jobs), [], []
+    todo, running, results = [(j, 0) for j in jobs], [], []
     free = list(range(workers))
     with _progress(len(jobs), "batch") as bar:
         while todo or running:
             while todo and free:
-                job, slot = todo.pop(0), free.pop(0)
-                proc = ctx.Process(target=_child, args=(job, slot), daemon=False)
+                (job, tries), slot = todo.pop(0), free.pop(0)
+                proc = ctx.Process(target=target, args=(job, slot, str(crash_log(job))), daemon=False)
                 proc.start()
-                running.append((proc, job, slot))
-            for proc, job, slot in list(running):
+                running.append((proc, job, slot, tries))
+            for entry in list(running):
+                proc, job, slot, tries = entry
                 proc.join(timeout=0.05)
                 if proc.exitcode is None:
                     continue
-                running.remove((proc, job, slot))
+                running.remove(entry)
                 free.append(slot)
                 ok = proc.exitcode == 0 and is_done(job.out)
+                if ok:
+                    crash_log(job).unlink(missing_ok=True)
+                elif proc.exitcode < 0 and tries < retries:
+                    print(f"gebt batch: run {job.out} died (signal {-proc.exitcode}, stacks in {crash_log(job)}); "
+                          "starting it again", file=sys.stderr)
+                    todo.insert(0, (job, tries + 1))
+                    continue
                 results.append({"out": job.out, "point": job.point, "seed": job.seed, "skipped": False, "ok": ok,
-                                "exitcode": proc.exitcode})
+                                "exitcode": proc.exitcode, "tries": tries + 1})
                 if not ok:
-                    print(f"gebt batch: run {job.out} failed (exit code {proc.exitcode}); rerun the batch to retry it",
-                          file=sys.stderr)
+                    where = f", stacks in {crash_log(job)}" if proc.exitcode < 0 else ""
+                    print(f"gebt batch: run {job.out} failed (exit code {proc.exitcode}{where}); "
+                          "rerun the batch to retry it", file=sys.stderr)
                 bar.update(1)
     return results
 

@@ -130,3 +130,16 @@ def test_a_batch_starts_its_longest_runs_first(tmp_path):
     # 8 arenas x 20 steps > 1 arena x 40 steps > 1 arena x 20 steps; seeds stay in order
     assert order == [("arenas=8__task=foraging", 5), ("evolution.steps=40", 5), ("evolution.steps=40", 6),
                      ("evolution.steps=20", 5), ("evolution.steps=20", 6)]
+
+
+def test_a_run_that_dies_of_a_signal_is_started_once_more(tmp_path):
+    import _crashing_jobs
+    from gebt.experiment import Job, run_local
+
+    jobs = [Job({}, (), s, str(tmp_path / "runs" / "p" / f"seed-{s}"), "p") for s in (0, 1)]
+    results = run_local(jobs, 2, retries=1, target=_crashing_jobs.crash_once)
+    assert sorted((r["seed"], r["ok"], r["tries"]) for r in results) == [(0, True, 2), (1, True, 2)]
+    assert not list((tmp_path / "runs" / "p").glob("*.fault.log"))  # a finished run keeps no fault log
+    results = run_local(jobs[:1], 1, retries=1, target=_crashing_jobs.always_crash)
+    assert [(r["ok"], r["tries"], r["exitcode"]) for r in results] == [(False, 2, -11)]
+    assert (tmp_path / "runs" / "p" / "seed-0.fault.log").exists()  # kept for the failed run
