@@ -45,12 +45,14 @@ def score_boxes(groups, steps, title="", ylabel="task score (%)", intervals=10, 
     ax.set_ylabel(ylabel)
     ax.set_ylim(-3, 103)
     ax.set_title(title)
-    ax.legend([h for h, _ in handles], [lab for _, lab in handles], loc="upper left", fontsize=8)
+    # Outside the axes: scores sit at 0 and 100, so any corner inside hides boxes.
+    ax.legend([h for h, _ in handles], [lab for _, lab in handles], loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              fontsize=8, borderaxespad=0)
     ax.grid(axis="y", alpha=0.3)
     if own:
         fig.tight_layout()
         if path:
-            fig.savefig(path, dpi=120)
+            fig.savefig(path, dpi=120, bbox_inches="tight")
             plt.close(fig)
         return fig
     return ax

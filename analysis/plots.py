@@ -130,7 +130,7 @@ def batch_figures(batch_dir, out_dir=None, title=None):
                     pairwise.append({"group": g["name"], "task": task, "point": p, "against": pts[0], **c})
         fig.tight_layout()
         path = out / f"{g['name']}.png"
-        fig.savefig(path, dpi=110)
+        fig.savefig(path, dpi=110, bbox_inches="tight")  # keeps the legends outside the axes
         plt.close(fig)
         paths.append(path)
     for point, runs in sorted(points.items()):
