@@ -28,7 +28,7 @@ import numpy as np
 from analysis.figures import draw_tree, score_boxes
 from analysis.plots import TASK_TITLES, _finals, _label, batch_table
 from analysis.results import find_runs, is_run, load_run
-from analysis.stats import compare, format_p
+from analysis.stats import compare, format_p, p_text
 
 REPLAY_NAMES = ("replay.gif", "replay.mp4", "figures/replay.gif", "figures/replay.mp4")
 MIME = {".gif": "image/gif", ".mp4": "video/mp4", ".png": "image/png"}
@@ -129,7 +129,7 @@ def _scores_table(c):
     return ("<table><tr><th class=l>team</th><th>test runs</th><th>median final score (%)</th><th>IQR (%)</th>"
             "<th>mean (%)</th></tr>" + "".join(rows) + "</table>"
             f"<p>Mann-Whitney U (evolved vs hand-coded, two-sided): U = {_num(mw.get('u'), '{:.1f}')}, "
-            f"p = {esc(format_p(mw.get('p')))}</p>")
+            f"{esc(p_text(mw.get('p')))}</p>")
 
 
 def _kv_table(d, title_key="quantity"):

@@ -44,6 +44,12 @@ def format_p(p):
     return f"< {P_FLOOR:.0e}" if p < P_FLOOR else f"{p:.3g}"
 
 
+def p_text(p):
+    """"p = 0.61" or "p < 1e-10", for sentences."""
+    s = format_p(p)
+    return f"p {s}" if s.startswith("<") else f"p = {s}"
+
+
 def compare(evolved, handcoded):
     """The summary table row of evolved against hand-coded final scores."""
     return {"evolved": summary(evolved), "handcoded": summary(handcoded), "mann_whitney": mann_whitney(evolved, handcoded)}

@@ -2,7 +2,7 @@
 
 import math
 
-from analysis.stats import format_p, mann_whitney, summary
+from analysis.stats import format_p, mann_whitney, p_text, summary
 
 
 def test_summary_gives_median_and_quartiles():
@@ -26,3 +26,4 @@ def test_p_values_below_the_floor_are_not_printed_as_exact():
     assert format_p(0.0123456) == "0.0123"
     assert format_p(3e-282) == "< 1e-10"
     assert format_p(float("nan")) == "-"
+    assert (p_text(0.61), p_text(1e-30)) == ("p = 0.61", "p < 1e-10")

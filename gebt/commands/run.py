@@ -37,8 +37,10 @@ def run(args):
     for team in ("evolved", "handcoded"):
         s = f[team]
         print(f"  {team:9s}: median {s['median']:6.2f} %  IQR {s['q1']:.2f}-{s['q3']:.2f} %")
+    from analysis.stats import p_text
+
     p = f["mann_whitney"]["p"]
-    print(f"  Mann-Whitney U (evolved vs hand-coded): U = {f['mann_whitney']['u']}, p = {p:.3g}" if p is not None else "")
+    print(f"  Mann-Whitney U (evolved vs hand-coded): U = {f['mann_whitney']['u']}, {p_text(p)}" if p is not None else "")
     if not args.no_plots:
         from analysis.plots import run_figures
 
