@@ -110,8 +110,11 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
 def execute(job, slot=None):
     """Run one job in this process (a pool or Dask worker); returns its summary.
 
-    Each worker compiles into its own Taichi offline cache (``<batch>/.ticache/<slot>``):
-    two processes writing one cache at the same time have crashed Taichi here.
+    Each worker compiles into its own Taichi offline cache (``<batch>/.ticache/<slot>``).
+    Segfaults inside Taichi were first seen here while two workers shared one cache; Taichi
+    locks its cache files, and rare crashes still happen with separate caches (see
+    :func:`run_local`), so this is caution, not a known fix. It costs a few seconds of
+    compiling per worker.
     """
     from gebt.config import config_from_dict
     from gebt.protocol import run_protocol
