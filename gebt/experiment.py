@@ -150,10 +150,17 @@ def _child(job, slot=None, log=None):
     execute(job, slot)
 
 
-def crash_log(job):
-    """Where a run's fault log goes: beside the run folder, which a retry deletes."""
+def fault_log(job):
+    """The file a run's process writes its Python stacks to if it crashes (faulthandler)."""
     out = pathlib.Path(job.out)
     return out.parent / f"{out.name}.fault.log"
+
+
+def crash_log(job, attempt):
+    """Where the stacks of a crashed attempt are kept (beside the run folder, which a retry
+    deletes)."""
+    out = pathlib.Path(job.out)
+    return out.parent / f"{out.name}.crash-{attempt}.log"
 
 
 def run_local(jobs, workers, retries=1, target=_child):
@@ -164,8 +171,9 @@ def run_local(jobs, workers, retries=1, target=_child):
     in a hundred runs; the OOM killer) is started again up to ``retries`` times: a run is a
     pure function of its config and seed, so a retry gives the result the first try would
     have. A job that still fails is reported and the others go on; its run folder has no
-    DONE, so the next ``gebt batch`` runs it again. Python stacks of a crash are in the
-    run's ``seed-N.fault.log``. ``target(job, slot, log)`` runs a job (tests replace it)."""
+    DONE, so the next ``gebt batch`` runs it again. The Python stacks of each crashed
+    attempt are kept in ``seed-N.crash-K.log``. ``target(job, slot, log)`` runs a job
+    (tests replace it)."""
     import multiprocessing
 
     ctx = multiprocessing.get_context("spawn")
@@ -175,7 +183,7 @@ def run_local(jobs, workers, retries=1, target=_child):
         while todo or running:
             while todo and free:
                 (job, tries), slot = todo.pop(0), free.pop(0)
-                proc = ctx.Process(target=target, args=(job, slot, str(crash_log(job))), daemon=False)
+                proc = ctx.Process(target=target, args=(job, slot, str(fault_log(job))), daemon=False)
                 proc.start()
                 running.append((proc, job, slot, tries))
             for entry in list(running):
@@ -186,17 +194,20 @@ def run_local(jobs, workers, retries=1, target=_child):
                 running.remove(entry)
                 free.append(slot)
                 ok = proc.exitcode == 0 and is_done(job.out)
-                if ok:
-                    crash_log(job).unlink(missing_ok=True)
-                elif proc.exitcode < 0 and tries < retries:
-                    print(f"gebt batch: run {job.out} died (signal {-proc.exitcode}, stacks in {crash_log(job)}); "
-                          "starting it again", file=sys.stderr)
+                kept = None
+                if proc.exitcode < 0 and fault_log(job).exists():
+                    kept = crash_log(job, tries + 1)
+                    fault_log(job).replace(kept)
+                fault_log(job).unlink(missing_ok=True)
+                where = f", stacks in {kept}" if kept else ""
+                if not ok and proc.exitcode < 0 and tries < retries:
+                    print(f"gebt batch: run {job.out} died (signal {-proc.exitcode}{where}); starting it again",
+                          file=sys.stderr)
                     todo.insert(0, (job, tries + 1))
                     continue
                 results.append({"out": job.out, "point": job.point, "seed": job.seed, "skipped": False, "ok": ok,
                                 "exitcode": proc.exitcode, "tries": tries + 1})
                 if not ok:
-                    where = f", stacks in {crash_log(job)}" if proc.exitcode < 0 else ""
                     print(f"gebt batch: run {job.out} failed (exit code {proc.exitcode}{where}); "
                           "rerun the batch to retry it", file=sys.stderr)
                 bar.update(1)

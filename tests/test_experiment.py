@@ -139,7 +139,9 @@ def test_a_run_that_dies_of_a_signal_is_started_once_more(tmp_path):
     jobs = [Job({}, (), s, str(tmp_path / "runs" / "p" / f"seed-{s}"), "p") for s in (0, 1)]
     results = run_local(jobs, 2, retries=1, target=_crashing_jobs.crash_once)
     assert sorted((r["seed"], r["ok"], r["tries"]) for r in results) == [(0, True, 2), (1, True, 2)]
-    assert not list((tmp_path / "runs" / "p").glob("*.fault.log"))  # a finished run keeps no fault log
+    logs = tmp_path / "runs" / "p"
+    # the crashed attempt's stacks are kept; the successful attempt leaves no log
+    assert sorted(p.name for p in logs.glob("*.log")) == ["seed-0.crash-1.log", "seed-1.crash-1.log"]
     results = run_local(jobs[:1], 1, retries=1, target=_crashing_jobs.always_crash)
     assert [(r["ok"], r["tries"], r["exitcode"]) for r in results] == [(False, 2, -11)]
-    assert (tmp_path / "runs" / "p" / "seed-0.fault.log").exists()  # kept for the failed run
+    assert (logs / "seed-0.crash-2.log").read_text() == "stacks\n"
