@@ -101,41 +101,20 @@ def attach_buffer(world, capacity=None):
     return buf
 
 
-_WORLDS = {}  # replay worlds kept for reuse within a process: a new World compiles its kernels anew
+_WORLDS = None  # a gebt.world.WorldCache of worlds with a frame buffer, made on first use
 _KEEP_WORLDS = 2
-
-
-def _taichi_program():
-    try:
-        from taichi.lang import impl
-
-        return impl.get_runtime().prog
-    except Exception:  # pragma: no cover - internal API changed: no reuse across a reset then
-        return None
 
 
 def replay_world(cfg, runs, seed=None):
     """A test-phase world of run indices ``runs`` with a frame buffer fused into its step,
     freshly placed: ``(world, buffer)``. Like ``gebt.simulate.world_for_runs``, a world of the
     same shape from an earlier call in this process is reseeded and reused (no compilation)."""
-    from gebt.simulate import _world_key
-    from gebt.world import World
+    global _WORLDS
+    if _WORLDS is None:
+        from gebt.world import WorldCache
 
-    runs = [int(r) for r in runs]
-    # The Taichi runtime is part of the key: after init_taichi(reinit=True) kept worlds are dead.
-    key = (_world_key(cfg, len(runs)), id(_taichi_program()))
-    entry = _WORLDS.pop(key, None)
-    if entry is None:
-        world = World(cfg, runs=runs, phase="test", seed=seed)
-        entry = (world, attach_buffer(world))
-    else:
-        world = entry[0]
-        world.debug = cfg.debug
-        world.reseed(runs, seed=cfg.seed if seed is None else seed)
-    _WORLDS[key] = entry
-    while len(_WORLDS) > _KEEP_WORLDS:
-        _WORLDS.pop(next(iter(_WORLDS)))
-    return entry
+        _WORLDS = WorldCache(_KEEP_WORLDS, attach=attach_buffer)
+    return _WORLDS.get(cfg, runs, seed)
 
 
 class Recorder:

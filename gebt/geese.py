@@ -55,7 +55,6 @@ def breed_params(cfg):
         parent_fraction=ge.parent_fraction,
         elite_size=max(1, ge.elite_size),
         selection=ge.genome_selection,
-        mutation_within_used=getattr(ge, "mutation_within_used", False),
         crossover_within_used=ge.crossover_within_used,
     )
 
@@ -221,27 +220,25 @@ class Evolution:
         clock = self.clock
         g = self.geese
         step = self.world.step_index
-        book = clock("exchange_bookkeeping")
-        book.__enter__()
-        ids = np.empty(n, np.int32)
-        kind = np.empty(n, np.int32)
-        g.flagged_list(ids, kind, n)
-        order = np.argsort(ids, kind="stable")
-        ids, kind = ids[order], kind[order]
-        R = self.trigger
-        cand_id = np.empty((n, R + 1), np.int32)
-        cand_fit = np.empty((n, R + 1), np.float32)
-        cand_n = np.empty(n, np.int32)
-        g.gather(ids, n, cand_id, cand_fit, cand_n)
-        cols = np.arange(R + 1)[None, :]
-        valid = (cols < cand_n[:, None]) | (cols == R)
-        codons, lengths, used, mask = self.pool.get(np.where(valid, cand_id, 0))
-        fitness = cand_fit.astype(np.float64)
-        stalled = np.flatnonzero(kind == 2)
-        if self.rule_2019 and stalled.size:
-            codons, lengths, used, mask, fitness, valid = self._add_random(stalled, codons, lengths, used, mask,
-                                                                         fitness, valid)
-        book.__exit__(None, None, None)
+        with clock("exchange_bookkeeping"):
+            ids = np.empty(n, np.int32)
+            kind = np.empty(n, np.int32)
+            g.flagged_list(ids, kind, n)
+            order = np.argsort(ids, kind="stable")
+            ids, kind = ids[order], kind[order]
+            R = self.trigger
+            cand_id = np.empty((n, R + 1), np.int32)
+            cand_fit = np.empty((n, R + 1), np.float32)
+            cand_n = np.empty(n, np.int32)
+            g.gather(ids, n, cand_id, cand_fit, cand_n)
+            cols = np.arange(R + 1)[None, :]
+            valid = (cols < cand_n[:, None]) | (cols == R)
+            codons, lengths, used, mask = self.pool.get(np.where(valid, cand_id, 0))
+            fitness = cand_fit.astype(np.float64)
+            stalled = np.flatnonzero(kind == 2)
+            if self.rule_2019 and stalled.size:
+                codons, lengths, used, mask, fitness, valid = self._add_random(stalled, codons, lengths, used, mask,
+                                                                             fitness, valid)
         mapping_before = clock.seconds["mapping"]
         t0 = time.perf_counter()
         res = breed(self.rng, codons, lengths, used, fitness, valid, mask, self.child_mapper, self.params)

@@ -12,7 +12,6 @@ exchange). Host phases are timed in :class:`gebt.geese.Evolution` (``HOST_PHASES
 remainder of the host's time is reported as ``other``.
 """
 
-import multiprocessing
 import re
 import time
 
@@ -60,12 +59,6 @@ def _worker(config, overrides, steps, warmup, profiler, threads):
     return out
 
 
-def _spawned(*args):
-    ctx = multiprocessing.get_context("spawn")
-    with ctx.Pool(1) as pool:
-        return pool.apply(_worker, args)
-
-
 def profile(config=None, overrides=(), steps=100, warmup=20, threads=None, repeats=2):
     """Profile ``steps`` evolution steps; returns ``{"kernels", "tasks", "host", "overhead", ...}``.
 
@@ -74,10 +67,12 @@ def profile(config=None, overrides=(), steps=100, warmup=20, threads=None, repea
     """
     import statistics
 
+    from gebt.world import in_fresh_process
+
     plains, profs = [], []
     for _ in range(max(1, repeats)):
-        plains.append(_spawned(config, list(overrides), steps, warmup, False, threads))
-        profs.append(_spawned(config, list(overrides), steps, warmup, True, threads))
+        plains.append(in_fresh_process(_worker, config, list(overrides), steps, warmup, False, threads))
+        profs.append(in_fresh_process(_worker, config, list(overrides), steps, warmup, True, threads))
     plain = {"wall_s": statistics.median(p["wall_s"] for p in plains)}
     prof = sorted(profs, key=lambda p: p["wall_s"])[len(profs) // 2]
     prof = dict(prof, wall_s=statistics.median(p["wall_s"] for p in profs))

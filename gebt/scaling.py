@@ -12,7 +12,6 @@ step's cost in memory-copy passes says how far it is from the memory-bandwidth l
 """
 
 import math
-import multiprocessing
 import statistics
 import time
 
@@ -126,9 +125,9 @@ class _WorldHolder:
 
 
 def run_point(config, overrides, n, mode, phase, threads=None):
-    ctx = multiprocessing.get_context("spawn")
-    with ctx.Pool(1) as pool:
-        return pool.apply(_point, (config, list(overrides), n, mode, phase, threads))
+    from gebt.world import in_fresh_process
+
+    return in_fresh_process(_point, config, list(overrides), n, mode, phase, threads)
 
 
 def scale(config, overrides, sizes, mode="arenas", phases=("evolve", "test"), threads=None, progress=None):

@@ -16,42 +16,19 @@ from gebt.errors import GebtError, read_text
 from gebt.tasks import handcoded_tree
 
 MAX_AGENTS_PER_WORLD = 2_000_000
-_WORLDS = {}  # worlds kept for reuse within a process: a new World compiles its kernels anew
+_WORLDS = None  # a gebt.world.WorldCache, made on first use (gebt.world imports Taichi)
 _KEEP_WORLDS = 4
-
-
-def _world_key(cfg, n_arenas):
-    """What a world's arrays and kernels depend on (not the seed, steps or run count)."""
-    from gebt.config import to_dict
-
-    d = to_dict(cfg)
-    for k in ("seed", "record_every", "debug", "threads", "sweep", "evolution", "ge", "fitness", "sampling", "preset"):
-        d.pop(k, None)
-    d["test"] = {k: v for k, v in d["test"].items() if k in ("start", "agents")}
-    return json.dumps(d, sort_keys=True), n_arenas
 
 
 def world_for_runs(cfg, runs, seed=None):
     """A test-phase :class:`~gebt.world.World` for run indices ``runs``, freshly placed: one
     kept from an earlier call with the same shape (reseeded: no recompilation) or a new one."""
-    return _world(cfg, list(runs), seed)
+    global _WORLDS
+    if _WORLDS is None:
+        from gebt.world import WorldCache
 
-
-def _world(cfg, ids, seed):
-    """A world for runs ``ids``: a kept one of the same shape, reseeded, or a new one."""
-    from gebt.world import World
-
-    key = _world_key(cfg, len(ids))
-    world = _WORLDS.pop(key, None)
-    if world is None:
-        world = World(cfg, runs=ids, phase="test", seed=seed)
-    else:
-        world.debug = cfg.debug
-        world.reseed(ids, seed=cfg.seed if seed is None else seed)
-    _WORLDS[key] = world
-    while len(_WORLDS) > _KEEP_WORLDS:
-        _WORLDS.pop(next(iter(_WORLDS)))
-    return world
+        _WORLDS = WorldCache(_KEEP_WORLDS)
+    return _WORLDS.get(cfg, runs, seed)[0]
 
 
 def load_tree(bt, task):
@@ -104,7 +81,7 @@ def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, 
     stepping = 0.0
     for b in range(n_batches):
         ids = list(range(b * per_batch, min((b + 1) * per_batch, runs)))
-        world = _world(cfg, ids, seed)
+        world = world_for_runs(cfg, ids, seed)
         world.set_trees(trees)
         world.warm_up()  # compile the step and score kernels outside the timed stepping
         world.set_trees(trees)

@@ -71,15 +71,7 @@ def init_taichi(arch="cpu", threads=0, debug=False, reinit=False, profiler=False
     import taichi as ti
 
     if reinit and _TI_STATE["initialised"]:
-        from gebt import simulate
-
-        simulate._WORLDS.clear()  # worlds of the old runtime are gone with it
-        try:
-            from analysis import replay
-
-            replay._WORLDS.clear()
-        except (ImportError, AttributeError):
-            pass
+        WorldCache.clear_all()  # worlds of the old runtime are gone with it
         ti.reset()
         _TI_STATE["initialised"] = False
     if _TI_STATE["initialised"]:
@@ -545,3 +537,60 @@ class World:
             "attached": s.item_attached.to_numpy(), "credited": s.item_credited.to_numpy(),
             "home": s.item_home.to_numpy(),
         }
+
+
+def in_fresh_process(fn, *args):
+    """``fn(*args)`` in a fresh spawned process (its own ``ti.init``, peak memory and
+    Taichi state; a process forked after ``ti.init`` hangs); returns its result."""
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        return pool.apply(fn, args)
+
+
+def world_shape_key(cfg, n_arenas):
+    """What a test-phase world's arrays and kernels depend on (not the seed, steps or run count)."""
+    import json
+
+    from gebt.config import to_dict
+
+    d = to_dict(cfg)
+    for k in ("seed", "record_every", "debug", "threads", "sweep", "evolution", "ge", "fitness", "sampling", "preset"):
+        d.pop(k, None)
+    d["test"] = {k: v for k, v in d["test"].items() if k in ("start", "agents")}
+    return json.dumps(d, sort_keys=True), n_arenas
+
+
+class WorldCache:
+    """Test-phase worlds kept for reuse within a process: a new :class:`World` compiles its
+    kernels anew, a kept one of the same shape is only reseeded. Each entry is
+    ``(world, attach(world))`` (``attach`` fuses extra state into the world's step once, e.g.
+    a replay's frame buffer); the least recently used beyond ``keep`` are dropped.
+    ``init_taichi(reinit=True)`` empties every cache: its worlds die with the runtime."""
+
+    _caches = []
+
+    def __init__(self, keep, attach=None):
+        self.keep, self.attach, self.entries = int(keep), attach, {}
+        WorldCache._caches.append(self)
+
+    def get(self, cfg, runs, seed=None):
+        """``(world, extra)`` for run indices ``runs``, freshly placed."""
+        runs = [int(r) for r in runs]
+        key = world_shape_key(cfg, len(runs))
+        entry = self.entries.pop(key, None)
+        if entry is None:
+            world = World(cfg, runs=runs, phase="test", seed=seed)
+            entry = (world, self.attach(world) if self.attach else None)
+        else:
+            entry[0].debug = cfg.debug
+            entry[0].reseed(runs, seed=cfg.seed if seed is None else seed)
+        self.entries[key] = entry
+        while len(self.entries) > self.keep:
+            self.entries.pop(next(iter(self.entries)))
+        return entry
+
+    @classmethod
+    def clear_all(cls):
+        for cache in cls._caches:
+            cache.entries.clear()

@@ -6,7 +6,6 @@ burst of exchanges happen there), then time ``blocks`` consecutive blocks of ste
 figure is the median block. The host share is the genetic steps' fraction of the step time.
 """
 
-import json
 import statistics
 import time
 
@@ -62,13 +61,14 @@ def measure(n, blocks=3, config=None, overrides=()):
 
 
 def run(args):
+    from gebt.commands import print_json
     from gebt.world import init_taichi
 
     init_taichi("cpu", 0)
     sizes = [int(float(s)) for s in args.agents.split(",") if s.strip()]
     rows = [measure(n, args.blocks, args.config, args.set) for n in sizes]
     if args.json:
-        print(json.dumps(rows))
+        print_json(rows)
         return 0
     print(f"evolution phase (foraging, paper preset unless --set), median of {args.blocks} blocks")
     print(f"{'agents':>10} {'agent-steps/s':>15} {'host share':>11} {'bytes/agent':>12} {'genetic steps':>14}")

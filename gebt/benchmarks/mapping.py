@@ -1,11 +1,11 @@
 """``gebt bench mapping``: genomes mapped per second by the batched numpy mapper."""
 
-import json
 import statistics
 import time
 
 import numpy as np
 
+from gebt.commands import print_json
 from gebt.grammar import load_grammar
 from gebt.mapper import Mapper, map_batch, map_genome
 from gebt.operators import random_genomes, uniform_tree
@@ -71,7 +71,7 @@ def measure(repeats=5, length=50, seed=0):
 def run(args):
     result = measure(args.repeats, args.length, args.seed)
     if args.json:
-        print(json.dumps(result))
+        print_json(result)
         return 0
     print(f"batched mapping, full grammar (bt), median of {args.repeats} runs")
     for r in result["runs"]:

@@ -23,9 +23,8 @@ def add_arguments(parser):
 
 
 def run(args):
-    import json
-
     from analysis.replay import DEFAULT_EVERY, measure_overhead
+    from gebt.commands import print_json
     from gebt.config import default_config
     from gebt.tasks import handcoded_tree
 
@@ -33,7 +32,7 @@ def run(args):
     rows = measure_overhead(cfg, handcoded_tree(args.task), every=args.every, steps=args.steps, repeats=args.repeats,
                             threads=args.threads)
     if args.json:
-        print(json.dumps(rows))
+        print_json(rows)
         return 0
     print(f"replay recording, {args.task} test world ({rows[0]['agents']} agents, {rows[0]['items']} items, one arena), "
           f"{args.steps} steps, median of {args.repeats}")

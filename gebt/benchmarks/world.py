@@ -58,11 +58,11 @@ def measure(task="foraging", sizes=DEFAULT_SIZES, steps=100, warmup=20, repeats=
 
 
 def run(args):
-    import json
+    from gebt.commands import print_json
 
     rows = measure(args.task, args.sizes, args.steps, args.warmup, args.repeats, args.threads)
     if args.json:
-        print(json.dumps(rows))
+        print_json(rows)
         return 0
     print(f"world, test phase ({args.task}, hand-coded tree, 100 agents per arena at the hub; "
           f"steps {args.warmup}-{args.warmup + args.steps}, median of {args.repeats})")
