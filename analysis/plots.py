@@ -14,8 +14,9 @@ import pathlib
 import numpy as np
 
 from analysis.figures import draw_tree, score_boxes
-from analysis.results import find_runs, load_run
-from analysis.stats import compare, format_p
+from analysis.results import load_run
+from analysis.tables import (batch_groups, batch_table, finals, flat, group_tasks, pairwise_markdown, pairwise_rows,
+                             run_comparison, summary_markdown, team_label)
 
 TASK_TITLES = {"foraging": "Foraging", "transport": "Cooperative transport", "maintenance": "Nest maintenance"}
 
@@ -29,7 +30,7 @@ def run_figures(run_dir, out_dir=None):
     task = run["config"]["task"]
     if run["test"]:
         steps, _ = next(iter(run["test"].values()))
-        groups = {_label(t): scores for t, (_, scores) in sorted(run["test"].items(), key=lambda kv: kv[0] != "evolved")}
+        groups = {team_label(t): scores for t, (_, scores) in sorted(run["test"].items(), key=lambda kv: kv[0] != "evolved")}
         p = out / "test_scores.png"
         score_boxes(groups, steps, f"{TASK_TITLES.get(task, task)}: evolved vs hand-coded (test)", path=p)
         paths.append(p)
@@ -41,39 +42,12 @@ def run_figures(run_dir, out_dir=None):
     return paths
 
 
-def _label(team):
-    return {"evolved": "evolved", "handcoded": "hand-coded"}.get(team, team)
 
 
-def _finals(scores):
-    last = scores[:, -1]
-    return last[np.isfinite(last)]
 
 
-def batch_table(batch_dir):
-    """Per sweep point: pooled final scores of evolved and hand-coded, compared."""
-    root = pathlib.Path(batch_dir)
-    points = {}
-    for rd in find_runs(root):
-        run = load_run(rd)
-        point = rd.parent.name if rd.parent.parent.name == "runs" else "run"
-        points.setdefault(point, []).append(run)
-    rows = []
-    for point, runs in sorted(points.items()):
-        ev = np.concatenate([_finals(r["test"]["evolved"][1]) for r in runs if "evolved" in r["test"]] or [np.array([])])
-        hc = np.concatenate([_finals(r["test"]["handcoded"][1]) for r in runs if "handcoded" in r["test"]] or [np.array([])])
-        c = compare(ev, hc)
-        rows.append({"point": point, "seeds": len(runs), "task": runs[0]["config"]["task"], **_flat(c)})
-    return rows, points
 
 
-def _flat(c):
-    out = {}
-    for team in ("evolved", "handcoded"):
-        for k in ("n", "median", "q1", "q3", "iqr"):
-            out[f"{team}_{k}"] = c[team][k]
-    out["mwu_u"], out["mwu_p"] = c["mann_whitney"]["u"], c["mann_whitney"]["p"]
-    return out
 
 
 def _pooled(runs, team):
@@ -84,7 +58,7 @@ def _pooled(runs, team):
 
 
 def batch_figures(batch_dir, out_dir=None, title=None):
-    """Figures and summary tables of a batch folder; returns the paths written.
+    """Figures and summary tables of a batch folder; returns (paths written, summary rows).
 
     One figure per sweep group (``batch.json``), one panel per task within it: every point's
     evolved test runs pooled over its seeds, and the hand-coded runs of the same worlds.
@@ -98,18 +72,14 @@ def batch_figures(batch_dir, out_dir=None, title=None):
     if not rows:
         raise ValueError(f"{root}: no finished runs to plot")
     batch = json.loads((root / "batch.json").read_text()) if (root / "batch.json").exists() else {}
-    groups = batch.get("groups") or [{"name": "comparison", "title": title or "evolved vs hand-coded",
-                                      "points": sorted(points)}]
-    paths, pairwise = [], []
+    groups = batch_groups(batch, points, title)
+    paths = []
     import matplotlib.pyplot as plt
 
     for g in groups:
-        members = [p for p in g["points"] if p in points]
-        if not members:
+        by_task = group_tasks(g, points)
+        if not by_task:
             continue
-        by_task = {}
-        for p in members:
-            by_task.setdefault(points[p][0]["config"]["task"], []).append(p)
         fig, axes = plt.subplots(len(by_task), 1, figsize=(11, 3.8 * len(by_task)), squeeze=False)
         for ax, (task, pts) in zip(axes[:, 0], by_task.items()):
             panel, steps = {}, None
@@ -123,53 +93,25 @@ def batch_figures(batch_dir, out_dir=None, title=None):
                 steps = steps if steps is not None else hc_steps
             if steps is not None:
                 score_boxes(panel, steps, f"{g['title']}: {TASK_TITLES.get(task, task)}", ax=ax)
-            ref = panel.get(pts[0])
-            for p in pts[1:]:
-                if ref is not None and p in panel:
-                    c = compare(_finals(panel[p]), _finals(ref))["mann_whitney"]
-                    pairwise.append({"group": g["name"], "task": task, "point": p, "against": pts[0], **c})
         fig.tight_layout()
         path = out / f"{g['name']}.png"
         fig.savefig(path, dpi=110, bbox_inches="tight")  # keeps the legends outside the axes
         plt.close(fig)
         paths.append(path)
     for point, runs in sorted(points.items()):
-        best = max(runs, key=lambda r: np.median(_finals(r["test"]["evolved"][1])) if "evolved" in r["test"] else -1)
+        best = max(runs, key=lambda r: np.median(finals(r["test"]["evolved"][1])) if "evolved" in r["test"] else -1)
         for q in run_figures(best["path"], out / "points" / point):
             paths.append(q)
     write_csv(out / "summary.csv", rows, list(rows[0]))
     text = summary_markdown(rows)
+    pairwise = pairwise_rows(groups, points)
     if pairwise:
         write_csv(out / "pairwise.csv", pairwise, list(pairwise[0]))
         text += "\n" + pairwise_markdown(pairwise)
         paths.append(out / "pairwise.csv")
     atomic_write(out / "summary.md", text)
     paths += [out / "summary.csv", out / "summary.md"]
-    return paths
-
-
-def pairwise_markdown(rows):
-    out = "| group | task | point | against | Mann-Whitney U | p |\n|---|---|---|---|---|---|\n"
-    for r in rows:
-        p = format_p(r["p"])
-        u = "-" if r["u"] is None else f"{r['u']:.0f}"
-        out += f"| {r['group']} | {r['task']} | {r['point']} | {r['against']} | {u} | {p} |\n"
-    return out
-
-
-def summary_markdown(rows):
-    head = "| point | seeds | evolved median [IQR] (n) | hand-coded median [IQR] (n) | Mann-Whitney U | p |\n"
-    head += "|---|---|---|---|---|---|\n"
-    lines = []
-    for r in rows:
-        def cell(t):
-            if r[f"{t}_n"] == 0:
-                return "-"
-            return f"{r[f'{t}_median']:.1f} [{r[f'{t}_q1']:.1f}-{r[f'{t}_q3']:.1f}] ({r[f'{t}_n']})"
-        p = format_p(r["mwu_p"])
-        u = "-" if r["mwu_u"] is None else f"{r['mwu_u']:.0f}"
-        lines.append(f"| {r['point']} | {r['seeds']} | {cell('evolved')} | {cell('handcoded')} | {u} | {p} |")
-    return head + "\n".join(lines) + "\n"
+    return paths, rows
 
 
 def plot(results_dir, out_dir=None):
@@ -178,12 +120,10 @@ def plot(results_dir, out_dir=None):
     if (root / "DONE").exists():
         paths = run_figures(root, out_dir)
         run = load_run(root)
-        rows = [{"point": "run", "seeds": 1, **_flat(compare(_finals(run["test"]["evolved"][1]),
-                                                          _finals(run["test"]["handcoded"][1])))}]
+        rows = [{"point": "run", "seeds": 1, **flat(run_comparison(run))}]
         from gebt.runfolder import atomic_write
 
         p = pathlib.Path(out_dir or root / "figures") / "summary.md"
         atomic_write(p, summary_markdown(rows))
         return paths + [p], rows
-    rows, _ = batch_table(root)
-    return batch_figures(root, out_dir), rows
+    return batch_figures(root, out_dir)

@@ -17,7 +17,6 @@ comparison figure (Figures 1-3), and every run's report as a section.
 
 import base64
 import datetime
-import html
 import io
 import json
 import pathlib
@@ -26,9 +25,9 @@ import re
 import numpy as np
 
 from analysis.figures import draw_tree, score_boxes
-from analysis.plots import TASK_TITLES, _finals, _label, batch_table
+from analysis.plots import TASK_TITLES
 from analysis.results import find_runs, is_run, load_run
-from analysis.stats import compare, format_p, p_text
+from analysis.tables import batch_table, esc, num, run_comparison, scores_html, summary_html, team_label
 
 REPLAY_NAMES = ("replay.gif", "replay.mp4", "figures/replay.gif", "figures/replay.mp4")
 MIME = {".gif": "image/gif", ".mp4": "video/mp4", ".png": "image/png"}
@@ -87,16 +86,8 @@ def inline_svg(text, prefix):
     return text.strip()
 
 
-def esc(x):
-    return html.escape(str(x), quote=True)
 
 
-def _num(v, fmt="{:.2f}"):
-    if v is None:
-        return "-"
-    if isinstance(v, float) and not np.isfinite(v):
-        return "-"
-    return fmt.format(v) if isinstance(v, (int, float)) else esc(v)
 
 
 def data_uri(path):
@@ -117,23 +108,10 @@ def find_replay(run_dir):
 # ---- pieces ----------------------------------------------------------------------------------
 
 
-def _scores_table(c):
-    """Table of a compare() result: evolved and hand-coded final scores."""
-    rows = []
-    for team in ("evolved", "handcoded"):
-        s = c.get(team) or {}
-        iqr = "-" if s.get("q1") is None else f"{s['q1']:.2f} - {s['q3']:.2f}"
-        rows.append(f"<tr><td class=l>{esc(_label(team))}</td><td>{s.get('n', 0)}</td><td>{_num(s.get('median'))}</td>"
-                    f"<td>{iqr}</td><td>{_num(s.get('mean'))}</td></tr>")
-    mw = c.get("mann_whitney") or {}
-    return ("<table><tr><th class=l>team</th><th>test runs</th><th>median final score (%)</th><th>IQR (%)</th>"
-            "<th>mean (%)</th></tr>" + "".join(rows) + "</table>"
-            f"<p>Mann-Whitney U (evolved vs hand-coded, two-sided): U = {_num(mw.get('u'), '{:.1f}')}, "
-            f"{esc(p_text(mw.get('p')))}</p>")
 
 
 def _kv_table(d, title_key="quantity"):
-    rows = "".join(f"<tr><td class=l>{esc(k)}</td><td>{_num(v, '{:.4g}')}</td></tr>" for k, v in d.items())
+    rows = "".join(f"<tr><td class=l>{esc(k)}</td><td>{num(v, '{:.4g}')}</td></tr>" for k, v in d.items())
     return f"<table><tr><th class=l>{esc(title_key)}</th><th>value</th></tr>{rows}</table>"
 
 
@@ -167,7 +145,7 @@ def _history_figure(history, task):
 
 def _test_figure(test, task):
     steps, _ = next(iter(test.values()))
-    groups = {_label(t): s for t, (_, s) in sorted(test.items(), key=lambda kv: kv[0] != "evolved")}
+    groups = {team_label(t): s for t, (_, s) in sorted(test.items(), key=lambda kv: kv[0] != "evolved")}
     return score_boxes(groups, steps, f"{TASK_TITLES.get(task, task)}: evolved vs hand-coded (test)")
 
 
@@ -232,18 +210,15 @@ def run_section(page, run_dir, *, level=2, replay=None, heading=None):
     if heading:
         out.append(f"<{h}>{esc(heading)}</{h}>")
     # Summary.
-    c = summary.get("final_scores")
-    if c is None and run["test"]:
-        ev = run["test"].get("evolved")
-        hc = run["test"].get("handcoded")
-        c = compare(_finals(ev[1]) if ev else [], _finals(hc[1]) if hc else [])
+    # From test_scores.csv, the record every table reads (as gebt plot does).
+    c = run_comparison(run) if run["test"] else None
     out.append(f"<{hh}>Summary</{hh}>")
     out.append(f"<p>Task <b>{esc(TASK_TITLES.get(task, task))}</b>, preset {esc(cfg.get('preset', '-'))}, "
                f"seed {esc(cfg.get('seed', '-'))}; evolution {esc(cfg.get('evolution', {}).get('steps', '-'))} steps in "
                f"{esc(cfg.get('arenas', '-'))} arena(s); test {esc(cfg.get('test', {}).get('runs', '-'))} runs of "
                f"{esc(cfg.get('test', {}).get('steps', '-'))} steps.</p>")
     if c:
-        out.append(_scores_table(c))
+        out.append(scores_html(c))
     if summary.get("evolution"):
         out.append("<details><summary>end of evolution and timings</summary>"
                    + _kv_table(summary["evolution"], "evolution (last record)")
@@ -281,16 +256,7 @@ def _batch_html(page, root):
     out = ["<h2>Summary</h2>",
            f"<p>{sum(len(r) for r in points.values())} finished runs in {len(points)} sweep point(s); final test "
            "scores pooled over seeds per point.</p>",
-           "<table><tr><th class=l>point</th><th>seeds</th><th>evolved median [IQR] (n)</th>"
-           "<th>hand-coded median [IQR] (n)</th><th>Mann-Whitney U</th><th>p</th></tr>"]
-    for r in rows:
-        def cell(t):
-            if r[f"{t}_n"] == 0:
-                return "-"
-            return f"{r[f'{t}_median']:.1f} [{r[f'{t}_q1']:.1f}-{r[f'{t}_q3']:.1f}] ({r[f'{t}_n']})"
-        out.append(f"<tr><td class=l>{esc(r['point'])}</td><td>{r['seeds']}</td><td>{cell('evolved')}</td>"
-                   f"<td>{cell('handcoded')}</td><td>{_num(r['mwu_u'], '{:.0f}')}</td><td>{esc(format_p(r['mwu_p']))}</td></tr>")
-    out.append("</table>")
+           summary_html(rows)]
     # Comparison figure over the sweep points (as gebt plot draws it).
     groups, steps = {}, None
     for point, runs in sorted(points.items()):

@@ -51,6 +51,12 @@ class BreedResult:
     mapped: BatchResult
     score: np.ndarray
     children_valid: np.ndarray  # [k] how many children were eligible
+    # Every candidate of the choice, per agent: the children ([k, children, width] codons and
+    # their lengths), then the elite; ``scores`` holds their selection scores (-inf: not
+    # eligible), so ``score`` is the row maximum.
+    children: np.ndarray = None
+    children_lengths: np.ndarray = None
+    scores: np.ndarray = None
 
 
 def selection_score(rng, mask, n_behaviours, selection):
@@ -128,6 +134,9 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params=Breed
         mapped=mapped.take(chosen),
         score=scores[rows, best],
         children_valid=ok.reshape(k, params.children).sum(axis=1),
+        children=flat.reshape(k, params.children, -1),
+        children_lengths=flat_len.reshape(k, params.children),
+        scores=scores,
     )
 
 

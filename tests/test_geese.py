@@ -134,3 +134,124 @@ def test_the_same_seed_repeats_an_evolution_exactly_on_1_and_2_threads():
     again = _run(2, "arena")
     assert one["genetic_steps"] > 10
     assert one == two == again
+
+
+def _write(field, rows, values):
+    """Set rows of a Taichi field from the host (rows of a 2-D field take rows of values)."""
+    arr = field.to_numpy()
+    arr[rows] = values
+    field.from_numpy(arr)
+
+
+def test_the_exchange_takes_the_senders_of_lowest_hash_priority(ti_cpu):
+    from kernels.geese import PURPOSE_EXCHANGE
+    from kernels.rng import hash5_np
+
+    e = Evolution(_cfg("ge.trigger=3", "arenas=1", "evolution.agents=20", "seed=1234"))
+    g = e.geese
+    g.start(e.genomes(), 0)
+    _place(e, np.full((e.n_agents, 2), 5.0))
+    fit = e.fitness()
+    step = 17
+    g.exchange(step)
+    senders, ids, fits = g.repo_sender.to_numpy(), g.repo_id.to_numpy(), g.repo_fit.to_numpy()
+    genome = e.genomes()
+    for a in range(e.n_agents):
+        others = [b for b in range(e.n_agents) if b != a]
+        # SPEC section 5 / docs: the lowest hash of (seed, receiver, step, sender), ties to the lower id.
+        key = {b: (int(hash5_np(1234, a, step, b, PURPOSE_EXCHANGE)), b) for b in others}
+        expect = sorted(others, key=key.get)[:3]
+        assert senders[a].tolist() == expect
+        assert ids[a].tolist() == genome[expect].tolist()
+        assert fits[a] == pytest.approx(fit[expect])
+
+
+def test_fitness_is_eq1_and_adopt_starts_a_new_generation(ti_cpu):
+    e = Evolution(_cfg("arenas=1", "evolution.agents=12", "fitness.beta=0.7", "fitness.task_weight=3",
+                       "fitness.exploration_weight=0.5", "fitness.prospective_weight=2"))
+    g, fit, s = e.geese, e.world.fitness, e.world.state
+    n = e.n_agents
+    g.start(e.genomes(), 0)
+    rng = np.random.default_rng(4)
+    O = rng.integers(0, 40, n).astype(np.float32)
+    E = rng.integers(1, 60, n).astype(np.int32)
+    P_fx = rng.integers(0, 10, n).astype(np.int32) * 1000  # carried weight in milli-units
+    A_prev = (rng.random(n) * 50).astype(np.float32)
+    fit.task.from_numpy(O)
+    fit.explore.from_numpy(E)
+    s.agent_carried_fx.from_numpy(P_fx)
+    g.fit_prev.from_numpy(A_prev)
+    expect = 0.7 * A_prev.astype(np.float64) + 3 * O + 0.5 * E + 2 * (P_fx / 1000)
+    assert e.fitness() == pytest.approx(expect, rel=1e-6)
+    # Adopt: A_prev := A, the new genome, an empty repository, the next generation from `step`.
+    _write(g.repo_n, slice(None), np.full(n, 2, np.int32))
+    who = np.array([1, 4, 7], np.int32)
+    new = e.genomes()[[0, 0, 2]].astype(np.int32)
+    before = {k: getattr(g, k).to_numpy() for k in ("genome", "generation", "gen_start", "repo_n")}
+    g.adopt(who, new, len(who), 42)
+    fit.reset(who)
+    others = np.setdiff1d(np.arange(n), who)
+    assert g.fit_prev.to_numpy()[who] == pytest.approx(expect[who], rel=1e-6)
+    assert np.array_equal(g.fit_prev.to_numpy()[others], A_prev[others])
+    assert g.genome.to_numpy()[who].tolist() == new.tolist()
+    assert g.generation.to_numpy()[who].tolist() == [1, 1, 1] and g.gen_start.to_numpy()[who].tolist() == [42] * 3
+    assert g.repo_n.to_numpy()[who].tolist() == [0, 0, 0]
+    for k, v in before.items():
+        assert np.array_equal(getattr(g, k).to_numpy()[others], v[others]), k
+    # O := 0 and E := 1 (the cell it stands in) for the new generation; P is the load it carries.
+    assert fit.task.to_numpy()[who].tolist() == [0, 0, 0] and fit.explore.to_numpy()[who].tolist() == [1, 1, 1]
+    again = 0.7 * expect[who] + 0.5 * 1 + 2 * (P_fx[who] / 1000)
+    assert e.fitness()[who] == pytest.approx(again, rel=1e-6)
+
+
+def test_a_controlled_genetic_step_breeds_the_best_received_genomes(ti_cpu):
+    # Marked genomes in the repositories (tests/_marked.py): crossover and mutation off, so the
+    # adopted genome is a copy of a parent, and its marks say which. The two received genomes
+    # with the best sender fitness are the parents (int(5 / 2) of 5 candidates); they are the
+    # least diverse, the own genome (least fit) and the other two the most diverse.
+    from _marked import marked_population, marks
+
+    from gebt.compiler import compile_tree
+
+    R = 4
+    e = Evolution(_cfg("arenas=1", "evolution.agents=12", f"ge.trigger={R}", "ge.crossover_p=0", "ge.mutation_p=0"))
+    g = e.geese
+    breeders = np.array([2, 3, 5, 8, 9, 11], np.int32)
+    k = len(breeders)
+    codons, lengths, _, fitness, _, _, parents = marked_population(seed=8, k=k, m=R + 1, n_low=2)
+    ids, _ = e._store_genomes(codons.reshape(k * (R + 1), -1), lengths.reshape(-1))
+    ids = ids.reshape(k, R + 1)
+    genome = e.genomes().copy()
+    genome[breeders] = ids[:, R]
+    g.start(genome.astype(np.int32), 0)
+    e.world.fitness.reset(np.arange(e.n_agents))  # every agent's own fitness: 0.9 * 0 + E = 1
+    assert e.fitness() == pytest.approx(np.ones(e.n_agents))
+    _write(g.repo_id, breeders, ids[:, :R].astype(np.int32))
+    _write(g.repo_fit, breeders, fitness[:, :R].astype(np.float32))
+    _write(g.repo_sender, breeders, (breeders[:, None] + 1 + np.arange(R)) % e.n_agents)
+    _write(g.repo_n, breeders, np.full(k, R, np.int32))
+    _write(g.flagged, slice(0, k), breeders[::-1])  # the listed order must not matter
+    _write(g.flag_kind, slice(0, k), np.ones(k, np.int32))
+    untouched = np.setdiff1d(np.arange(e.n_agents), breeders)
+    e._genetic_step(k)
+    after = e.genomes()
+    assert np.array_equal(after[untouched], genome[untouched])
+    for row, a in enumerate(breeders):
+        got, glen, _, _ = e.pool.get(np.array([after[a]]))
+        got = got[0, : glen[0]].astype(np.int64)
+        (src,) = set(marks(got, len(got)).tolist())
+        assert parents[row, src] and src < R  # a received genome, never the own one
+        assert np.array_equal(got, codons[row, src, : lengths[row, src]])
+        best = max(_diversity_of(codons[row, j], lengths[row, j]) for j in np.flatnonzero(parents[row]))
+        assert _diversity_of(got, len(got)) == best
+        assert np.array_equal(e.store.program(int(a)), compile_tree(e.mapper.map([int(c) for c in got]).tree))
+    assert g.repo_n.to_numpy()[breeders].tolist() == [0] * k
+    assert g.generation.to_numpy()[breeders].tolist() == [1] * k
+    assert g.fit_prev.to_numpy()[breeders] == pytest.approx(np.ones(k))
+    assert e.genetic_steps == k
+
+
+def _diversity_of(codons, length):
+    from _marked import diversity
+
+    return diversity(codons, int(length))

@@ -184,3 +184,33 @@ def test_exploration_counts_distinct_cells_and_resets_per_agent(w):
     for step in range(41, 46):
         resolve(w, step)
     assert w.fitness.explore.to_numpy()[0] == 2
+
+
+def test_split_claims_an_agent_wins_one_of_two_same_tick_claims_and_loses_the_other(w):
+    # Agent 0 claims two debris in one tick; agent 1 claims the one agent 0 claimed *first*
+    # and has the lower priority. Agent 0 must lose its first claim and keep the second: its
+    # carry slots shift when the lost one is removed, which must not skip the won one.
+    a, b = 0, 1
+    pair = DEBRIS[:2]
+    for step in range(64):
+        w = fresh_lab()
+        for i in pair:
+            put_item(w, i, 15, -5)
+        put_agent(w, a, 15, -5)
+        put_agent(w, b, 15, -5)
+        settle(w)
+        assert probe(w, [a], "CompositeSingleCarry", "Debris", step) == [S]
+        assert probe(w, [a], "CompositeSingleCarry", "Debris", step) == [S]
+        assert probe(w, [b], "CompositeSingleCarry", "Debris", step) == [S]
+        first, second = (int(w.state.agent_carry[a, k]) for k in (0, 1))
+        if int(w.state.agent_carry[b, 0]) == first and priority(w, b, step) < priority(w, a, step):
+            break
+    else:
+        pytest.fail("no step in 0..63 sets up the split")
+    resolve(w, step)
+    assert int(w.state.agent_ncarry[a]) == 1 and int(w.state.agent_carry[a, 0]) == second
+    assert int(w.state.item_carrier[second]) == a and int(w.state.item_carrier[first]) == b
+    assert int(w.state.agent_ncarry[b]) == 1 and int(w.state.agent_carry[b, 0]) == first
+    assert int(w.state.agent_carried_fx[a]) == int(w.state.agent_carried_fx[b]) == 2000
+    assert int(w.state.agent_pending[a]) == 0
+    assert w.invariants.check() == []

@@ -1,0 +1,165 @@
+"""The summary tables of run and batch folders: what ``gebt plot`` and ``gebt report`` print.
+
+A *final score* is a test run's task score at its last recorded step. Per sweep point the
+evolved runs of every seed are pooled, and so are the hand-coded runs; a row gives each
+team's median, quartiles and count, and the two-sided Mann-Whitney U test of evolved against
+hand-coded (:mod:`analysis.stats`). The same rows are written as CSV (``summary.csv``),
+Markdown (``summary.md``, printed by ``gebt plot``) and HTML (``gebt report``).
+"""
+
+import html
+import pathlib
+
+import numpy as np
+
+from analysis.results import find_runs, load_run
+from analysis.stats import compare, format_p, p_text
+
+TEAMS = ("evolved", "handcoded")
+STATS = ("n", "median", "q1", "q3", "iqr")
+
+
+def team_label(team):
+    return {"evolved": "evolved", "handcoded": "hand-coded"}.get(team, team)
+
+
+def finals(scores):
+    """The final score of every test run (rows of a [runs, steps] array), NaN-free."""
+    last = scores[:, -1]
+    return last[np.isfinite(last)]
+
+
+def team_finals(runs, team):
+    """The pooled final scores of ``team`` over loaded runs."""
+    parts = [finals(r["test"][team][1]) for r in runs if team in r["test"]]
+    return np.concatenate(parts) if parts else np.array([])
+
+
+def run_comparison(run):
+    """compare() of a loaded run's evolved and hand-coded final scores."""
+    return compare(team_finals([run], "evolved"), team_finals([run], "handcoded"))
+
+
+def flat(c):
+    """A compare() result as one flat table row."""
+    out = {}
+    for team in TEAMS:
+        for k in STATS:
+            out[f"{team}_{k}"] = c[team][k]
+    out["mwu_u"], out["mwu_p"] = c["mann_whitney"]["u"], c["mann_whitney"]["p"]
+    return out
+
+
+def batch_points(batch_dir):
+    """{sweep point: [loaded runs]} of a batch folder (``runs/<point>/seed-<s>``); a lone run
+    folder is the point ``run``."""
+    points = {}
+    for rd in find_runs(pathlib.Path(batch_dir)):
+        point = rd.parent.name if rd.parent.parent.name == "runs" else "run"
+        points.setdefault(point, []).append(load_run(rd))
+    return points
+
+
+def batch_table(batch_dir):
+    """Per sweep point (sorted by name): pooled final scores of evolved and hand-coded,
+    compared. Returns (rows, points)."""
+    points = batch_points(batch_dir)
+    rows = []
+    for point, runs in sorted(points.items()):
+        c = compare(team_finals(runs, "evolved"), team_finals(runs, "handcoded"))
+        rows.append({"point": point, "seeds": len(runs), "task": runs[0]["config"]["task"], **flat(c)})
+    return rows, points
+
+
+def batch_groups(batch, points, title=None):
+    """The sweep groups of a batch (``batch.json``), or one group of every point."""
+    return batch.get("groups") or [{"name": "comparison", "title": title or "evolved vs hand-coded",
+                                    "points": sorted(points)}]
+
+
+def group_tasks(group, points):
+    """{task: [the group's points of that task, in the group's order]} (finished points only)."""
+    by_task = {}
+    for p in group["points"]:
+        if p in points:
+            by_task.setdefault(points[p][0]["config"]["task"], []).append(p)
+    return by_task
+
+
+def pairwise_rows(groups, points):
+    """Per group and task, every point's pooled evolved final scores against the first
+    point's (the Mann-Whitney U test of the paper's Figures 1-3)."""
+    rows = []
+    for g in groups:
+        for task, pts in group_tasks(g, points).items():
+            ref = team_finals(points[pts[0]], "evolved")
+            for p in pts[1:]:
+                if any("evolved" in r["test"] for r in points[pts[0]]) and any("evolved" in r["test"] for r in points[p]):
+                    mw = compare(team_finals(points[p], "evolved"), ref)["mann_whitney"]
+                    rows.append({"group": g["name"], "task": task, "point": p, "against": pts[0], **mw})
+    return rows
+
+
+def _cell(r, team):
+    if r[f"{team}_n"] == 0:
+        return "-"
+    return f"{r[f'{team}_median']:.1f} [{r[f'{team}_q1']:.1f}-{r[f'{team}_q3']:.1f}] ({r[f'{team}_n']})"
+
+
+def _u(u):
+    return "-" if u is None else f"{u:.0f}"
+
+
+SUMMARY_HEAD = ("point", "seeds", "evolved median [IQR] (n)", "hand-coded median [IQR] (n)", "Mann-Whitney U", "p")
+
+
+def summary_markdown(rows):
+    lines = ["| " + " | ".join(SUMMARY_HEAD) + " |", "|" + "---|" * len(SUMMARY_HEAD)]
+    for r in rows:
+        cells = (r["point"], r["seeds"], _cell(r, "evolved"), _cell(r, "handcoded"), _u(r["mwu_u"]), format_p(r["mwu_p"]))
+        lines.append("| " + " | ".join(str(c) for c in cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def pairwise_markdown(rows):
+    out = "| group | task | point | against | Mann-Whitney U | p |\n|---|---|---|---|---|---|\n"
+    for r in rows:
+        out += f"| {r['group']} | {r['task']} | {r['point']} | {r['against']} | {_u(r['u'])} | {format_p(r['p'])} |\n"
+    return out
+
+
+def esc(x):
+    return html.escape(str(x), quote=True)
+
+
+def num(v, fmt="{:.2f}"):
+    """A number for an HTML cell ("-" when missing or not finite)."""
+    if v is None:
+        return "-"
+    if isinstance(v, float) and not np.isfinite(v):
+        return "-"
+    return fmt.format(v) if isinstance(v, (int, float)) else esc(v)
+
+
+def summary_html(rows):
+    head = "".join(f"<th{' class=l' if i == 0 else ''}>{esc(h)}</th>" for i, h in enumerate(SUMMARY_HEAD))
+    body = "".join(
+        f"<tr><td class=l>{esc(r['point'])}</td><td>{r['seeds']}</td><td>{_cell(r, 'evolved')}</td>"
+        f"<td>{_cell(r, 'handcoded')}</td><td>{num(r['mwu_u'], '{:.0f}')}</td><td>{esc(format_p(r['mwu_p']))}</td></tr>"
+        for r in rows)
+    return f"<table class=summary><tr>{head}</tr>{body}</table>"
+
+
+def scores_html(c):
+    """A compare() result as an HTML table (a row per team) and the U test in a sentence."""
+    rows = []
+    for team in TEAMS:
+        s = c.get(team) or {}
+        iqr = "-" if s.get("q1") is None else f"{s['q1']:.2f} - {s['q3']:.2f}"
+        rows.append(f"<tr><td class=l>{esc(team_label(team))}</td><td>{s.get('n', 0)}</td><td>{num(s.get('median'))}</td>"
+                    f"<td>{iqr}</td><td>{num(s.get('mean'))}</td></tr>")
+    mw = c.get("mann_whitney") or {}
+    return ("<table class=scores><tr><th class=l>team</th><th>test runs</th><th>median final score (%)</th>"
+            "<th>IQR (%)</th><th>mean (%)</th></tr>" + "".join(rows) + "</table>"
+            f"<p class=mwu>Mann-Whitney U (evolved vs hand-coded, two-sided): U = {num(mw.get('u'), '{:.1f}')}, "
+            f"{esc(p_text(mw.get('p')))}</p>")

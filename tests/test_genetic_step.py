@@ -1,0 +1,133 @@
+"""The genetic step with exact expectations, from *marked* genomes.
+
+Marked genomes (tests/_marked.py): every choice count of the ``bt`` grammar divides ``STEP``, so adding ``STEP * j`` to
+every codon of a genome leaves its mapping unchanged while each codon now says which candidate
+it came from (``codon // STEP``). With that, a child's codons show its parents and cut points,
+and the tests check truncation, crossover, mutation and the final choice against a computation
+made here from the rules (SPEC section 5), not from the code under test.
+"""
+
+import numpy as np
+import pytest
+
+from gebt.breed import BreedParams, breed
+from gebt.mapper import Mapper
+
+from _marked import G, K, M, STEP, WIDTH, marked_population
+from _marked import diversity as _diversity
+from _marked import marks as _marks
+
+
+def _params(**kw):
+    base = dict(children=24, crossover_p=0.9, mutation_p=0.0, codon_max=STEP * (M + 1) - 1, max_length=WIDTH,
+                max_depth=10, parent_fraction=0.5, elite_size=1, selection="diversity",
+                mutation_within_used=False, crossover_within_used=True)
+    base.update(kw)
+    return BreedParams(**base)
+
+
+def _breed(params, seed=7, **pop):
+    codons, lengths, used, fitness, valid, mask, parents = marked_population(**pop)
+    res = breed(np.random.default_rng(seed), codons, lengths, used, fitness, valid, mask, Mapper(G, cache_size=0),
+                params)
+    return res, (codons, lengths, used, fitness, valid, mask, parents)
+
+
+def test_without_crossover_and_mutation_children_are_exact_copies_of_the_top_half():
+    res, (codons, lengths, _, _, _, _, parents) = _breed(_params(crossover_p=0.0))
+    for a in range(K):
+        for c in range(res.children.shape[1]):
+            n = res.children_lengths[a, c]
+            child = res.children[a, c]
+            (src,) = set(_marks(child, n).tolist())  # one candidate's codons only
+            assert parents[a, src], (a, c, src)
+            assert n == lengths[a, src] and np.array_equal(child[:n], codons[a, src, :n])
+            assert not child[n:].any()
+
+
+@pytest.mark.parametrize("n_valid", [None, (2, 3, 5, 7)])
+def test_the_adopted_genome_is_the_most_diverse_of_the_top_half(n_valid):
+    # Copies only: the adopted genome must be a top-half candidate with the highest diversity
+    # among the top half. The own genome is the most diverse of all but the least fit, and the
+    # bottom half is more diverse than the top: breeding from it, or from the own genome
+    # alone, picks something else.
+    res, (codons, lengths, _, _, valid, mask, parents) = _breed(_params(crossover_p=0.0), n_valid=n_valid)
+    for a in range(K):
+        top = np.flatnonzero(parents[a])
+        div = {j: _diversity(codons[a, j], lengths[a, j]) for j in top}
+        best = max(div.values())
+        if res.from_child[a]:
+            got = res.child_codons[a, : res.child_lengths[a]]
+        else:
+            got = codons[a, res.candidate[a], : lengths[a, res.candidate[a]]]
+        (src,) = set(_marks(np.asarray(got), len(got)).tolist())
+        assert src in top and div[src] == best, (a, src, div)
+        assert res.score[a] == pytest.approx(best)
+    assert res.from_child.any()
+
+
+def test_with_crossover_every_child_splices_two_distinct_top_half_parents():
+    res, (codons, lengths, used, _, _, _, parents) = _breed(_params(crossover_p=1.0))
+    spliced = 0
+    for a in range(K):
+        for c in range(res.children.shape[1]):
+            n = int(res.children_lengths[a, c])
+            if n > WIDTH:
+                continue  # cut at the width and rejected unmapped
+            child = res.children[a, c]
+            marks = _marks(child, n)
+            first = int(marks[0])
+            pa = int(np.argmax(marks != first)) if (marks != first).any() else n
+            assert parents[a, first]
+            assert 1 <= pa <= used[a, first] and np.array_equal(child[:pa], codons[a, first, :pa])
+            rest = marks[pa:]
+            if rest.size:
+                (second,) = set(rest.tolist())
+                assert parents[a, second] and second != first
+                pb = int(lengths[a, second]) - rest.size
+                assert 1 <= pb <= used[a, second]
+                assert np.array_equal(child[pa:n], codons[a, second, pb:lengths[a, second]])
+                spliced += 1
+            else:
+                # b[pb:] was empty: the cut of the second parent was at its very end.
+                assert pa <= lengths[a, first]
+    assert spliced > 0.8 * K * res.children.shape[1]
+
+
+def test_mutation_flips_codons_at_its_rate_and_zero_flips_none():
+    p = 0.3
+    res, (codons, lengths, _, _, _, _, _) = _breed(_params(crossover_p=0.0, mutation_p=p))
+    changed = total = 0
+    for a in range(K):
+        for c in range(res.children.shape[1]):
+            n = int(res.children_lengths[a, c])
+            child = res.children[a, c, :n]
+            # The parent: the candidate of that length that most codons still equal.
+            same = [(lengths[a, j] == n) * (child == codons[a, j, :n]).sum() for j in range(M)]
+            src = int(np.argmax(same))
+            assert n == lengths[a, src]
+            diff = child != codons[a, src, :n]
+            changed += int(diff.sum())
+            total += n
+            assert child.min() >= 0 and child.max() <= STEP * (M + 1) - 1
+    rate = changed / total
+    # Binomial over ~60,000 codons: 5 sigma is under 0.01 (a flip to the same value: 1 in 2640).
+    assert abs(rate - p) < 0.01, rate
+
+
+def test_the_choice_is_the_maximum_selection_score_over_children_and_elite():
+    res, (codons, lengths, _, fitness, valid, _, _) = _breed(_params(crossover_p=0.9, mutation_p=0.05))
+    C = res.children.shape[1]
+    for a in range(0, K, 4):
+        kid = [_diversity(res.children[a, c], int(res.children_lengths[a, c])) for c in range(C)]
+        assert res.scores[a, :C] == pytest.approx(kid)
+        elite = int(np.argmax(np.where(valid[a], fitness[a], -np.inf)))
+        assert res.scores[a, C] == pytest.approx(_diversity(codons[a, elite], lengths[a, elite]))
+        best = max(kid + [res.scores[a, C]])
+        assert res.score[a] == pytest.approx(best)
+        if res.from_child[a]:
+            got = _diversity(res.child_codons[a], int(res.child_lengths[a]))
+        else:
+            assert res.candidate[a] == elite
+            got = res.scores[a, C]
+        assert got == pytest.approx(best)

@@ -1,0 +1,226 @@
+"""The numbers in ``gebt plot`` and ``gebt report`` tables, row by row, against an independent
+computation from the run folders' test_scores.csv (Python's statistics module for the
+quartiles, pair counting for U, the normal approximation written out for p).
+
+The batch is made by hand, with a different number of seeds, arenas and test runs per point,
+so a row that pools the wrong runs, swaps teams or points, or prints a fixed number shows.
+"""
+
+import csv
+import html.parser
+import itertools
+import json
+import math
+import statistics
+
+import numpy as np
+import pytest
+import yaml
+
+from gebt.cli import main
+
+STEPS = (0, 50, 100)
+# point -> (task, seeds, evolved arenas, evolved runs per arena, hand-coded runs)
+POINTS = {
+    "a": ("foraging", 3, 2, 2, 3),
+    "b": ("foraging", 2, 1, 6, 5),
+    "c": ("foraging", 1, 1, 9, 2),
+    "d": ("maintenance", 2, 1, 5, 5),
+}
+GROUP = ["b", "a", "c", "d"]  # b is the reference of the pairwise tests
+
+
+def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
+    d.mkdir(parents=True)
+    (d / "config.yaml").write_text(yaml.safe_dump({"task": task, "seed": seed, "preset": "paper"}))
+    (d / "meta.json").write_text(json.dumps({"seed": seed}))
+    with open(d / "test_scores.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["team", "arena", "run", "step", "score"])
+        for arena in range(arenas):
+            for run in range(runs):
+                for s in STEPS:
+                    w.writerow(["evolved", arena, run, s, float(5 * rng.integers(0, 8) + shift) if s else 0.0])
+        for run in range(hc_runs):
+            for s in STEPS:
+                w.writerow(["handcoded", "", run, s, float(5 * rng.integers(6, 21)) if s else 0.0])
+    (d / "DONE").write_text("")
+
+
+@pytest.fixture(scope="module")
+def batch(tmp_path_factory):
+    root = tmp_path_factory.mktemp("tables") / "batch"
+    rng = np.random.default_rng(21)
+    for k, (point, (task, seeds, arenas, runs, hc)) in enumerate(POINTS.items()):
+        for seed in range(seeds):
+            _write_run(root / "runs" / point / f"seed-{seed}", task, seed, arenas, runs, hc, rng, shift=k)
+    (root / "batch.json").write_text(json.dumps({"groups": [{"name": "g", "title": "G", "points": GROUP}]}))
+    return root
+
+
+def _finals(run_dir):
+    """{team: [final scores]} from a test_scores.csv, read here with the csv module."""
+    last = {}
+    with open(run_dir / "test_scores.csv", newline="") as fh:
+        for r in csv.DictReader(fh):
+            key = (r["team"], r["arena"], r["run"])
+            if key not in last or int(r["step"]) > last[key][0]:
+                last[key] = (int(r["step"]), float(r["score"]))
+    out = {"evolved": [], "handcoded": []}
+    for (team, _, _), (_, score) in sorted(last.items()):
+        out[team].append(score)
+    return out
+
+
+def _pooled(batch, point):
+    out = {"evolved": [], "handcoded": []}
+    for d in sorted((batch / "runs" / point).iterdir()):
+        for team, v in _finals(d).items():
+            out[team] += v
+    return out
+
+
+def _quartiles(v):
+    q1, med, q3 = statistics.quantiles(v, n=4, method="inclusive")
+    return med, q1, q3
+
+
+def _mwu(a, b):
+    """Two-sided Mann-Whitney U of a against b: U by counting pairs; p exact (every split of
+    the pooled values enumerated) for small samples without ties, else by the normal
+    approximation with tie and continuity corrections (scipy's choice between the two)."""
+    def count(x, y):
+        return sum((p > q) + 0.5 * (p == q) for p in x for q in y)
+
+    u = count(a, b)
+    n1, n2 = len(a), len(b)
+    n = n1 + n2
+    if max(n1, n2) <= 8 and len(set(a + b)) == n:
+        pooled = a + b
+        us = [count([pooled[i] for i in pick], [pooled[i] for i in range(n) if i not in pick])
+              for pick in itertools.combinations(range(n), n1)]
+        lo = sum(x <= u for x in us) / len(us)
+        hi = sum(x >= u for x in us) / len(us)
+        return u, min(1.0, 2 * min(lo, hi))
+    ties = sum(t ** 3 - t for t in (list(a + b).count(v) for v in set(a + b)))
+    sigma = math.sqrt(n1 * n2 / 12 * ((n + 1) - ties / (n * (n - 1))))
+    z = (max(u, n1 * n2 - u) - n1 * n2 / 2 - 0.5) / sigma
+    return u, min(1.0, math.erfc(z / math.sqrt(2)))
+
+
+def _cell(v):
+    med, q1, q3 = _quartiles(v)
+    return f"{med:.1f} [{q1:.1f}-{q3:.1f}] ({len(v)})"
+
+
+def _p(p):
+    return "< 1e-10" if p < 1e-10 else f"{p:.3g}"
+
+
+class _Tables(html.parser.HTMLParser):
+    """Every <table> of a page as lists of cell texts, by class; <p class=...> texts too."""
+
+    def __init__(self):
+        super().__init__()
+        self.tables, self.paras, self._cls, self._row, self._cell, self._p = {}, {}, None, None, None, None
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "table":
+            self._cls = a.get("class")
+            self.tables.setdefault(self._cls, []).append([])
+        elif tag == "tr" and self._cls is not None:
+            self._row = []
+        elif tag in ("td", "th") and self._row is not None:
+            self._cell = ""
+        elif tag == "p" and a.get("class"):
+            self._p = a["class"]
+            self.paras.setdefault(self._p, []).append("")
+
+    def handle_endtag(self, tag):
+        if tag in ("td", "th") and self._cell is not None:
+            self._row.append(self._cell.strip())
+            self._cell = None
+        elif tag == "tr" and self._row is not None:
+            self.tables[self._cls][-1].append(self._row)
+            self._row = None
+        elif tag == "table":
+            self._cls = None
+        elif tag == "p":
+            self._p = None
+
+    def handle_data(self, data):
+        if self._cell is not None:
+            self._cell += data
+        if self._p is not None:
+            self.paras[self._p][-1] += data
+
+
+def _parse(path):
+    t = _Tables()
+    t.feed(path.read_text())
+    return t
+
+
+def test_plot_summary_rows_match_an_independent_computation(batch, capsys):
+    assert main(["plot", str(batch)]) == 0
+    capsys.readouterr()
+    with open(batch / "figures" / "summary.csv", newline="") as fh:
+        rows = {r["point"]: r for r in csv.DictReader(fh)}
+    assert sorted(rows) == sorted(POINTS)
+    md = [line.split("|")[1:-1] for line in (batch / "figures" / "summary.md").read_text().splitlines()[2:]]
+    md = {c[0].strip(): [x.strip() for x in c] for c in md if len(c) == 6}
+    for point, (_, seeds, arenas, runs, hc_runs) in POINTS.items():
+        got = _pooled(batch, point)
+        ev, hc = got["evolved"], got["handcoded"]
+        assert len(ev) == seeds * arenas * runs and len(hc) == seeds * hc_runs
+        r = rows[point]
+        assert int(r["seeds"]) == seeds
+        for team, v in (("evolved", ev), ("handcoded", hc)):
+            med, q1, q3 = _quartiles(v)
+            assert int(r[f"{team}_n"]) == len(v)
+            assert [float(r[f"{team}_{k}"]) for k in ("median", "q1", "q3", "iqr")] == pytest.approx(
+                [med, q1, q3, q3 - q1], rel=1e-12)
+        u, p = _mwu(ev, hc)
+        assert float(r["mwu_u"]) == u and float(r["mwu_p"]) == pytest.approx(p, rel=1e-9)
+        assert md[point] == [point, str(seeds), _cell(ev), _cell(hc), f"{u:.0f}", _p(p)]
+
+
+def test_plot_pairwise_rows_compare_each_point_with_the_groups_first(batch, capsys):
+    assert main(["plot", str(batch)]) == 0
+    capsys.readouterr()
+    with open(batch / "figures" / "pairwise.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    # Within the group, per task: b is the first foraging point; d is alone in maintenance.
+    assert [(r["task"], r["point"], r["against"]) for r in rows] == [("foraging", "a", "b"), ("foraging", "c", "b")]
+    ref = _pooled(batch, "b")["evolved"]
+    for r in rows:
+        u, p = _mwu(_pooled(batch, r["point"])["evolved"], ref)
+        assert float(r["u"]) == u and float(r["p"]) == pytest.approx(p, rel=1e-9)
+
+
+def test_report_tables_match_an_independent_computation(batch, tmp_path, ti_cpu):
+    out = tmp_path / "batch.html"
+    assert main(["report", str(batch), "-o", str(out)]) == 0
+    page = _parse(out)
+    (summary,) = page.tables["summary"]
+    body = {row[0]: row for row in summary[1:]}
+    assert sorted(body) == sorted(POINTS)
+    for point, (_, seeds, *_) in POINTS.items():
+        got = _pooled(batch, point)
+        u, p = _mwu(got["evolved"], got["handcoded"])
+        assert body[point] == [point, str(seeds), _cell(got["evolved"]), _cell(got["handcoded"]), f"{u:.0f}", _p(p)]
+    # One run folder's report: a row per team, in order, and the U test below them.
+    run = batch / "runs" / "a" / "seed-1"
+    out = tmp_path / "run.html"
+    assert main(["report", str(run), "-o", str(out)]) == 0
+    page = _parse(out)
+    (scores,) = page.tables["scores"]
+    f = _finals(run)
+    for row, team, label in zip(scores[1:], ("evolved", "handcoded"), ("evolved", "hand-coded")):
+        v = f[team]
+        med, q1, q3 = _quartiles(v)
+        assert row == [label, str(len(v)), f"{med:.2f}", f"{q1:.2f} - {q3:.2f}", f"{statistics.mean(v):.2f}"]
+    u, p = _mwu(f["evolved"], f["handcoded"])
+    (text,) = page.paras["mwu"]
+    assert text.endswith(f"U = {u:.1f}, p = {p:.3g}") or text.endswith(f"U = {u:.1f}, p < 1e-10")
