@@ -136,7 +136,10 @@ class Evolution:
         self.world.set_extra(self.geese)
         # Current genomes plus a quarter for repository references to older ones; a sweep
         # reclaims unreferenced genomes and the pool grows only if that is not enough.
-        self.pool = GenomePool(max(1024, self.n_agents + self.n_agents // 4), max_length=ge.max_genome_length)
+        # int16 codons halve the pool; codon values above 32767 need int32.
+        dtype = np.int16 if ge.codon_max <= np.iinfo(np.int16).max else np.int32
+        self.pool = GenomePool(max(1024, self.n_agents + self.n_agents // 4), max_length=ge.max_genome_length,
+                               codon_dtype=dtype)
         self.genetic_steps = 0
         self.history = []
         self.host_seconds = 0.0

@@ -19,8 +19,8 @@ class GenomePool:
 
     def _alloc(self, capacity):
         self.codons = np.zeros((capacity, self.max_length), self.codon_dtype)
-        self.lengths = np.zeros(capacity, np.int16)
-        self.used = np.zeros(capacity, np.int16)
+        self.lengths = np.zeros(capacity, np.int32 if self.max_length > np.iinfo(np.int16).max else np.int16)
+        self.used = np.zeros(capacity, self.lengths.dtype)
         self.mask = np.zeros(capacity, np.int32)  # behaviour-name bits of the genome's tree
         self.pheno = np.zeros(capacity, np.uint64)  # hash of the derivation (same tree, same hash)
         self.tree_size = np.zeros(capacity, np.int16)  # nodes of the genome's behaviour tree
@@ -51,6 +51,8 @@ class GenomePool:
         n = len(lengths)
         if int(np.max(lengths, initial=0)) > self.max_length:
             raise ValueError(f"genome longer than the pool's max_length {self.max_length}")
+        if codons.size and int(codons.max()) > np.iinfo(self.codon_dtype).max:
+            raise ValueError(f"codon {int(codons.max())} does not fit the pool's {np.dtype(self.codon_dtype).name}")
         if n > self._n_free and live_ids is not None:
             self.sweep(live_ids())
         if n > self._n_free:

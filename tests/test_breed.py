@@ -97,3 +97,24 @@ def test_pool_shares_and_reclaims():
     assert pool.capacity > 4 and pool.genome(ids[1]) == [10, 11, 12, 13, 14]
     with pytest.raises(ValueError):
         pool.add(np.zeros((1, 11), int), np.array([11]), np.array([1]), np.array([0]))
+
+
+def test_pool_keeps_codons_above_the_int16_range():
+    # Codon values up to ge.codon_max must come back as stored: int16 would wrap 40000.
+    pool = GenomePool(capacity=4, max_length=3, codon_dtype=np.int32)
+    (i,) = pool.add(np.array([[40000, 1, 32768]]), np.array([3]), np.array([2]), np.array([0]))
+    assert pool.genome(i) == [40000, 1, 32768]
+    small = GenomePool(capacity=4, max_length=3)
+    with pytest.raises(ValueError, match="does not fit"):
+        small.add(np.array([[40000, 1, 2]]), np.array([3]), np.array([2]), np.array([0]))
+
+
+def test_an_evolution_with_large_codons_stores_them_exactly(ti_cpu):
+    from gebt.config import config_from_dict
+    from gebt.geese import Evolution
+
+    e = Evolution(config_from_dict({"task": "foraging"}, ["evolution.agents=8", "ge.codon_max=60000"]))
+    codons, lengths, _, _ = e.pool.get(e.genomes())
+    assert codons.max() > 32767  # drawn up to 60000 and kept
+    again = map_batch(e.grammar, codons, lengths)
+    assert not again.invalid.any()
