@@ -22,3 +22,13 @@ def ti_cpu():
         log_level=ti.WARN,
     )
     return ti
+
+
+def require_tool(found, message):
+    """Skip a test whose system tool (Graphviz, Chromium, Xvfb, ffmpeg) is missing here, unless
+    ``GEBT_REQUIRE_TOOLS=1``, which ``.ci/run`` sets: in CI a missing tool fails the test."""
+    if found:
+        return
+    if os.environ.get("GEBT_REQUIRE_TOOLS") == "1":
+        pytest.fail(f"{message} (GEBT_REQUIRE_TOOLS=1: this run must have it)")
+    pytest.skip(message)

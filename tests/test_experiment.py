@@ -89,7 +89,7 @@ def test_batch_on_a_local_pool_skips_finished_runs_and_matches_dask(tmp_path, ca
 def test_a_killed_batch_loses_only_the_runs_in_flight(tmp_path):
     cfg = _tiny(tmp_path, "sweep:\n  seed: [1, 2, 3]\n")
     out = tmp_path / "b"
-    cmd = [sys.executable, "-m", "gebt", "batch", str(cfg), "-o", str(out)]
+    cmd = [sys.executable, "-m", "gebt", "batch", str(cfg), "--workers", "2", "--threads", "1", "-o", str(out)]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     try:
         deadline = time.time() + 300
@@ -112,7 +112,7 @@ def test_config_errors_are_one_line(tmp_path, capsys):
     assert main(["run", str(bad)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "evolutoin" in err and "evolution" in err
-    assert main(["batch", str(_tiny(tmp_path)), "--set", "test.runs=-1"]) == 2
+    assert main(["batch", str(_tiny(tmp_path)), "--workers", "1", "--set", "test.runs=-1"]) == 2
     assert "test.runs" in capsys.readouterr().err
     assert main(["plot", str(tmp_path / "nothing")]) == 2
 

@@ -38,9 +38,15 @@ def test_scale_points_in_both_modes(tmp_path, capsys):
 
 
 def test_selfcheck(capsys):
-    assert main(["selfcheck", "--arch", "cuda"]) == 2  # no GPU on the test machines
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "no cuda device" in err
+    # With a CUDA device the check runs (small sizes) and must find the CPU's state; without
+    # one it says so in one line and exits 2.
+    code = main(["selfcheck", "--arch", "cuda", "--steps", "60", "--agents", "2e4", "--json"])
+    out, err = capsys.readouterr()
+    if code == 2:
+        assert len(err.strip().splitlines()) == 1 and "no cuda device" in err
+    else:
+        res = json.loads(out)
+        assert code == 0 and res["identical"] is True and res["throughput"][0]["agents"] == 20000
     assert main(["selfcheck", "--arch", "cpu", "--steps", "60", "--agents", "2000", "--json"]) == 0
     res = json.loads(capsys.readouterr().out)
     assert res["identical"] is True and res["throughput"][0]["agents"] == 2000

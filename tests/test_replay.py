@@ -17,6 +17,7 @@ import sys
 import numpy as np
 import pytest
 
+from conftest import require_tool
 from gebt.cli import main
 from gebt.config import dump_yaml, load_config
 from gebt.tasks import handcoded_tree
@@ -192,8 +193,7 @@ def test_gif_and_mp4(tmp_path):
         frames.append(np.asarray(im.convert("RGB")).astype(int))
     assert all(np.abs(frames[k + 1] - frames[k]).sum() > 0 for k in range(4))  # every frame differs (text, agent)
     assert not list(tmp_path.glob("*.part*"))
-    if not video_available():
-        pytest.skip("imageio-ffmpeg is not installed (the optional 'video' extra): MP4 not checked")
+    require_tool(video_available(), "imageio-ffmpeg is not installed (the optional 'video' extra): MP4 not checked")
     import imageio_ffmpeg
 
     mp4 = tmp_path / "r.mp4"
@@ -313,8 +313,7 @@ print("shown", live(Recorder(w, every=50), 150, snapshot=sys.argv[2]))
 
 def test_live_window_under_xvfb(tmp_path):
     xvfb = shutil.which("xvfb-run")
-    if xvfb is None:
-        pytest.skip("xvfb-run is not installed (Debian: xvfb): the live window is not checked")
+    require_tool(xvfb is not None, "xvfb-run is not installed (Debian: xvfb): the live window is not checked")
     from PIL import Image
 
     from analysis.replay import AGENT_COLOURS

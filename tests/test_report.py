@@ -19,6 +19,8 @@ import time
 
 import pytest
 
+from conftest import require_tool
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 
 
@@ -248,8 +250,7 @@ MEASURE = r"""
 
 def test_report_in_headless_chromium(report, run_dir, tmp_path):
     binary = _chromium()
-    if binary is None:
-        pytest.skip("no Chromium here (Debian: apt-get install chromium; .ci/run installs it when it can)")
+    require_tool(binary is not None, "no Chromium here (Debian: apt-get install chromium; .ci/run installs it)")
     browser = DevTools(binary, tmp_path / "profile")
     try:
         target = browser.send("Target.createTarget", {"url": "about:blank"})["targetId"]

@@ -7,7 +7,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from conftest import DATA
+from conftest import DATA, require_tool
 from gebt.errors import GebtError
 from gebt.tree import (Action, Condition, Forest, Selector, Sequence, Tree, from_json,
                        from_phenotype, random_forest)
@@ -161,8 +161,8 @@ def test_svg_png_need_dot(monkeypatch):
         FORAGING.to_png()
 
 
-@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz dot not installed")
 def test_svg_png_with_dot():
+    require_tool(shutil.which("dot") is not None, "Graphviz dot not installed")
     svg = FORAGING.to_svg().decode()
     assert "<svg" in svg and "RootSelector" in svg and "polygon" in svg
     assert FORAGING.to_png()[:8] == b"\x89PNG\r\n\x1a\n"
