@@ -1,5 +1,7 @@
 import json
 
+import pytest
+
 from gebt.cli import main
 from gebt.geese import HOST_PHASES
 
@@ -16,7 +18,9 @@ def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, capsys):
     assert "step" in names and all(k["seconds_per_step"] >= 0 for k in res["kernels"])
     assert set(HOST_PHASES) <= {h["name"] for h in res["host"]}
     assert sum(h["seconds_per_step"] for h in res["host"]) > 0  # genetic steps did happen
-    assert isinstance(res["overhead"], float) and -1 < res["overhead"] < 5
+    # The overhead is the profiled median wall time over the plain one (not a timing test).
+    assert res["overhead"] == pytest.approx(res["seconds_per_step"] / res["seconds_per_step_unprofiled"] - 1, rel=1e-9)
+    assert res["repeats"] == 1 and res["steps"] == 30 and res["agents"] == 40
     assert png.stat().st_size > 1000
 
 
