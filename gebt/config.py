@@ -23,6 +23,7 @@ import copy
 import dataclasses
 import difflib
 import math
+import re
 import typing
 from dataclasses import dataclass, field
 
@@ -59,6 +60,15 @@ def _fail(where, problem):
     raise GebtError(f"{where}: {problem}")
 
 
+def _shown(value):
+    # An empty --set value or a bare YAML key is None: say "null", the word the user can write.
+    return "null" if value is None else repr(value)
+
+
+def _got(value):
+    return "null" if value is None else f"{type(value).__name__} {value!r}"
+
+
 def _number(value, where, want_int):
     # YAML 1.1 reads "1e4" as a string; accept numeric strings, reject anything else.
     if isinstance(value, bool):
@@ -69,7 +79,7 @@ def _number(value, where, want_int):
         except ValueError:
             _fail(where, f"expected {'an integer' if want_int else 'a number'}, got {value!r}")
     if not isinstance(value, (int, float)):
-        _fail(where, f"expected {'an integer' if want_int else 'a number'}, got {type(value).__name__} {value!r}")
+        _fail(where, f"expected {'an integer' if want_int else 'a number'}, got {_got(value)}")
     if isinstance(value, float) and not math.isfinite(value):
         _fail(where, f"expected a finite number, got {value!r}")
     if want_int:
@@ -78,7 +88,10 @@ def _number(value, where, want_int):
                 _fail(where, f"expected an integer, got {value!r}")
             value = int(value)
         return int(value)
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # a YAML integer of hundreds of digits
+        _fail(where, "expected a finite number, got an integer too large for a float")
 
 
 class Int(_Spec):
@@ -131,7 +144,7 @@ def _range_text(lo, hi):
 class Bool(_Spec):
     def check(self, value, where):
         if not isinstance(value, bool):
-            _fail(where, f"expected true or false, got {value!r}")
+            _fail(where, f"expected true or false, got {_shown(value)}")
         return value
 
     def describe(self):
@@ -146,7 +159,7 @@ class Choice(_Spec):
         if not isinstance(value, str) or value not in self.choices:
             close = difflib.get_close_matches(str(value), self.choices, n=1)
             hint = f" (did you mean {close[0]!r}?)" if close else ""
-            _fail(where, f"expected one of {'|'.join(self.choices)}, got {value!r}{hint}")
+            _fail(where, f"expected one of {'|'.join(self.choices)}, got {_shown(value)}{hint}")
         return value
 
     def describe(self):
@@ -156,7 +169,7 @@ class Choice(_Spec):
 class Str(_Spec):
     def check(self, value, where):
         if not isinstance(value, str) or not value:
-            _fail(where, f"expected a non-empty string, got {value!r}")
+            _fail(where, f"expected a non-empty string, got {_shown(value)}")
         return value
 
     def describe(self):
@@ -185,7 +198,7 @@ class Pair(_Spec):
             v = self.inner.check(value, where)
             return (v, v)
         if not isinstance(value, (list, tuple)) or len(value) != 2:
-            _fail(where, f"expected a list of two {self.inner.describe()} values, got {value!r}")
+            _fail(where, f"expected a list of two {self.inner.describe()} values, got {_shown(value)}")
         return (self.inner.check(value[0], f"{where}[0]"), self.inner.check(value[1], f"{where}[1]"))
 
     def describe(self):
@@ -220,7 +233,7 @@ class Records(_Spec):
 
     def check(self, value, where):
         if not isinstance(value, (list, tuple)):
-            _fail(where, f"expected a list, got {type(value).__name__} {value!r}")
+            _fail(where, f"expected a list, got {_got(value)}")
         return tuple(_build(self.cls, v, f"{where}[{i}]") for i, v in enumerate(value))
 
     def describe(self):
@@ -262,20 +275,29 @@ class Sweep(_Spec):
                     bad = sorted(extra)[0]
                     close = difflib.get_close_matches(bad, ["name", "title", "set", "vary", "runs"], n=1)
                     _fail(w, f"unknown group key '{bad}'" + (f" (did you mean '{close[0]}'?)" if close else ""))
-                name = str(g.get("name") or f"group{i}")
+                name = f"group{i}" if g.get("name") is None else Str().check(g["name"], f"{w}.name")
+                if "/" in name or "\\" in name or name.startswith("."):
+                    # gebt plot writes the group's figure to <name>.png
+                    _fail(f"{w}.name", f"{name!r} cannot be a file name (no '/', '\\' or leading '.')")
                 if name in names:
                     _fail(w, f"two groups are named {name!r}")
                 names.add(name)
-                fixed = g.get("set") or {}
+                title = name if g.get("title") is None else Str().check(g["title"], f"{w}.title")
+                fixed = {} if g.get("set") is None else g["set"]
                 if not isinstance(fixed, dict):
                     _fail(f"{w}.set", f"expected a mapping of dotted keys to values, got {fixed!r}")
                 self._pairs({k: [v] for k, v in fixed.items()}, f"{w}.set")
+                vary = {} if g.get("vary") is None else self._pairs(g["vary"], f"{w}.vary")
+                for k in fixed:
+                    # A batch point applies set, then vary: a vary key at or above a set key
+                    # would silently replace the set value.
+                    over = [v for v in vary if k == v or k.startswith(v + ".")]
+                    if over:
+                        _fail(w, f"set key {k!r} would be overridden by vary key {over[0]!r}")
                 runs = g.get("runs")
                 if runs is not None:
                     runs = Int(1).check(runs, f"{w}.runs")
-                groups.append({"name": name, "title": str(g.get("title") or name), "set": dict(fixed),
-                               "vary": self._pairs(g.get("vary") or {}, f"{w}.vary") if g.get("vary") else {},
-                               "runs": runs})
+                groups.append({"name": name, "title": title, "set": dict(fixed), "vary": vary, "runs": runs})
             return groups
         return self._pairs(value, where)
 
@@ -506,6 +528,11 @@ def _unknown(key, valid, where):
     raise GebtError(f"unknown key '{full}'{hint}")
 
 
+def _index(part):
+    """The list index a dotted-key part names (ASCII digits only), or None."""
+    return int(part) if re.fullmatch(r"[0-9]+", part) else None
+
+
 def _check_dotted_key(key, where):
     """Raise unless ``key`` names a key of the schema (list indices allowed)."""
     cls, path = Config, []
@@ -524,7 +551,7 @@ def _check_dotted_key(key, where):
             cls = SECTIONS[part]
             continue
         if isinstance(spec, Records) and i < len(parts):
-            if not parts[i].isdigit():
+            if _index(parts[i]) is None:
                 _fail(where, f"'{'.'.join(path)}' is a list: index it with a number")
             path.append(parts[i])
             cls = spec.cls
@@ -536,7 +563,10 @@ def _check_dotted_key(key, where):
 
 
 def _deep_merge(base, top):
-    """``top`` over ``base``: mappings merge, everything else replaces."""
+    """``top`` over ``base``: mappings merge, everything else replaces. A null over a mapping
+    (``test:`` with nothing under it) is an empty mapping: it keeps the defaults below."""
+    if isinstance(base, dict) and top is None:
+        return copy.deepcopy(base)
     if isinstance(base, dict) and isinstance(top, dict):
         out = copy.deepcopy(base)  # never share (and later mutate) the task/preset tables
         for k, v in top.items():
@@ -559,41 +589,41 @@ def _parse_override(text):
     return key, value
 
 
-def _set_dotted(data, key, value, strict):
+def _set_dotted(data, key, value, strict, what="override"):
     """Set ``data[a][b]... = value``; returns False when a list index has nothing to index yet."""
     parts = key.split(".")
     node = data
     for i, part in enumerate(parts[:-1]):
         if isinstance(node, list):
-            idx = int(part) if part.isdigit() else None
+            idx = _index(part)
             if idx is None or idx >= len(node):
                 if strict:
-                    raise GebtError(f"override {key}: no element {part} in '{'.'.join(parts[:i])}'")
+                    raise GebtError(f"{what} {key}: no element {part} in '{'.'.join(parts[:i])}'")
                 return False
             node = node[idx]
             continue
         if not isinstance(node, dict):
-            raise GebtError(f"override {key}: '{'.'.join(parts[:i])}' is not a mapping")
+            raise GebtError(f"{what} {key}: '{'.'.join(parts[:i])}' is not a mapping")
         nxt = node.get(part)
         if nxt is None:
-            if i + 1 < len(parts) - 0 and parts[i + 1].isdigit():
+            if _index(parts[i + 1]) is not None:
                 if strict:
-                    raise GebtError(f"override {key}: '{'.'.join(parts[: i + 1])}' is not a list here")
+                    raise GebtError(f"{what} {key}: '{'.'.join(parts[: i + 1])}' is not a list here")
                 return False
             nxt = node[part] = {}
         node = nxt
     last = parts[-1]
     if isinstance(node, list):
-        idx = int(last) if last.isdigit() else None
+        idx = _index(last)
         if idx is None or idx >= len(node):
             if strict:
-                raise GebtError(f"override {key}: no element {last} in '{'.'.join(parts[:-1])}'")
+                raise GebtError(f"{what} {key}: no element {last} in '{'.'.join(parts[:-1])}'")
             return False
         node[idx] = value
     elif isinstance(node, dict):
         node[last] = value
     else:
-        raise GebtError(f"override {key}: '{'.'.join(parts[:-1])}' is not a mapping")
+        raise GebtError(f"{what} {key}: '{'.'.join(parts[:-1])}' is not a mapping")
     return True
 
 
@@ -625,7 +655,10 @@ def _resolve(raw, overrides=(), source="config"):
         for v in values:
             probe = copy.deepcopy(layered)
             probe.pop("sweep", None)
-            _set_dotted(probe, key, v, strict=True)
+            try:
+                _set_dotted(probe, key, v, strict=True, what="sweep")
+            except GebtError as exc:
+                raise GebtError(f"{source}: {exc}") from None
             try:
                 _cross_checks(_build(Config, probe, ""), source)
             except GebtError as exc:

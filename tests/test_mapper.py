@@ -1,4 +1,7 @@
 import json
+import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -20,15 +23,71 @@ def _vectors():
 
 
 def _check(result, v):
-    assert result.invalid == v["invalid"]
+    # The vectors keep PonyGE2's counts for invalid genomes too, where wrapping shows most.
+    assert (result.invalid, result.used_codons, result.depth, result.nodes) == (
+        v["invalid"], v["used_codons"], v["depth"], v["nodes"])
+    assert result.phenotype == v["phenotype"]
     if not v["invalid"]:
-        assert (result.used_codons, result.depth, result.nodes) == (v["used_codons"], v["depth"], v["nodes"])
         assert result.tree == v["tree"]
-        assert result.phenotype
 
 
 def test_vector_files_are_present():
-    assert {p.stem for p in VECTOR_FILES} >= {f"ponyge2_map_{g}" for g in ("bt", "sf", "ct", "nm", "bt_depth17")}
+    assert {p.stem for p in VECTOR_FILES} >= {f"ponyge2_map_{g}" for g in
+                                              ("bt", "sf", "ct", "nm", "bt_depth17", "bt_wraps1", "bt_wraps3")}
+
+
+@pytest.mark.parametrize("path", VECTOR_FILES, ids=lambda p: p.stem)
+def test_vector_files_say_which_ponyge2_made_them(path):
+    doc = json.loads(path.read_text())
+    assert re.fullmatch(r"[0-9a-f]{40}", doc["ponyge2_commit"])
+    assert doc["ponyge2_functions"] == ["representation.grammar.Grammar", "algorithm.mapper.map_ind_from_genome"]
+    assert (doc["ponyge2_params"]["MAX_TREE_DEPTH"], doc["ponyge2_params"]["MAX_WRAPS"]) == (
+        doc["max_tree_depth"], doc["max_wraps"])
+    for v in doc["vectors"]:
+        assert (v["phenotype"] is None) == v["invalid"]
+
+
+@pytest.mark.parametrize("wraps", [1, 3])
+def test_wrap_vectors_cover_wrapping(wraps):
+    # Judged on PonyGE2's numbers in the file, not on gebt's mapper: the file must exercise
+    # wrapping, or the vector tests above would pass with wrapping broken.
+    doc = json.loads((DATA / f"ponyge2_map_bt_wraps{wraps}.json").read_text())
+    assert doc["max_wraps"] == wraps
+    vs = doc["vectors"]
+    wrapped = [v for v in vs if v["used_codons"] > len(v["genome"])]
+    assert len(wrapped) >= 12
+    assert sum(not v["invalid"] for v in wrapped) >= 6 and sum(v["invalid"] for v in wrapped) >= 4
+    assert sum(not v["invalid"] and v["used_codons"] <= len(v["genome"]) for v in vs) >= 3
+    if wraps > 1:
+        assert any(not v["invalid"] and v["used_codons"] > 2 * len(v["genome"]) for v in vs)
+    # PonyGE2 counts a wrap for each terminal it pops while at the genome's end, so some
+    # genomes are invalid although they would fit in max_wraps + 1 passes (the generator
+    # found these with PonyGE2 at 50 wraps; gebt must agree on both counts).
+    quirk = [v for v in vs if v["case"].startswith("fits within the passes")]
+    assert len(quirk) >= 3
+    for v in quirk:
+        assert v["invalid"]
+        roomy = map_genome("bt", v["genome"], doc["max_tree_depth"], 50)
+        assert not roomy.invalid and roomy.used_codons <= len(v["genome"]) * (wraps + 1)
+
+
+@pytest.mark.parametrize("wraps", [1, 3])
+def test_wrap_vectors_need_wrapping(wraps):
+    # The valid genomes that wrapped are invalid without wrapping: the wraps limit is honoured.
+    doc = json.loads((DATA / f"ponyge2_map_bt_wraps{wraps}.json").read_text())
+    wrapped = [v for v in doc["vectors"] if not v["invalid"] and v["used_codons"] > len(v["genome"])]
+    assert wrapped
+    for v in wrapped:
+        assert map_genome("bt", v["genome"], doc["max_tree_depth"], 0).invalid
+        assert map_batch("bt", [v["genome"]], max_depth=doc["max_tree_depth"], max_wraps=0).invalid[0]
+        if wraps > 1 and v["used_codons"] > 2 * len(v["genome"]):
+            assert map_genome("bt", v["genome"], doc["max_tree_depth"], 1).invalid
+
+
+def test_vector_generator_refuses_a_folder_that_is_not_ponyge2(tmp_path):
+    r = subprocess.run([sys.executable, str(DATA / "make_ponyge2_vectors.py"), "--ponyge2", str(tmp_path),
+                        "--out", str(tmp_path)], capture_output=True, text=True)
+    assert r.returncode == 1 and "not PonyGE2's src folder" in r.stderr
 
 
 @pytest.mark.parametrize("doc, vector", list(_vectors()))
