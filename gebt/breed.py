@@ -23,17 +23,30 @@ _SIMPLIFIED_BITS = [BEHAVIOUR_ID[n] for n in ("Explore", "CompositeSingleCarry",
 
 @dataclasses.dataclass(frozen=True)
 class BreedParams:
-    children: int = 9
-    crossover_p: float = 0.9
-    mutation_p: float = 0.01
-    codon_max: int = 1000
-    max_length: int = 50
-    max_depth: int = 10
-    parent_fraction: float = 0.5
-    elite_size: int = 1
-    selection: str = "diversity"
-    mutation_within_used: bool = False
-    crossover_within_used: bool = True
+    """The genetic step's parameters; no defaults of their own: :meth:`from_config` builds
+    them from the config's ``ge`` section, the one place that knows the defaults."""
+
+    children: int
+    crossover_p: float
+    mutation_p: float
+    codon_max: int
+    max_length: int
+    max_depth: int
+    parent_fraction: float
+    elite_size: int
+    selection: str
+    mutation_within_used: bool
+    crossover_within_used: bool
+
+    @classmethod
+    def from_config(cls, cfg, **changes):
+        """The parameters of ``cfg.ge`` (a :class:`gebt.config.Config`), with ``changes``."""
+        ge = cfg.ge
+        params = cls(children=ge.children, crossover_p=ge.crossover_p, mutation_p=ge.mutation_p,
+                     codon_max=ge.codon_max, max_length=ge.max_genome_length, max_depth=ge.max_depth,
+                     parent_fraction=ge.parent_fraction, elite_size=ge.elite_size, selection=ge.genome_selection,
+                     mutation_within_used=ge.mutation_within_used, crossover_within_used=ge.crossover_within_used)
+        return dataclasses.replace(params, **changes)
 
 
 @dataclasses.dataclass
@@ -72,7 +85,7 @@ def selection_score(rng, mask, n_behaviours, selection):
     raise ValueError(f"unknown genome selection {selection!r}; expected one of {SELECTIONS}")
 
 
-def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params=BreedParams()):
+def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
     """The genetic step of k agents; candidates are [k, M] (codons [k, M, L]).
 
     ``valid[i, j]`` marks filled candidate slots (all stored genomes are valid ones).

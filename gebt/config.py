@@ -399,8 +399,9 @@ class GEConfig:
     mutation_p: float = _f(0.01, Float(0, 1), "per-codon integer-flip mutation probability")
     crossover_p: float = _f(0.9, Float(0, 1), "variable one-point crossover probability")
     crossover_within_used: bool = _f(True, Bool(), "pick crossover points within the used codons")
+    mutation_within_used: bool = _f(False, Bool(), "mutate only the used codons (PonyGE2's within_used; costs a second mapping of every child)")
     children: int = _f(24, Int(1), "children bred per genetic step")
-    elite_size: int = _f(1, Int(0), "best parents kept unchanged")
+    elite_size: int = _f(1, Int(1), "best parents kept unchanged (candidates for adoption)")
     parent_fraction: float = _f(0.5, Float(0, 1, lo_open=True), "fraction of the repository kept as parents (truncation)")
     genome_selection: str = _f("diversity", Choice(GENOME_SELECTIONS), "how the adopted genome is chosen among the new population")
 

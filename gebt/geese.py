@@ -43,22 +43,6 @@ RECORD_KEYS = ("step", "task_score", "mean_fitness", "best_fitness", "genetic_st
                "distinct_phenotypes", "mean_tree_size")
 
 
-def breed_params(cfg):
-    ge = cfg.ge
-    return BreedParams(
-        children=ge.children,
-        crossover_p=ge.crossover_p,
-        mutation_p=ge.mutation_p,
-        codon_max=ge.codon_max,
-        max_length=ge.max_genome_length,
-        max_depth=ge.max_depth,
-        parent_fraction=ge.parent_fraction,
-        elite_size=max(1, ge.elite_size),
-        selection=ge.genome_selection,
-        crossover_within_used=ge.crossover_within_used,
-    )
-
-
 class _Clock:
     """Seconds spent per host phase, accumulated."""
 
@@ -113,7 +97,7 @@ class Evolution:
         self.mapper = _TimedMapper(Mapper(self.grammar, ge.max_depth, ge.max_wraps), self.clock)
         # Children are almost never seen before (a few % of hits): no cache for them.
         self.child_mapper = _TimedMapper(Mapper(self.grammar, ge.max_depth, ge.max_wraps, cache_size=0), self.clock)
-        self.params = breed_params(cfg)
+        self.params = BreedParams.from_config(cfg)
         self.rng = np.random.default_rng([self.seed, 0x6E55E])
         K = int(arenas or cfg.arenas)
         per_tile = cfg.evolution_agents()
@@ -376,6 +360,11 @@ def memory_bytes(evo):
             return
         if isinstance(obj, np.ndarray):
             total += obj.nbytes
+            return
+        if callable(getattr(obj, "nbytes", None)):
+            # An object that counts itself (the program buffer: its retired fields' SNode
+            # trees are destroyed, and reading their shape crashes the process).
+            total += obj.nbytes()
             return
         if isinstance(obj, (list, tuple)):
             for x in obj:

@@ -86,6 +86,12 @@ class ProgramBuffer:
         self.running_leaf.fill(bc.NO_LEAF)
         self.status.fill(bc.INVALID)
 
+    def nbytes(self):
+        """Device bytes held: the code buffer and the per-agent state. (The retired fields
+        hold none, and must never be touched: their SNode tree is destroyed.)"""
+        per_agent = (self.offset, self.length, self.running_leaf, self.visited, self.status)
+        return 4 * self.capacity_words + 4 * self.n_agents * len(per_agent)
+
     def _allocate_code(self, capacity_words):
         # Its own SNode tree, so that growing can free the old one.
         builder = ti.FieldsBuilder()

@@ -3,9 +3,14 @@ import pytest
 
 from gebt import operators as ops
 from gebt.breed import BreedParams, breed, selection_score
+from gebt.config import default_config
 from gebt.mapper import Mapper, map_batch
 from gebt.pool import GenomePool
 from kernels.bytecode import BEHAVIOUR_ID
+
+
+def _params(**changes):
+    return BreedParams.from_config(default_config("foraging"), **changes)
 
 
 def _population(rng, k, m, grammar="bt"):
@@ -25,7 +30,7 @@ def test_a_genetic_step_yields_valid_genomes_within_the_limits(selection, within
     fitness = rng.random((k, m))
     valid = rng.random((k, m)) < 0.8
     valid[:, -1] = True  # the agent's own genome
-    params = BreedParams(children=8, mutation_p=0.2, selection=selection, mutation_within_used=within_used)
+    params = _params(children=8, mutation_p=0.2, selection=selection, mutation_within_used=within_used)
     res = breed(rng, codons, lengths, used, fitness, valid, mask, Mapper("bt"), params)
     child = res.from_child
     assert child.any() and (~child).any()
@@ -44,7 +49,7 @@ def test_the_elite_is_the_best_parent_and_diversity_picks_the_most_diverse():
     codons, lengths, used, mask = _population(rng, 200, 6)
     fitness = rng.random((200, 6))
     valid = np.ones((200, 6), bool)
-    res = breed(rng, codons, lengths, used, fitness, valid, mask, Mapper("bt"), BreedParams(children=4))
+    res = breed(rng, codons, lengths, used, fitness, valid, mask, Mapper("bt"), _params(children=4))
     best = fitness.argmax(axis=1)
     picked_elite = ~res.from_child
     assert np.array_equal(res.candidate[picked_elite], best[picked_elite])
@@ -60,7 +65,7 @@ def test_same_seed_same_step():
         rng = np.random.default_rng(99)
         codons, lengths, used, mask = _population(rng, 50, 11)
         fitness = rng.random((50, 11))
-        r = breed(rng, codons, lengths, used, fitness, np.ones((50, 11), bool), mask, Mapper("bt"))
+        r = breed(rng, codons, lengths, used, fitness, np.ones((50, 11), bool), mask, Mapper("bt"), _params())
         out.append(r)
     assert np.array_equal(out[0].from_child, out[1].from_child)
     assert np.array_equal(out[0].child_codons, out[1].child_codons)
@@ -118,3 +123,7 @@ def test_an_evolution_with_large_codons_stores_them_exactly(ti_cpu):
     assert codons.max() > 32767  # drawn up to 60000 and kept
     again = map_batch(e.grammar, codons, lengths)
     assert not again.invalid.any()
+
+
+def test_diversity_of_a_one_behaviour_grammar():
+    assert selection_score(np.random.default_rng(0), np.array([1, 0]), 1, "diversity").tolist() == [1.0, 0.0]

@@ -167,6 +167,8 @@ def test_unknown_key_names_the_closest_valid_key():
         ({"world": "big"}, (), "world: expected a mapping"),
         ({}, ("test.runs=0",), "test.runs: 0 is out of range (minimum 1)"),
         ({}, ("ge.mutation_p=1.5",), "ge.mutation_p: 1.5 is out of range (maximum 1)"),
+        # An elite of 0 would leave an agent nothing to adopt but children: rejected, not clamped.
+        ({}, ("ge.elite_size=0",), "ge.elite_size: 0 is out of range (minimum 1)"),
         ({}, ("world.cell_size=0",), "world.cell_size: 0 is out of range (must be > 0)"),
         ({"world": {"items": [{"weight": [14, 11]}]}}, (), "is empty (max below min)"),
         ({"world": {"hubs": []}}, (), "at least one hub"),

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from gebt.breed import BreedParams, breed
+from gebt.config import default_config
 from gebt.mapper import Mapper
 
 from _marked import G, K, M, STEP, WIDTH, marked_population
@@ -19,11 +20,10 @@ from _marked import marks as _marks
 
 
 def _params(**kw):
-    base = dict(children=24, crossover_p=0.9, mutation_p=0.0, codon_max=STEP * (M + 1) - 1, max_length=WIDTH,
-                max_depth=10, parent_fraction=0.5, elite_size=1, selection="diversity",
-                mutation_within_used=False, crossover_within_used=True)
-    base.update(kw)
-    return BreedParams(**base)
+    # The paper preset's genetic step (24 children, best half, elite 1, diversity) without
+    # mutation, codons up to the marks' range.
+    base = dict(mutation_p=0.0, codon_max=STEP * (M + 1) - 1, max_length=WIDTH)
+    return BreedParams.from_config(default_config("foraging"), **{**base, **kw})
 
 
 def _breed(params, seed=7, **pop):
@@ -131,3 +131,64 @@ def test_the_choice_is_the_maximum_selection_score_over_children_and_elite():
             assert res.candidate[a] == elite
             got = res.scores[a, C]
         assert got == pytest.approx(best)
+
+
+def test_the_second_parent_is_any_other_parent_with_equal_chance():
+    # Three parents (ranks 0, 1, 2 = columns 0, 1, 2): the second parent of a pair is the
+    # first shifted by 1 or 2 ranks, each about half the time.
+    res, (_, _, _, _, _, _, parents) = _breed(_params(crossover_p=1.0))
+    offsets = []
+    for a in range(K):
+        for c in range(0, res.children.shape[1], 2):  # c0 of each pair: a[:pa] + b[pb:]
+            n = int(res.children_lengths[a, c])
+            m = _marks(res.children[a, c], min(n, WIDTH))
+            if (m != m[0]).any():
+                offsets.append(int(m[m != m[0]][0] - m[0]) % 3)
+    share = np.bincount(offsets, minlength=3) / len(offsets)
+    assert share[0] == 0 and abs(share[1] - 0.5) < 0.07 and abs(share[2] - 0.5) < 0.07, share  # 6 sigma
+
+
+@pytest.mark.parametrize("n_valid", [None, (2, 3)])
+def test_an_elite_of_two_is_the_two_best_parents_and_the_choice_names_its_column(n_valid):
+    # Random selection scores: every candidate can win. The winner is the row's maximum; an
+    # elite winner is named by its column (the best parent, or the second best), a child by -1.
+    # With 2 or 3 candidates there is one parent only, and the second elite slot is empty.
+    res, (_, _, _, fitness, valid, _, parents) = _breed(_params(crossover_p=0.5, selection="random", elite_size=2),
+                                                        n_valid=n_valid)
+    C = res.children.shape[1]
+    won_elite = set()
+    for a in range(K):
+        best = int(np.argmax(res.scores[a]))
+        assert res.score[a] == res.scores[a, best]
+        ranked = [j for j in np.argsort(-np.where(valid[a], fitness[a], -np.inf), kind="stable") if parents[a, j]]
+        if best < C:
+            assert res.from_child[a] and res.candidate[a] == -1
+            assert np.array_equal(res.child_codons[a], res.children[a, best])
+        else:
+            assert not res.from_child[a] and res.candidate[a] == ranked[best - C]
+            won_elite.add(best - C)
+        if len(ranked) < 2:
+            assert res.scores[a, C + 1] == -np.inf  # no second parent: nothing to keep
+    assert won_elite == ({0} if n_valid else {0, 1})
+
+
+def test_an_agent_with_no_valid_candidate_is_an_error():
+    codons, lengths, used, fitness, valid, mask, _ = marked_population()
+    valid[5] = False
+    with pytest.raises(ValueError, match="no valid candidate"):
+        breed(np.random.default_rng(0), codons, lengths, used, fitness, valid, mask, Mapper(G), _params())
+
+
+def test_params_come_from_the_config_and_are_frozen():
+    import dataclasses
+
+    from gebt.config import config_from_dict
+
+    cfg = config_from_dict({"task": "foraging"}, [
+        "ge.children=7", "ge.crossover_p=0.3", "ge.mutation_p=0.2", "ge.codon_max=77", "ge.max_genome_length=33",
+        "ge.max_depth=8", "ge.parent_fraction=0.25", "ge.elite_size=3", "ge.genome_selection=simplified",
+        "ge.mutation_within_used=true", "ge.crossover_within_used=false"])
+    p = BreedParams.from_config(cfg)
+    assert dataclasses.astuple(p) == (7, 0.3, 0.2, 77, 33, 8, 0.25, 3, "simplified", True, False)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.children = 1

@@ -27,3 +27,23 @@ def test_p_values_below_the_floor_are_not_printed_as_exact():
     assert format_p(3e-282) == "< 1e-10"
     assert format_p(float("nan")) == "-"
     assert (p_text(0.61), p_text(1e-30)) == ("p = 0.61", "p < 1e-10")
+
+
+def test_mann_whitney_edge_cases():
+    # Only when both samples are one and the same constant is p exactly 1 (no variation).
+    assert mann_whitney([5], [5, 5]) == {"u": 1.0, "p": 1.0}
+    sep = mann_whitney([5] * 6, [1] * 6)  # constant, but apart: a clear difference
+    assert sep["u"] == 36 and sep["p"] < 0.01
+    assert mann_whitney([1, 1, 1], [1, 1, 2])["p"] < 1
+    assert mann_whitney([1, 2], []) == {"u": None, "p": None}
+    one = mann_whitney([1, 2], [3])  # a sample of one is a sample
+    assert one["u"] == 0 and math.isclose(one["p"], 2 / 3)
+
+
+def test_summary_of_nothing_counts_zero():
+    assert summary([]) == {"n": 0, "median": None, "q1": None, "q3": None, "iqr": None, "mean": None}
+    assert summary([float("nan")])["n"] == 0
+
+
+def test_the_p_floor_itself_is_printed():
+    assert format_p(1e-10) == "1e-10" and format_p(0.99e-10) == "< 1e-10"

@@ -199,3 +199,27 @@ def test_replacing_programs_compiles_nothing(ti_cpu):
         interp.tick(r + 1)
     assert store.stats["growths"] == 0
     assert compiled() == before
+
+
+def test_memory_is_counted_without_touching_retired_fields(ti_cpu):
+    # A grown program buffer keeps its old fields alive (kernel-cache safety) but their SNode
+    # trees are destroyed: reading one's shape crashed `gebt run` (memory_bytes) with a
+    # segmentation fault. The count must come from the buffer itself.
+    import taichi as ti
+
+    from gebt.config import config_from_dict
+    from gebt.geese import Evolution, memory_bytes
+
+    class Dead(ti.Field):
+        def __init__(self):
+            pass
+
+        @property
+        def shape(self):
+            raise AssertionError("a retired field was read")
+
+    e = Evolution(config_from_dict({"task": "foraging"}, ["evolution.agents=8"]))
+    buf = e.store.programs
+    buf._retired.append(Dead())
+    assert buf.nbytes() == 4 * buf.capacity_words + 5 * 4 * e.n_agents
+    assert memory_bytes(e) > buf.nbytes()

@@ -1,0 +1,52 @@
+"""The golden set: short runs of the three tasks under both presets whose ``test_scores.csv``
+and ``history.csv`` must stay byte-identical across refactors and behind every switch that is
+off (tests/test_golden.py). ``python tests/golden/cases.py`` writes them again into
+tests/data/golden/ -- do that only for a deliberate change of results, and say so.
+
+Evolutions start at the hub so that agents meet and the genetic step runs from the first
+steps, two arenas so that the arena handling is in the record too.
+"""
+
+import pathlib
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+DATA = ROOT / "tests" / "data" / "golden"
+FILES = ("test_scores.csv", "history.csv")
+
+COMMON = ["arenas=2", "evolution.steps=200", "record_every=25", "test.runs=3", "test.steps=300",
+          "evolution.start=hub", "seed=5"]
+CASES = {f"{task}-{preset}": {"task": task, "overrides": [f"preset={preset}", *COMMON]}
+         for task in ("foraging", "transport", "maintenance") for preset in ("paper", "geese2019")}
+
+
+def run_case(name, out):
+    """Run one golden case into the run folder ``out``."""
+    from gebt.config import config_from_dict
+    from gebt.protocol import run_protocol
+
+    case = CASES[name]
+    cfg = config_from_dict({"task": case["task"]}, case["overrides"])
+    run_protocol(cfg, out)
+    return out
+
+
+def main():
+    import shutil
+    import tempfile
+
+    from gebt.world import init_taichi
+
+    init_taichi("cpu", 2)
+    for name in CASES:
+        with tempfile.TemporaryDirectory() as tmp:
+            out = run_case(name, pathlib.Path(tmp) / name)
+            (DATA / name).mkdir(parents=True, exist_ok=True)
+            for f in FILES:
+                shutil.copy(out / f, DATA / name / f)
+        print("wrote", DATA / name)
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    main()
