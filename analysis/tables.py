@@ -94,9 +94,8 @@ def pairwise_rows(groups, points):
         for task, pts in group_tasks(g, points).items():
             ref = team_finals(points[pts[0]], "evolved")
             for p in pts[1:]:
-                if any("evolved" in r["test"] for r in points[pts[0]]) and any("evolved" in r["test"] for r in points[p]):
-                    mw = compare(team_finals(points[p], "evolved"), ref)["mann_whitney"]
-                    rows.append({"group": g["name"], "task": task, "point": p, "against": pts[0], **mw})
+                mw = compare(team_finals(points[p], "evolved"), ref)["mann_whitney"]
+                rows.append({"group": g["name"], "task": task, "point": p, "against": pts[0], **mw})
     return rows
 
 
@@ -142,7 +141,7 @@ def num(v, fmt="{:.2f}"):
 
 
 def summary_html(rows):
-    head = "".join(f"<th{' class=l' if i == 0 else ''}>{esc(h)}</th>" for i, h in enumerate(SUMMARY_HEAD))
+    head = "<th class=l>" + "</th><th>".join(esc(h) for h in SUMMARY_HEAD) + "</th>"
     body = "".join(
         f"<tr><td class=l>{esc(r['point'])}</td><td>{r['seeds']}</td><td>{_cell(r, 'evolved')}</td>"
         f"<td>{_cell(r, 'handcoded')}</td><td>{num(r['mwu_u'], '{:.0f}')}</td><td>{esc(format_p(r['mwu_p']))}</td></tr>"
@@ -154,11 +153,11 @@ def scores_html(c):
     """A compare() result as an HTML table (a row per team) and the U test in a sentence."""
     rows = []
     for team in TEAMS:
-        s = c.get(team) or {}
-        iqr = "-" if s.get("q1") is None else f"{s['q1']:.2f} - {s['q3']:.2f}"
-        rows.append(f"<tr><td class=l>{esc(team_label(team))}</td><td>{s.get('n', 0)}</td><td>{num(s.get('median'))}</td>"
-                    f"<td>{iqr}</td><td>{num(s.get('mean'))}</td></tr>")
-    mw = c.get("mann_whitney") or {}
+        s = c[team]
+        iqr = "-" if s["n"] == 0 else f"{s['q1']:.2f} - {s['q3']:.2f}"
+        rows.append(f"<tr><td class=l>{esc(team_label(team))}</td><td>{s['n']}</td><td>{num(s['median'])}</td>"
+                    f"<td>{iqr}</td><td>{num(s['mean'])}</td></tr>")
+    mw = c["mann_whitney"]
     return ("<table class=scores><tr><th class=l>team</th><th>test runs</th><th>median final score (%)</th>"
             "<th>IQR (%)</th><th>mean (%)</th></tr>" + "".join(rows) + "</table>"
             f"<p class=mwu>Mann-Whitney U (evolved vs hand-coded, two-sided): U = {num(mw.get('u'), '{:.1f}')}, "

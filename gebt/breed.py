@@ -63,7 +63,6 @@ class BreedResult:
     child_mask: np.ndarray
     mapped: BatchResult
     score: np.ndarray
-    children_valid: np.ndarray  # [k] how many children were eligible
     # Every candidate of the choice, per agent: the children ([k, children, width] codons and
     # their lengths), then the elite; ``scores`` holds their selection scores (-inf: not
     # eligible), so ``score`` is the row maximum.
@@ -146,7 +145,6 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
         child_mask=mapped.behaviour_mask[chosen],
         mapped=mapped.take(chosen),
         score=scores[rows, best],
-        children_valid=ok.reshape(k, params.children).sum(axis=1),
         children=flat.reshape(k, params.children, -1),
         children_lengths=flat_len.reshape(k, params.children),
         scores=scores,

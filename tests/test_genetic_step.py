@@ -115,22 +115,29 @@ def test_mutation_flips_codons_at_its_rate_and_zero_flips_none():
     assert abs(rate - p) < 0.01, rate
 
 
-def test_the_choice_is_the_maximum_selection_score_over_children_and_elite():
-    res, (codons, lengths, _, fitness, valid, _, _) = _breed(_params(crossover_p=0.9, mutation_p=0.05))
+@pytest.mark.parametrize("max_length", [WIDTH, 26])
+def test_the_choice_is_the_maximum_selection_score_over_children_and_elite(max_length):
+    # With a limit of 26 codons some children sit at it or just above (parents have up to 30):
+    # exactly at the limit is allowed.
+    res, (codons, lengths, _, fitness, valid, _, _) = _breed(_params(crossover_p=0.9, mutation_p=0.05,
+                                                                     max_length=max_length))
     C = res.children.shape[1]
-    for a in range(0, K, 4):
-        kid = [_diversity(res.children[a, c], int(res.children_lengths[a, c])) for c in range(C)]
+    at_limit = 0
+    for a in range(K):
+        kid = [_diversity(res.children[a, c], int(res.children_lengths[a, c]), max_length) for c in range(C)]
+        at_limit += sum(int(res.children_lengths[a, c]) == max_length and kid[c] > -np.inf for c in range(C))
         assert res.scores[a, :C] == pytest.approx(kid)
         elite = int(np.argmax(np.where(valid[a], fitness[a], -np.inf)))
         assert res.scores[a, C] == pytest.approx(_diversity(codons[a, elite], lengths[a, elite]))
         best = max(kid + [res.scores[a, C]])
         assert res.score[a] == pytest.approx(best)
         if res.from_child[a]:
-            got = _diversity(res.child_codons[a], int(res.child_lengths[a]))
+            got = _diversity(res.child_codons[a], int(res.child_lengths[a]), max_length)
         else:
             assert res.candidate[a] == elite
             got = res.scores[a, C]
         assert got == pytest.approx(best)
+    assert max_length == WIDTH or at_limit >= 5
 
 
 def test_the_second_parent_is_any_other_parent_with_equal_chance():
@@ -145,6 +152,9 @@ def test_the_second_parent_is_any_other_parent_with_equal_chance():
             if (m != m[0]).any():
                 offsets.append(int(m[m != m[0]][0] - m[0]) % 3)
     share = np.bincount(offsets, minlength=3) / len(offsets)
+    firsts = [int(_marks(res.children[a, c], 1)[0]) for a in range(K) for c in range(0, res.children.shape[1], 2)]
+    first_share = np.bincount(firsts, minlength=M) / len(firsts)
+    assert np.abs(first_share[:3] - 1 / 3).max() < 0.07 and first_share[3:].sum() == 0, first_share
     assert share[0] == 0 and abs(share[1] - 0.5) < 0.07 and abs(share[2] - 0.5) < 0.07, share  # 6 sigma
 
 

@@ -168,8 +168,9 @@ def test_plot_summary_rows_match_an_independent_computation(batch, capsys):
     with open(batch / "figures" / "summary.csv", newline="") as fh:
         rows = {r["point"]: r for r in csv.DictReader(fh)}
     assert sorted(rows) == sorted(POINTS)
-    md = [line.split("|")[1:-1] for line in (batch / "figures" / "summary.md").read_text().splitlines()[2:]]
-    md = {c[0].strip(): [x.strip() for x in c] for c in md if len(c) == 6}
+    text = (batch / "figures" / "summary.md").read_text()
+    summary_part = text.split("\n\n")[0].splitlines()[2:]
+    md = {c[0]: c for c in ([x.strip() for x in line.split("|")[1:-1]] for line in summary_part)}
     for point, (_, seeds, arenas, runs, hc_runs) in POINTS.items():
         got = _pooled(batch, point)
         ev, hc = got["evolved"], got["handcoded"]
@@ -194,9 +195,12 @@ def test_plot_pairwise_rows_compare_each_point_with_the_groups_first(batch, caps
     # Within the group, per task: b is the first foraging point; d is alone in maintenance.
     assert [(r["task"], r["point"], r["against"]) for r in rows] == [("foraging", "a", "b"), ("foraging", "c", "b")]
     ref = _pooled(batch, "b")["evolved"]
-    for r in rows:
+    md = (batch / "figures" / "summary.md").read_text().split("\n\n")[1].splitlines()[2:]
+    assert len(md) == len(rows)
+    for r, line in zip(rows, md):
         u, p = _mwu(_pooled(batch, r["point"])["evolved"], ref)
         assert float(r["u"]) == u and float(r["p"]) == pytest.approx(p, rel=1e-9)
+        assert [x.strip() for x in line.split("|")[1:-1]] == ["g", r["task"], r["point"], "b", f"{u:.0f}", _p(p)]
 
 
 def test_report_tables_match_an_independent_computation(batch, tmp_path, ti_cpu):
@@ -216,6 +220,7 @@ def test_report_tables_match_an_independent_computation(batch, tmp_path, ti_cpu)
     assert main(["report", str(run), "-o", str(out)]) == 0
     page = _parse(out)
     (scores,) = page.tables["scores"]
+    assert len(scores) == 3  # the header and a row per team
     f = _finals(run)
     for row, team, label in zip(scores[1:], ("evolved", "handcoded"), ("evolved", "hand-coded")):
         v = f[team]
@@ -224,3 +229,14 @@ def test_report_tables_match_an_independent_computation(batch, tmp_path, ti_cpu)
     u, p = _mwu(f["evolved"], f["handcoded"])
     (text,) = page.paras["mwu"]
     assert text.endswith(f"U = {u:.1f}, p = {p:.3g}") or text.endswith(f"U = {u:.1f}, p < 1e-10")
+
+
+def test_empty_teams_and_odd_values_print_as_dashes():
+    from analysis.stats import compare
+    from analysis.tables import esc, flat, num, scores_html, summary_markdown
+
+    row = {"point": "p", "seeds": 2, **flat(compare([], [10.0, 20.0]))}
+    assert summary_markdown([row]).splitlines()[2] == "| p | 2 | - | 15.0 [12.5-17.5] (2) | - | - |"
+    assert "<td class=l>evolved</td><td>0</td><td>-</td><td>-</td><td>-</td>" in scores_html(compare([], [1.0]))
+    assert (num(float("nan")), num(float("inf")), num(None), num(3), num("a<b")) == ("-", "-", "-", "3.00", "a&lt;b")
+    assert esc('<a href="x">') == "&lt;a href=&quot;x&quot;&gt;"
