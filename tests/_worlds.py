@@ -186,3 +186,79 @@ def pair_counter(world, r=0):
                 self.total[a] += n
 
     return PairCounter(world, r)
+
+
+# ---- the range lab: sensing radii > 0 (tests/test_radius.py) ----------------------------------
+#
+# With a radius of 1 or 2 cells an agent of the 6 x 6 lab would sense most of its arena, parks
+# included, so the range tests use a larger variant: 2 arenas of one 100 x 100 tile (10 x 10
+# cells of 10, x and y in [-50, 50)), the lab's agents and items, and two sites, so that two
+# objects of one type can be in range at once. Static objects (ids): 0 hub at (0, 0) r 10 ->
+# cell (5, 5), anchor (5, 5); 1 site at (-35, -35) r 10 -> cell (1, 1), anchor (-35, -35);
+# 2 site at (-18, -33) r 10 -> cell (3, 1), anchor (-15, -35), off its centre; 3 obstacle at
+# (35, -35) r 15 -> cells x 7..9, y 0..2, anchor (35, -35). Agents park in cell (0, 9), items
+# in cell (9, 9), far from the cells the tests use.
+
+RANGE_LAB = {
+    **LAB,
+    "world": {
+        **LAB["world"],
+        "size": [100, 100],
+        "sites": [{"position": [-35, -35], "radius": 10}, {"position": [-18, -33], "radius": 10}],
+        "obstacles": [{"position": [35, -35], "radius": 15}],
+    },
+}
+RANGE_ORIGIN, RANGE_CELL, RANGE_CELLS = -50.0, 10.0, 10
+RANGE_AGENT_PARK = (-45.0, 45.0)  # cell (0, 9)
+RANGE_ITEM_PARK = (45.0, 45.0)  # cell (9, 9)
+SITE_A, SITE_B, RANGE_OBSTACLE = 1, 2, 3
+# (memory slot, centre, radius) of each static object, by id, for host-side references.
+RANGE_STATICS = [(0, (0.0, 0.0), 10.0), (1, (-35.0, -35.0), 10.0), (1, (-18.0, -33.0), 10.0), (2, (35.0, -35.0), 15.0)]
+
+
+def range_lab_config(radius, **overrides):
+    from gebt.config import config_from_dict
+
+    opts = {"world.sensing_radius": radius, **overrides}
+    return config_from_dict(RANGE_LAB, [f"{k}={v}" for k, v in opts.items()])
+
+
+@functools.lru_cache(maxsize=None)
+def range_lab_world(radius):
+    from gebt.world import World
+
+    return World(range_lab_config(radius), runs=[0, 1])
+
+
+def fresh_range_lab(radius):
+    """The range lab of sensing radius ``radius``, reset as :func:`fresh_lab` resets the lab:
+    agents at RANGE_AGENT_PARK (heading +x), items at RANGE_ITEM_PARK, nothing carried, memory
+    = home hub only, no cues or signals, step 0."""
+    w = range_lab_world(radius)
+    w.place()
+    s = w.state
+    n, m = w.n_agents, w.n_items
+    s.agent_x.from_numpy(np.full(n, RANGE_AGENT_PARK[0], np.float32))
+    s.agent_y.from_numpy(np.full(n, RANGE_AGENT_PARK[1], np.float32))
+    s.agent_hx.from_numpy(np.ones(n, np.float32))
+    s.agent_hy.from_numpy(np.zeros(n, np.float32))
+    s.item_x.from_numpy(np.full(m, RANGE_ITEM_PARK[0], np.float32))
+    s.item_y.from_numpy(np.full(m, RANGE_ITEM_PARK[1], np.float32))
+    s.item_credited.fill(0)
+    settle(w)
+    w.fitness.reset_all()
+    return w
+
+
+def in_cell(cx, cy, fx=0.5, fy=0.5, origin=RANGE_ORIGIN, cell=RANGE_CELL):
+    """The point at fraction (fx, fy) of cell (cx, cy) of a grid starting at ``origin``."""
+    return origin + (cx + fx) * cell, origin + (cy + fy) * cell
+
+
+def cell_of(x, y, origin=RANGE_ORIGIN, cell=RANGE_CELL):
+    """(cx, cy) of a point inside the grid (SPEC 3: cells are half-open)."""
+    return int((x - origin) // cell), int((y - origin) // cell)
+
+
+def chebyshev(c1, c2):
+    return max(abs(c1[0] - c2[0]), abs(c1[1] - c2[1]))
