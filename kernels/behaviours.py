@@ -10,6 +10,8 @@ What an agent senses: the cells within ``sensing_radius`` (default 0: its own ce
 *current* position, as the cell lists were at the start of the step (docs/WORLD.md):
 other agents, items lying there (not those carried by a single agent; heavy items always),
 cues, signals of other agents, and static objects whose footprint covers a sensed cell.
+The (2R+1)^2 cells are visited by one run-time loop, dy outer, dx inner (``Field.around``):
+unrolled (``ti.static``) they made a world of radius 2 take minutes to compile.
 
 Conditions
     NeighbourObjects X     an X is sensed; a sensed Hub/Sites/Obstacles is stored in memory
@@ -91,6 +93,7 @@ class Behaviours:
         self.f = field
         self.fit = fitness
         self.R = field.R
+        self.n_around = (2 * self.R + 1) ** 2  # cells sensed
         N = max(state.dims.n_agents, 1)
         # Explore's turn, as a table: entry i holds (cos, sin) of 0.1 * z_i, z_i the
         # (i + 1/2) / TURN_LEVELS quantile of the standard normal. A uniform 12-bit draw then
@@ -104,6 +107,10 @@ class Behaviours:
         # Test/debug hook: run one leaf for every masked agent (see ``probe``).
         self.probe_mask = ti.field(ti.i32, N)
         self.probe_status = ti.field(ti.i32, N)
+
+    @ti.func
+    def around(self, c0, j):
+        return self.f.around(c0, j, self.R)
 
     # ---- dispatch ----------------------------------------------------------------------------
 
@@ -305,26 +312,25 @@ class Behaviours:
         found = 0
         best = ti.Vector([NO_ID, NO_ID, NO_ID])
         best_d = ti.Vector([BIG, BIG, BIG])
-        for dy in ti.static(range(-self.R, self.R + 1)):
-            for dx in ti.static(range(-self.R, self.R + 1)):
-                c = f.neighbour_cell(c0, dx, dy)
-                if c >= 0:
-                    if obj == bc.OBJ_NONE or slot >= 0:
-                        for k in ti.static(range(N_MEM)):
-                            if obj == bc.OBJ_NONE or slot == k:
-                                sid = f.covers(c, k)
-                                if sid >= 0:
-                                    found = 1
-                                    d2 = self.anchor_dist2(a, sid)
-                                    if d2 < best_d[k]:
-                                        best_d[k] = d2
-                                        best[k] = sid
-                    if obj == bc.OBJ_NONE:
-                        if self.sense_anything(a, c):
-                            found = 1
-                    elif slot < 0:
-                        if self.sense_dynamic(a, obj, c):
-                            found = 1
+        for j in range(self.n_around):
+            c = self.around(c0, j)
+            if c >= 0:
+                if obj == bc.OBJ_NONE or slot >= 0:
+                    for k in ti.static(range(N_MEM)):
+                        if obj == bc.OBJ_NONE or slot == k:
+                            sid = f.covers(c, k)
+                            if sid >= 0:
+                                found = 1
+                                d2 = self.anchor_dist2(a, sid)
+                                if d2 < best_d[k]:
+                                    best_d[k] = d2
+                                    best[k] = sid
+                if obj == bc.OBJ_NONE:
+                    if self.sense_anything(a, c):
+                        found = 1
+                elif slot < 0:
+                    if self.sense_dynamic(a, obj, c):
+                        found = 1
         for k in ti.static(range(N_MEM)):
             if best[k] >= 0:
                 if s.agent_memory[a, k] != best[k]:
@@ -408,26 +414,25 @@ class Behaviours:
             best = NO_ID
             best_key = ti.u32(0)
             c0 = self.here(a)
-            for dy in ti.static(range(-self.R, self.R + 1)):
-                for dx in ti.static(range(-self.R, self.R + 1)):
-                    c = f.neighbour_cell(c0, dx, dy)
-                    if c >= 0:
-                        if f.cell_type_count[c, col] > 0:
-                            start, end = f.item_span(c)
-                            for k in range(start, end):
-                                it = f.cell_items[k]
-                                if (
-                                    s.item_type[it] == obj
-                                    and s.item_carrier[it] < 0
-                                    and s.item_weight_fx[it] < remaining
-                                    and not self.holds(a, it)
-                                ):
-                                    # A per-agent pseudo-random order over the items, so that
-                                    # agents at one pile mostly pick different ones.
-                                    key = rng.hash_suffix(base, s.local_item(it), 0)
-                                    if best < 0 or key < best_key or (key == best_key and it < best):
-                                        best = it
-                                        best_key = key
+            for j in range(self.n_around):
+                c = self.around(c0, j)
+                if c >= 0:
+                    if f.cell_type_count[c, col] > 0:
+                        start, end = f.item_span(c)
+                        for k in range(start, end):
+                            it = f.cell_items[k]
+                            if (
+                                s.item_type[it] == obj
+                                and s.item_carrier[it] < 0
+                                and s.item_weight_fx[it] < remaining
+                                and not self.holds(a, it)
+                            ):
+                                # A per-agent pseudo-random order over the items, so that
+                                # agents at one pile mostly pick different ones.
+                                key = rng.hash_suffix(base, s.local_item(it), 0)
+                                if best < 0 or key < best_key or (key == best_key and it < best):
+                                    best = it
+                                    best_key = key
             if best >= 0:
                 s.agent_carry[a, n] = best
                 s.agent_pending[a] |= 1 << n
@@ -493,30 +498,29 @@ class Behaviours:
             best_p = 0
             best_q = 0
             c0 = self.here(a)
-            for dy in ti.static(range(-self.R, self.R + 1)):
-                for dx in ti.static(range(-self.R, self.R + 1)):
-                    c = f.neighbour_cell(c0, dx, dy)
-                    if c >= 0:
-                        start, end = f.item_span(c)
-                        for k in range(start, end):
-                            it = f.cell_items[k]
-                            if (obj == bc.OBJ_NONE or s.item_type[it] == obj) and s.is_heavy(it):
-                                n_att = s.item_attached[it]
-                                # Rank (p, q, id), lowest first: objects still needing helpers
-                                # first, most attached first; then the least attached.
-                                p = 1
-                                q = n_att
-                                if n_att * s.capacity_fx < s.item_weight_fx[it]:
-                                    p = 0
-                                    q = -n_att
-                                if (
-                                    best < 0
-                                    or p < best_p
-                                    or (p == best_p and (q < best_q or (q == best_q and it < best)))
-                                ):
-                                    best = it
-                                    best_p = p
-                                    best_q = q
+            for j in range(self.n_around):
+                c = self.around(c0, j)
+                if c >= 0:
+                    start, end = f.item_span(c)
+                    for k in range(start, end):
+                        it = f.cell_items[k]
+                        if (obj == bc.OBJ_NONE or s.item_type[it] == obj) and s.is_heavy(it):
+                            n_att = s.item_attached[it]
+                            # Rank (p, q, id), lowest first: objects still needing helpers
+                            # first, most attached first; then the least attached.
+                            p = 1
+                            q = n_att
+                            if n_att * s.capacity_fx < s.item_weight_fx[it]:
+                                p = 0
+                                q = -n_att
+                            if (
+                                best < 0
+                                or p < best_p
+                                or (p == best_p and (q < best_q or (q == best_q and it < best)))
+                            ):
+                                best = it
+                                best_p = p
+                                best_q = q
             if best >= 0:
                 s.agent_attached[a] = best
                 ok = 1
@@ -538,12 +542,11 @@ class Behaviours:
         f = self.f
         c0 = self.here(a)
         found = 0
-        for dy in ti.static(range(-self.R, self.R + 1)):
-            for dx in ti.static(range(-self.R, self.R + 1)):
-                c = f.neighbour_cell(c0, dx, dy)
-                if c >= 0:
-                    if f.cell_cue[c] >= 0:
-                        found = 1
+        for j in range(self.n_around):
+            c = self.around(c0, j)
+            if c >= 0:
+                if f.cell_cue[c] >= 0:
+                    found = 1
         return found
 
     @ti.func
@@ -569,17 +572,16 @@ class Behaviours:
         c0 = self.here(a)
         best = -1
         best_d = BIG
-        for dy in ti.static(range(-self.R, self.R + 1)):
-            for dx in ti.static(range(-self.R, self.R + 1)):
-                c = f.neighbour_cell(c0, dx, dy)
-                if c >= 0:
-                    if f.cell_cue[c] >= 0:
-                        ddx = f.cell_cue_x[c] - s.agent_x[a]
-                        ddy = f.cell_cue_y[c] - s.agent_y[a]
-                        d2 = ddx * ddx + ddy * ddy
-                        if best < 0 or d2 < best_d:
-                            best = c
-                            best_d = d2
+        for j in range(self.n_around):
+            c = self.around(c0, j)
+            if c >= 0:
+                if f.cell_cue[c] >= 0:
+                    ddx = f.cell_cue_x[c] - s.agent_x[a]
+                    ddy = f.cell_cue_y[c] - s.agent_y[a]
+                    d2 = ddx * ddx + ddy * ddy
+                    if best < 0 or d2 < best_d:
+                        best = c
+                        best_d = d2
         ok = 0
         if best >= 0:
             self.remember(a, f.cell_cue[best])
@@ -603,17 +605,16 @@ class Behaviours:
         s, f = self.s, self.f
         c0 = self.here(a)
         best = NO_ID
-        for dy in ti.static(range(-self.R, self.R + 1)):
-            for dx in ti.static(range(-self.R, self.R + 1)):
-                c = f.neighbour_cell(c0, dx, dy)
-                if c >= 0:
-                    if f.cell_signal_count[c] > 0:
-                        start, end = f.agent_span(c)
-                        for k in range(start, end):
-                            b = f.cell_agents[k]
-                            if b != a and s.agent_signal[b] >= 0:
-                                if best < 0 or b < best:
-                                    best = b
+        for j in range(self.n_around):
+            c = self.around(c0, j)
+            if c >= 0:
+                if f.cell_signal_count[c] > 0:
+                    start, end = f.agent_span(c)
+                    for k in range(start, end):
+                        b = f.cell_agents[k]
+                        if b != a and s.agent_signal[b] >= 0:
+                            if best < 0 or b < best:
+                                best = b
         ok = 0
         if best >= 0:
             self.remember(a, s.agent_signal[best])

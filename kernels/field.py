@@ -170,6 +170,17 @@ class Field:
         return out
 
     @ti.func
+    def around(self, cell, j, r: ti.template()):
+        """The ``j``-th of the (2r+1)^2 cells within ``r`` of ``cell`` (row by row: dy outer,
+        dx inner), or -1 off the grid; ``r`` a compile-time integer. A run-time loop over ``j``
+        compiles once whatever ``r`` is, and with ``r`` 0 it is ``cell`` itself, no arithmetic."""
+        out = cell
+        if ti.static(r > 0):
+            span = 2 * r + 1
+            out = self.neighbour_cell_rt(cell, j % span - r, j // span - r)
+        return out
+
+    @ti.func
     def covers(self, cell, mem_slot):
         """Lowest id of a static object of memory slot ``mem_slot`` covering ``cell``, or -1."""
         return self.cover[cell % self.CPA, mem_slot]

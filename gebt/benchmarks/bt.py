@@ -27,6 +27,7 @@ import time
 
 import numpy as np
 
+from gebt.commands import add_agents_argument, agents_of
 from gebt.errors import GebtError
 
 HELP = "behaviour-tree interpreter: agent-ticks/s at 1e4-1e6 agents, and py_trees on the same trees"
@@ -60,8 +61,7 @@ def hash_status(seed, agent, ordinal, step):
 
 
 def add_arguments(parser):
-    parser.add_argument("--agents", type=int, nargs="+", default=[10_000, 100_000, 1_000_000],
-                        help="swarm sizes to measure (default: 1e4 1e5 1e6)")
+    add_agents_argument(parser, (10_000, 100_000, 1_000_000), "swarm sizes to measure (default: 1e4,1e5,1e6)")
     parser.add_argument("--ticks", type=int, default=10,
                         help="tick launches per timed run, at least (default 10; more for small swarms, "
                              "so that a run ticks >= 2e6 agents)")
@@ -135,7 +135,7 @@ def run(args):
     from gebt.tree import random_forest
     from kernels import bytecode as bc
 
-    sizes = sorted(set(args.agents))
+    sizes = sorted(set(agents_of(args)))
     if min(sizes) < 1 or args.ticks < 1 or args.runs < 1:
         raise GebtError("--agents, --ticks and --runs must be positive")
     ti = init_taichi(args.arch, args.threads or 0)

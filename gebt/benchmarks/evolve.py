@@ -9,12 +9,14 @@ figure is the median block. The host share is the genetic steps' fraction of the
 import statistics
 import time
 
+from gebt.commands import add_agents_argument, agents_of
+
 HELP = "agent-steps/s of the evolution phase (host genetic steps included) at 1e3, 1e5, 1e6 agents"
 SIZES = (1_000, 100_000, 1_000_000)
 
 
 def add_arguments(p):
-    p.add_argument("--agents", default=",".join(str(s) for s in SIZES), help="comma-separated swarm sizes")
+    add_agents_argument(p, SIZES, "swarm sizes (default 1e3,1e5,1e6)")
     p.add_argument("--blocks", type=int, default=3, help="timed blocks per size (median reported)")
     p.add_argument("--config", default=None, help="config file (default: the foraging task, paper preset)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
@@ -65,7 +67,7 @@ def run(args):
     from gebt.world import init_taichi
 
     init_taichi("cpu", 0)
-    sizes = [int(float(s)) for s in args.agents.split(",") if s.strip()]
+    sizes = agents_of(args)
     rows = [measure(n, args.blocks, args.config, args.set) for n in sizes]
     if args.json:
         print_json(rows)

@@ -10,14 +10,15 @@ the median over the repetitions of ``N * steps / seconds``.
 import statistics
 import time
 
+from gebt.commands import add_agents_argument, agents_of
+
 HELP = "world steps of the test phase: agent-steps/s at 1e3..1e6 agents (hand-coded trees, every kernel)"
 
 DEFAULT_SIZES = (1_000, 10_000, 100_000, 1_000_000)
 
 
 def add_arguments(parser):
-    parser.add_argument("--sizes", type=int, nargs="+", default=list(DEFAULT_SIZES), metavar="N",
-                        help="swarm sizes (agents in all arenas together; default 1e3 1e4 1e5 1e6)")
+    add_agents_argument(parser, DEFAULT_SIZES, "swarm sizes (agents in all arenas together; default 1e3,1e4,1e5,1e6)")
     parser.add_argument("--task", choices=("foraging", "transport", "maintenance"), default="foraging")
     parser.add_argument("--steps", type=int, default=100, help="timed steps per repetition (default 100)")
     parser.add_argument("--warmup", type=int, default=20, help="untimed steps before timing (default 20)")
@@ -60,7 +61,7 @@ def measure(task="foraging", sizes=DEFAULT_SIZES, steps=100, warmup=20, repeats=
 def run(args):
     from gebt.commands import print_json
 
-    rows = measure(args.task, args.sizes, args.steps, args.warmup, args.repeats, args.threads)
+    rows = measure(args.task, agents_of(args), args.steps, args.warmup, args.repeats, args.threads)
     if args.json:
         print_json(rows)
         return 0

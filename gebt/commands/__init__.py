@@ -18,6 +18,31 @@ def add_threads_argument(parser):
     parser.add_argument("--threads", type=int, metavar="K", help="CPU threads (default: threads)")
 
 
+def agent_counts(text):
+    """``--agents`` values: swarm sizes separated by commas or spaces, in any number notation
+    (``1e3,1e4`` or ``1000 10000``); an argparse ``type``."""
+    import argparse
+
+    try:
+        sizes = [int(float(s)) for s in text.replace(",", " ").split()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a list of numbers: {text!r}") from None
+    if not sizes or min(sizes) < 1:
+        raise argparse.ArgumentTypeError(f"expected swarm sizes of at least 1, got {text!r}")
+    return sizes
+
+
+def add_agents_argument(parser, default, help):
+    """``--agents 1e3,1e4 ...`` (one or several words), the same on every command that sizes swarms."""
+    parser.add_argument("--agents", type=agent_counts, nargs="+", default=[list(default)], metavar="N[,N...]",
+                        help=help)
+
+
+def agents_of(args):
+    """The swarm sizes given to :func:`add_agents_argument`, flattened."""
+    return [n for group in args.agents for n in group]
+
+
 def print_json(obj):
     """One JSON object on one line of stdout (what every ``--json`` prints)."""
     json.dump(obj, sys.stdout)

@@ -1,7 +1,7 @@
 """``gebt scale CONFIG --agents 1e3,1e4,...``: cost against swarm size, both phases."""
 
 
-from gebt.commands import add_set_argument, add_threads_argument, print_json
+from gebt.commands import add_agents_argument, add_set_argument, add_threads_argument, agents_of, print_json
 
 NAME = "scale"
 HELP = "measure how steps/s, memory and compile time grow with the swarm (arenas or one large world)"
@@ -9,7 +9,7 @@ HELP = "measure how steps/s, memory and compile time grow with the swarm (arenas
 
 def add_arguments(parser):
     parser.add_argument("config", metavar="CONFIG", help="YAML config file")
-    parser.add_argument("--agents", default="1e3,1e4,1e5,1e6", help="comma-separated sizes (default 1e3,1e4,1e5,1e6)")
+    add_agents_argument(parser, (1_000, 10_000, 100_000, 1_000_000), "swarm sizes (default 1e3,1e4,1e5,1e6)")
     parser.add_argument("--mode", choices=("arenas", "world"), default="arenas",
                         help="grow by independent arenas or as one large world of tiles")
     parser.add_argument("--phase", choices=("both", "evolve", "test"), default="both")
@@ -21,16 +21,10 @@ def add_arguments(parser):
 
 def run(args):
     from gebt.config import load_config
-    from gebt.errors import GebtError
     from gebt.scaling import fitted_slope, plot, scale
 
     load_config(args.config, args.set)
-    try:
-        sizes = [int(float(s)) for s in args.agents.split(",") if s.strip()]
-    except ValueError:
-        raise GebtError(f"--agents: not a list of numbers: {args.agents!r}") from None
-    if not sizes or min(sizes) < 1:
-        raise GebtError("--agents needs positive sizes")
+    sizes = agents_of(args)
     phases = ("evolve", "test") if args.phase == "both" else (args.phase,)
 
     def show(r):

@@ -11,7 +11,7 @@ import hashlib
 import multiprocessing
 import time
 
-from gebt.commands import print_json
+from gebt.commands import add_agents_argument, agents_of, print_json
 
 NAME = "selfcheck"
 HELP = "check a Taichi backend against the CPU (same seed, integer state) and measure its throughput"
@@ -23,7 +23,7 @@ INT_FIELDS = ("agent_ncarry", "agent_carry", "agent_carried_fx", "agent_attached
 def add_arguments(parser):
     parser.add_argument("--arch", choices=("cuda", "vulkan", "cpu"), default="cuda")
     parser.add_argument("--steps", type=int, default=300, metavar="N", help="steps compared (default 300)")
-    parser.add_argument("--agents", default="1e6,1e7", help="throughput sizes (default 1e6,1e7)")
+    add_agents_argument(parser, (1_000_000, 10_000_000), "throughput sizes (default 1e6,1e7)")
     parser.add_argument("--json", action="store_true")
 
 
@@ -105,7 +105,7 @@ def run(args):
     reference = _spawn(_state, "cpu", 1, args.steps, arenas)
     other = _spawn(_state, args.arch, 0, args.steps, arenas)
     same = reference == other
-    sizes = [int(float(x)) for x in args.agents.split(",") if x.strip()]
+    sizes = agents_of(args)
     speed = [_spawn(_throughput, args.arch, n) for n in sizes]
     result = {"arch": args.arch, "steps": args.steps, "agents_compared": arenas * 100, "identical": same,
               "mismatched": sorted(k for k in reference if reference[k] != other.get(k)), "throughput": speed,
