@@ -1,0 +1,190 @@
+"""Mutation testing of the evolution layer and the reported statistics (docs/TESTING.md).
+
+    python tests/mutation/run.py [--modules breed,kernels.geese,...] [--workers 2]
+                                 [--out results/mutation] [--count-only]
+
+For each module it copies the working tree (tracked and untracked, not ignored files) into a
+scratch folder, so the checkout is never mutated, and runs cosmic-ray there: ``init``, the
+operator and ``# pragma: no mutate`` filters, ``exec`` with the module's own test files
+(``pytest -x``: the first failing test kills a mutant). Sessions of different modules run side
+by side (``--workers``). Results: ``OUT/<module>.json`` (counts and every surviving mutant with
+its diff) and ``OUT/summary.md``.
+
+The mutation operators are cosmic-ray's, cut down to one replacement per operator, as mutmut
+makes them (``+`` -> ``-``, ``<`` -> ``<=``, ``and`` -> ``or``, numbers +-1, ...): the other
+replacements of an operator are killed by the same tests and only multiply the run time.
+Decorator removal is left out: removing ``@ti.kernel`` or ``@dataclass`` fails at import and
+would only inflate the score.
+"""
+
+import argparse
+import concurrent.futures
+import json
+import os
+import pathlib
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+# module -> (file, the tests that exercise it, fastest and most telling first)
+MODULES = {
+    "breed": ("gebt/breed.py", ["tests/test_genetic_step.py", "tests/test_breed.py", "tests/test_golden.py"]),
+    "geese": ("gebt/geese.py", ["tests/test_geese.py", "tests/test_breed.py", "tests/test_store.py",
+                                "tests/test_golden.py"]),
+    "kernels.geese": ("kernels/geese.py", ["tests/test_geese.py", "tests/test_radius.py", "tests/test_golden.py"]),
+    "fitness": ("kernels/fitness.py", ["tests/test_resolve.py", "tests/test_geese.py", "tests/test_behaviours.py",
+                                       "tests/test_tasks.py", "tests/test_golden.py"]),
+    "resolve": ("kernels/resolve.py", ["tests/test_resolve.py", "tests/test_behaviours.py", "tests/test_invariants.py",
+                                       "tests/test_tasks.py", "tests/test_determinism.py", "tests/test_golden.py"]),
+    "stats": ("analysis/stats.py", ["tests/test_stats.py", "tests/test_tables.py"]),
+    "tables": ("analysis/tables.py", ["tests/test_tables.py"]),
+}
+
+KEEP = [
+    *(f"ReplaceBinaryOperator_{p}" for p in ("Add_Sub", "Sub_Add", "Mul_Div", "Div_Mul", "FloorDiv_Div", "Mod_Div",
+                                               "Pow_Mul", "LShift_RShift", "RShift_LShift", "BitAnd_BitOr",
+                                               "BitOr_BitAnd", "BitXor_BitAnd")),
+    *(f"ReplaceComparisonOperator_{p}" for p in ("Lt_LtE", "LtE_Lt", "Gt_GtE", "GtE_Gt", "Eq_NotEq", "NotEq_Eq",
+                                                   "Is_IsNot", "IsNot_Is")),
+    *(f"ReplaceUnaryOperator_{p}" for p in ("USub_UAdd", "Delete_USub", "Delete_Not", "Delete_Invert")),
+    "NumberReplacer", "ReplaceTrueWithFalse", "ReplaceFalseWithTrue", "ReplaceAndWithOr", "ReplaceOrWithAnd",
+    "ReplaceBreakWithContinue", "ReplaceContinueWithBreak", "ZeroIterationForLoop", "AddNot", "ExceptionReplacer",
+]
+EXCLUDE = "^(?!core/(?:" + "|".join(KEEP) + ")$)"
+
+CONFIG = """[cosmic-ray]
+module-path = "{module}"
+timeout = {timeout}
+excluded-modules = []
+test-command = "{python} -m pytest -x -q -p no:cacheprovider -p no:randomly {tests}"
+
+[cosmic-ray.distributor]
+name = "local"
+
+[cosmic-ray.filters.operators-filter]
+exclude-operators = ['{exclude}']
+"""
+
+
+def copy_tree(dest):
+    """The working tree's files (tracked and untracked, not ignored) into ``dest``."""
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT, check=True,
+                           capture_output=True).stdout.decode().split("\0")
+    for f in filter(None, files):
+        src = ROOT / f
+        if src.is_file():
+            (dest / f).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / f)
+    rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout
+    dirty = subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True).stdout
+    return rev.strip() + ("+changes" if dirty.strip() else "")
+
+
+def snapshot_revision(snapshot):
+    return (snapshot / ".revision").read_text().strip()
+
+
+def _bin(name):
+    return str(pathlib.Path(sys.executable).with_name(name))
+
+
+def run_module(name, out, snapshot, count_only=False, timeout=None):
+    module, tests = MODULES[name]
+    work = out / "work" / name
+    if work.exists():
+        shutil.rmtree(work)
+    repo = work / "repo"
+    shutil.copytree(snapshot, repo)
+    env = dict(os.environ, PYTHONPATH=str(repo), TI_SKIP_VERSION_CHECK="ON",
+               TI_OFFLINE_CACHE_FILE_PATH=str(work / "ticache"))
+    t0 = time.time()
+    base = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests], cwd=repo,
+                          env=env, capture_output=True, text=True)
+    if base.returncode != 0:
+        raise SystemExit(f"{name}: the tests fail before any mutation:\n{base.stdout[-3000:]}")
+    baseline = time.time() - t0
+    cfg = work / "cosmic-ray.toml"
+    cfg.write_text(CONFIG.format(module=module, timeout=timeout or max(120.0, 4 * baseline), python=sys.executable,
+                                 tests=" ".join(tests), exclude=EXCLUDE))
+    db = work / "session.sqlite"
+
+    def cr(*args, tool="cosmic-ray"):
+        subprocess.run([_bin(tool), *map(str, args)], cwd=repo, env=env, check=True, capture_output=True)
+
+    cr("init", cfg, db)
+    cr(db, cfg, tool="cr-filter-operators")
+    cr(db, tool="cr-filter-pragma")
+    dump = lambda: [json.loads(line) for line in subprocess.run(  # noqa: E731
+        [_bin("cosmic-ray"), "dump", str(db)], cwd=repo, capture_output=True, text=True, check=True).stdout.splitlines()]
+    pending = sum(1 for item, res in dump() if res is None)
+    if count_only:
+        return {"module": module, "mutants": pending, "baseline_s": round(baseline, 1)}
+    cr("exec", cfg, db)
+    rows = dump()
+    outcome = {}
+    survivors = []
+    for item, res in rows:
+        if res is None or res.get("worker_outcome") == "skipped":
+            continue
+        key = res.get("test_outcome") or res.get("worker_outcome")
+        if res.get("worker_outcome") == "timeout":
+            key = "timeout"
+        outcome[key] = outcome.get(key, 0) + 1
+        if res.get("test_outcome") == "survived":
+            m = item["mutations"][0]
+            survivors.append({"operator": m["operator_name"], "occurrence": m["occurrence"],
+                              "line": m["start_pos"][0], "diff": res.get("diff", "")})
+    total = sum(outcome.values())
+    killed = total - outcome.get("survived", 0)
+    result = {"module": module, "revision": snapshot_revision(snapshot), "tests": tests, "mutants": total, "killed": killed, "outcomes": outcome,
+              "score": killed / total if total else None, "seconds": round(time.time() - t0),
+              "survivors": sorted(survivors, key=lambda s: s["line"])}
+    (out / f"{name}.json").write_text(json.dumps(result, indent=1))
+    return result
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--modules", default=",".join(MODULES))
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default=str(ROOT / "results" / "mutation"))
+    ap.add_argument("--timeout", type=float, help="seconds a mutant's tests may take (default 4x the baseline)")
+    ap.add_argument("--count-only", action="store_true", help="count the mutants, run nothing")
+    args = ap.parse_args(argv)
+    names = [m for m in args.modules.split(",") if m]
+    unknown = [m for m in names if m not in MODULES]
+    if unknown:
+        ap.error(f"unknown module(s) {unknown}; expected some of {list(MODULES)}")
+    out = pathlib.Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    # One snapshot of the tree for every module, taken now: later edits do not leak in.
+    snapshot = out / "snapshot"
+    if snapshot.exists():
+        shutil.rmtree(snapshot)
+    snapshot.mkdir()
+    revision = copy_tree(snapshot)
+    (snapshot / ".revision").write_text(revision)
+    print(f"snapshot of {revision}", flush=True)
+    with concurrent.futures.ThreadPoolExecutor(args.workers) as pool:
+        futures = {pool.submit(run_module, n, out, snapshot, args.count_only, args.timeout): n for n in names}
+        results = {}
+        for f in concurrent.futures.as_completed(futures):
+            results[futures[f]] = r = f.result()
+            print(json.dumps({k: v for k, v in r.items() if k != "survivors"}), flush=True)
+    if not args.count_only:
+        lines = ["| module | mutants | killed | survived | score | time |", "|---|---|---|---|---|---|"]
+        for n in names:
+            r = results[n]
+            lines.append(f"| `{r['module']}` | {r['mutants']} | {r['killed']} | {r['outcomes'].get('survived', 0)} | "
+                         f"{100 * r['score']:.1f} % | {r['seconds'] // 60} min |")
+        (out / "summary.md").write_text("\n".join(lines) + "\n")
+        print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
