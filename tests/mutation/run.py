@@ -3,8 +3,8 @@
     python tests/mutation/run.py [--modules breed,kernels.geese,...] [--workers 2]
                                  [--out results/mutation] [--count-only]
 
-For each module it copies the working tree (tracked and untracked, not ignored files) into a
-scratch folder, so the checkout is never mutated, and runs cosmic-ray there: ``init``, the
+For each module it copies the committed tree (``--revision``, default HEAD) into a scratch
+folder, so the checkout is never mutated, and runs cosmic-ray there: ``init``, the
 operator and ``# pragma: no mutate`` filters, ``exec`` with the module's own test files
 (``pytest -x``: the first failing test kills a mutant). Sessions of different modules run side
 by side (``--workers``). Results: ``OUT/<module>.json`` (counts and every surviving mutant with
@@ -22,7 +22,6 @@ import concurrent.futures
 import json
 import os
 import pathlib
-import re
 import shutil
 import subprocess
 import sys
@@ -31,15 +30,19 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 # module -> (file, the tests that exercise it, fastest and most telling first)
+GOLDEN = "tests/test_golden.py::test_golden_case_is_byte_identical"
+# module -> (file, the tests that exercise it, fastest and most telling first; one or two cases
+# of the golden set catch any other change of results at a fraction of its time)
 MODULES = {
-    "breed": ("gebt/breed.py", ["tests/test_genetic_step.py", "tests/test_breed.py", "tests/test_golden.py"]),
+    "breed": ("gebt/breed.py", ["tests/test_genetic_step.py", "tests/test_breed.py", f"{GOLDEN}[maintenance-paper]"]),
     "geese": ("gebt/geese.py", ["tests/test_geese.py", "tests/test_breed.py", "tests/test_store.py",
-                                "tests/test_golden.py"]),
-    "kernels.geese": ("kernels/geese.py", ["tests/test_geese.py", "tests/test_radius.py", "tests/test_golden.py"]),
+                                f"{GOLDEN}[maintenance-paper]", f"{GOLDEN}[foraging-geese2019]"]),
+    "kernels.geese": ("kernels/geese.py", ["tests/test_geese.py", "tests/test_radius.py",
+                                           f"{GOLDEN}[maintenance-geese2019]"]),
     "fitness": ("kernels/fitness.py", ["tests/test_resolve.py", "tests/test_geese.py", "tests/test_behaviours.py",
-                                       "tests/test_tasks.py", "tests/test_golden.py"]),
+                                       "tests/test_tasks.py", f"{GOLDEN}[foraging-paper]"]),
     "resolve": ("kernels/resolve.py", ["tests/test_resolve.py", "tests/test_behaviours.py", "tests/test_invariants.py",
-                                       "tests/test_tasks.py", "tests/test_determinism.py", "tests/test_golden.py"]),
+                                       "tests/test_tasks.py", f"{GOLDEN}[maintenance-paper]", "tests/test_determinism.py"]),
     "stats": ("analysis/stats.py", ["tests/test_stats.py", "tests/test_tables.py"]),
     "tables": ("analysis/tables.py", ["tests/test_tables.py"]),
 }
@@ -70,18 +73,13 @@ exclude-operators = ['{exclude}']
 """
 
 
-def copy_tree(dest):
-    """The working tree's files (tracked and untracked, not ignored) into ``dest``."""
-    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT, check=True,
-                           capture_output=True).stdout.decode().split("\0")
-    for f in filter(None, files):
-        src = ROOT / f
-        if src.is_file():
-            (dest / f).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dest / f)
-    rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout
-    dirty = subprocess.run(["git", "status", "--porcelain"], cwd=ROOT, capture_output=True, text=True).stdout
-    return rev.strip() + ("+changes" if dirty.strip() else "")
+def copy_tree(dest, revision="HEAD"):
+    """The committed tree of ``revision`` into ``dest`` (work in progress stays out); returns
+    the commit's short hash."""
+    archive = subprocess.run(["git", "archive", revision], cwd=ROOT, check=True, capture_output=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(dest)], input=archive, check=True)
+    return subprocess.run(["git", "rev-parse", "--short", revision], cwd=ROOT, check=True, capture_output=True,
+                          text=True).stdout.strip()
 
 
 def snapshot_revision(snapshot):
@@ -154,6 +152,7 @@ def main(argv=None):
     ap.add_argument("--out", default=str(ROOT / "results" / "mutation"))
     ap.add_argument("--timeout", type=float, help="seconds a mutant's tests may take (default 4x the baseline)")
     ap.add_argument("--count-only", action="store_true", help="count the mutants, run nothing")
+    ap.add_argument("--revision", default="HEAD", help="the commit whose code is mutated (default HEAD)")
     args = ap.parse_args(argv)
     names = [m for m in args.modules.split(",") if m]
     unknown = [m for m in names if m not in MODULES]
@@ -166,7 +165,7 @@ def main(argv=None):
     if snapshot.exists():
         shutil.rmtree(snapshot)
     snapshot.mkdir()
-    revision = copy_tree(snapshot)
+    revision = copy_tree(snapshot, args.revision)
     (snapshot / ".revision").write_text(revision)
     print(f"snapshot of {revision}", flush=True)
     with concurrent.futures.ThreadPoolExecutor(args.workers) as pool:
