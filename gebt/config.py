@@ -32,7 +32,7 @@ import yaml
 from gebt.errors import GebtError, read_text
 from gebt.tasks import GRAMMAR_2019, TASK_DEFAULTS, TASKS
 
-PRESETS = ("paper", "geese2019")
+PRESETS = ("paper", "geese2019", "geese2019-exact")
 ARCHS = ("cpu", "cuda", "vulkan")
 STARTS = ("hub", "uniform")
 ITEM_TYPES = ("food", "debris")
@@ -343,6 +343,7 @@ class ItemGroup:
     weight: tuple = _f((5.0, 5.0), WeightRange(), "weight; [min, max] draws one value per run (integers when both are)")
     placement: str = _f("site", Choice(PLACEMENTS), "site: at the tile's sites (round robin); hub: around the hubs; uniform: anywhere")
     spread: float = _f(0.0, Float(0), "standard deviation of a normal(0, spread) offset per item and axis")
+    site: typing.Optional[int] = _f(None, Optional(Int(0)), "placement site: every item at this site (its index in world.sites); null = round robin")
 
 
 @dataclass(frozen=True)
@@ -421,9 +422,31 @@ class SamplingConfig:
 
 
 @dataclass(frozen=True)
+class CompatConfig:
+    """Where the authors' 2019 code differs from the clean semantics (COMPAT2019.md 1-9), one
+    switch each, all off by default (docs/WORLD.md says what each reproduces, file and line)."""
+
+    truncate_positions: bool = _f(False, Bool(), "1: positions truncated toward zero after every move (agents and items)")
+    always_true_conditions: bool = _f(False, Bool(), "2: a bare NeighbourObjects always succeeds; IsDropable Hub/Obstacles succeed wherever the object is remembered")
+    adoption_2019: bool = _f(False, Bool(), "3: stored genomes ranked by their senders' agent fitness, children and stall genomes by diversity x 25, all together")
+    exchange_2019: bool = _f(False, Bool(), "4: every step every cellmate, self included, stored again (duplicates kept, unbounded); fitness read at breeding; the 2019 triggers")
+    sample_food_stamps: bool = _f(False, Bool(), "5: sampling also ranks the phenotypes stamped on items by the last agent that picked them up or dropped them")
+    task_credit_state: bool = _f(False, Bool(), "6: O is the weight of items lying in their goal last touched by the agent with its current phenotype")
+    pickup_needs_sense: bool = _f(False, Bool(), "7: a pick-up needs a NeighbourObjects of that item (or bare) earlier in the tick, with no other NeighbourObjects after it")
+    details_2019: bool = _f(False, Bool(), "8: E counts visited cells minus one, mutation within the used codons, no length cap on initial genomes")
+    handcoded_world_2019: bool = _f(False, Bool(), "9: the hand-coded baseline is tested in the 2019 hand-coded script's world (foraging: four sites, food at the first)")
+
+    def any(self):
+        return any(dataclasses.astuple(self))
+
+
+COMPAT_SWITCHES = tuple(f.name for f in dataclasses.fields(CompatConfig))
+
+
+@dataclass(frozen=True)
 class Config:
     task: str = _f("foraging", Choice(TASKS), "the swarm task; selects the task's world defaults")
-    preset: str = _f("paper", Choice(PRESETS), "paper (Table 1) or geese2019 (the authors' 2019 code); explicit keys override it")
+    preset: str = _f("paper", Choice(PRESETS), "paper (Table 1), geese2019 (the 2019 code's parameters and triggers) or geese2019-exact (also every compat switch and the 2019 script's setup); explicit keys override it")
     seed: int = _f(0, Int(0, 2**31 - 1), "master seed; every random draw derives from it")
     threads: int = _f(0, Int(0), "CPU threads for Taichi (cpu_max_num_threads); 0 = all cores")
     arch: str = _f("cpu", Choice(ARCHS), "Taichi backend")
@@ -437,6 +460,7 @@ class Config:
     ge: GEConfig = field(default_factory=GEConfig, metadata=_meta(None, "grammatical evolution"))
     fitness: FitnessConfig = field(default_factory=FitnessConfig, metadata=_meta(None, "agent fitness"))
     sampling: SamplingConfig = field(default_factory=SamplingConfig, metadata=_meta(None, "behaviour sampling"))
+    compat: CompatConfig = field(default_factory=CompatConfig, metadata=_meta(None, "the 2019 code's semantics, switch by switch"))
     sweep: dict = _f({}, Sweep(), "batch sweeps: dotted key -> list of values (full cartesian product), or a list of groups {name, title, set, vary} (the union of their products)")
 
     def test_agents(self):
@@ -461,6 +485,7 @@ SECTIONS = {
     "ge": GEConfig,
     "fitness": FitnessConfig,
     "sampling": SamplingConfig,
+    "compat": CompatConfig,
 }
 
 
@@ -485,6 +510,14 @@ def preset_defaults(preset, task):
         }
         if task == "foraging":
             out["evolution"] = {"agents": 50}
+        return out
+    if preset == "geese2019-exact":
+        # geese2019, every compat switch, and the 2019 scripts' test: one 5000-step run of 100
+        # agents per evolution (sf/experiment.py test_loop). The 2019 GE parameters
+        # (parameters/swarm_sf.txt) are geese2019's already.
+        out = preset_defaults("geese2019", task)
+        out["compat"] = {name: True for name in COMPAT_SWITCHES}
+        out["test"] = {"runs": 1, "agents": 100}
         return out
     raise GebtError(f"unknown preset {preset!r}")
 
@@ -679,6 +712,8 @@ def _cross_checks(cfg, source):
     for i, g in enumerate(w.items):
         if g.placement == "site" and not w.sites:
             raise GebtError(f"{source}: world.items[{i}].placement is 'site' but world.sites is empty")
+        if g.site is not None and g.site >= len(w.sites):
+            raise GebtError(f"{source}: world.items[{i}].site {g.site}: there are only {len(w.sites)} sites")
     cells = math.ceil(w.size[0] * w.tiles[0] / w.cell_size) * math.ceil(w.size[1] * w.tiles[1] / w.cell_size)
     if cells > 2**31 // 4:
         raise GebtError(f"{source}: world has {cells} cells, too many (reduce world.size or world.tiles)")

@@ -31,6 +31,8 @@ import time
 import numpy as np
 
 from gebt.breed import BreedParams, breed
+from gebt.breed2019 import behaviour_counts, breed_2019, diversity25, names_2019
+from gebt.errors import GebtError
 from gebt.derivation import forest_from_batch
 from gebt.grammar import load_grammar
 from gebt.mapper import BatchResult, Mapper
@@ -97,7 +99,11 @@ class Evolution:
         self.mapper = _TimedMapper(Mapper(self.grammar, ge.max_depth, ge.max_wraps), self.clock)
         # Children are almost never seen before (a few % of hits): no cache for them.
         self.child_mapper = _TimedMapper(Mapper(self.grammar, ge.max_depth, ge.max_wraps, cache_size=0), self.clock)
-        self.params = BreedParams.from_config(cfg)
+        self.compat = cfg.compat
+        self.names_2019 = names_2019(ge.grammar, self.grammar) if cfg.compat.adoption_2019 else None
+        # details_2019: PonyGE2's default mutation within the used codons (2019 code).
+        self.params = BreedParams.from_config(
+            cfg, mutation_within_used=ge.mutation_within_used or cfg.compat.details_2019)
         self.rng = np.random.default_rng([self.seed, 0x6E55E])
         K = int(arenas or cfg.arenas)
         per_tile = cfg.evolution_agents()
@@ -111,8 +117,13 @@ class Evolution:
         self.n_agents = self.world.n_agents
         self.trigger = ge.trigger if ge.trigger is not None else max(1, self.agents_per_arena // 10)
         self.rule_2019 = ge.trigger_rule == "geese2019"
+        # exchange_2019: an entry per distinct (sender, genome); the agents of an arena and the
+        # genomes they switch to in one generation fit (a pair beyond is counted, not kept).
+        self.storage_slots = self.agents_per_arena + 16 if cfg.compat.exchange_2019 else 0
+        if cfg.compat.exchange_2019 and not self.rule_2019:
+            raise GebtError("compat.exchange_2019 needs ge.trigger_rule: geese2019 (the 2019 triggers)")
         self.geese = Geese(self.world.state, self.world.field, self.world.fitness, repo_size=self.trigger,
-                           exchange_range=cfg.world.exchange_range)
+                           exchange_range=cfg.world.exchange_range, storage_slots=self.storage_slots)
         f = cfg.fitness
         self.geese.configure(f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, self.trigger,
                              self.seed, rule_2019=self.rule_2019, stall_steps=ge.stall_steps,
@@ -122,8 +133,10 @@ class Evolution:
         # reclaims unreferenced genomes and the pool grows only if that is not enough.
         # int16 codons halve the pool; codon values above 32767 need int32.
         dtype = np.int16 if ge.codon_max <= np.iinfo(np.int16).max else np.int32
-        self.pool = GenomePool(max(1024, self.n_agents + self.n_agents // 4), max_length=ge.max_genome_length,
-                               codon_dtype=dtype)
+        # details_2019 draws initial genomes with no length cap: room for them (at depth 10 the
+        # shipped grammars never exceed 45 codons, so it is the cap itself that goes).
+        width = max(ge.max_genome_length, 64) if cfg.compat.details_2019 else ge.max_genome_length
+        self.pool = GenomePool(max(1024, self.n_agents + self.n_agents // 4), max_length=width, codon_dtype=dtype)
         self.genetic_steps = 0
         self.history = []
         self.host_seconds = 0.0
@@ -134,13 +147,13 @@ class Evolution:
 
     def _random_genomes(self, n):
         ge = self.cfg.ge
-        return uniform_tree(self.rng, self.grammar, n, max_depth=ge.max_depth, codon_max=ge.codon_max,
-                            max_length=ge.max_genome_length)
+        cap = self.pool.max_length if self.compat.details_2019 else ge.max_genome_length
+        return uniform_tree(self.rng, self.grammar, n, max_depth=ge.max_depth, codon_max=ge.codon_max, max_length=cap)
 
     def _seed_population(self):
         codons, lengths, _ = self._random_genomes(self.n_agents)
         ids, forest = self._store_genomes(codons, lengths)
-        self._upload(np.arange(self.n_agents), forest)
+        self._upload(np.arange(self.n_agents), forest, ids)
         self.geese.start(ids.astype(np.int32), self.world.step_index)
 
     def _store_genomes(self, codons, lengths, mapped=None):
@@ -159,7 +172,8 @@ class Evolution:
         return ids, forest
 
     def _live_ids(self):
-        out = np.empty(self.n_agents * (self.trigger + 1), np.int32)
+        per_agent = 1 + max(self.trigger, self.storage_slots)
+        out = np.empty(self.n_agents * per_agent + self.world.n_items, np.int32)
         n = self.geese.live_ids(out)
         return np.unique(out[:n])
 
@@ -171,13 +185,17 @@ class Evolution:
             forest, _ = forest_from_batch(mapped)
         return forest
 
-    def _upload(self, agents, forest):
+    def _upload(self, agents, forest, genome_ids):
         from gebt.compiler import compile_forest
 
         with self.clock("compiling"):
             programs = compile_forest(forest)
         with self.clock("uploading"):
             self.store.set_programs(agents, programs)
+            if self.world.state.STAMPS:  # what the agents' stamps on items will name
+                ids = np.asarray(genome_ids, np.int64)
+                self.world.state.set_tags(np.ascontiguousarray(agents, np.int32), ids.astype(np.int32),
+                                          self.pool.pheno[ids].astype(np.uint64), len(ids))
 
     # -- stepping ----------------------------------------------------------------------------
 
@@ -213,28 +231,26 @@ class Evolution:
             g.flagged_list(ids, kind, n)
             order = np.argsort(ids, kind="stable")
             ids, kind = ids[order], kind[order]
-            R = self.trigger
-            cand_id = np.empty((n, R + 1), np.int32)
-            cand_fit = np.empty((n, R + 1), np.float32)
-            cand_n = np.empty(n, np.int32)
-            g.gather(ids, n, cand_id, cand_fit, cand_n)
-            cols = np.arange(R + 1)[None, :]
-            valid = (cols < cand_n[:, None]) | (cols == R)
+            cand_id, fitness, count, valid = self._gather(ids)
             codons, lengths, used, mask = self.pool.get(np.where(valid, cand_id, 0))
-            fitness = cand_fit.astype(np.float64)
             stalled = np.flatnonzero(kind == 2)
             if self.rule_2019 and stalled.size:
-                codons, lengths, used, mask, fitness, valid = self._add_random(stalled, codons, lengths, used, mask,
-                                                                             fitness, valid)
+                codons, lengths, used, mask, fitness, count, valid = self._add_random(
+                    stalled, codons, lengths, used, mask, fitness, count, valid)
         mapping_before = clock.seconds["mapping"]
         t0 = time.perf_counter()
-        res = breed(self.rng, codons, lengths, used, fitness, valid, mask, self.child_mapper, self.params)
+        if self.compat.adoption_2019:
+            res = breed_2019(self.rng, codons, lengths, used, fitness, count, valid, self.child_mapper, self.params,
+                             self.names_2019)
+        else:
+            res = breed(self.rng, codons, lengths, used, fitness, valid, mask, self.child_mapper, self.params)
         clock.seconds["ge_operators"] += time.perf_counter() - t0 - (clock.seconds["mapping"] - mapping_before)
         rows = np.arange(n)
+        stored = cand_id.shape[1]  # candidate columns from the pool; those beyond are stall genomes
         pick = np.clip(res.candidate, 0, codons.shape[1] - 1)
-        adopted = np.where(res.from_child, -1, cand_id[rows, np.minimum(pick, R)]).astype(np.int64)
+        adopted = np.where(res.from_child, -1, cand_id[rows, np.minimum(pick, stored - 1)]).astype(np.int64)
         # New genomes: the children adopted, and a stalled agent's random genome if it won.
-        fresh = res.from_child | (res.candidate > R)
+        fresh = res.from_child | (res.candidate >= stored)
         forests, order = [], []
         if fresh.any():
             child_rows = np.flatnonzero(res.from_child)
@@ -257,17 +273,51 @@ class Evolution:
         from gebt.tree import Forest
 
         forest = Forest.concat(forests).take(np.argsort(np.concatenate(order), kind="stable"))
-        self._upload(ids, forest)
+        self._upload(ids, forest, adopted)
         with clock("exchange_bookkeeping"):
             g.adopt(ids, adopted.astype(np.int32), n, step)
             self.world.fitness.reset(ids)
         self.genetic_steps += n
 
-    def _add_random(self, rows, codons, lengths, used, mask, fitness, valid):
+    def _gather(self, ids):
+        """The breeding agents' candidates: (genome ids, fitness, multiplicity, filled) [n, M].
+
+        Repository (SPEC section 5): the received genomes, then the agent's own genome in the
+        last column, each once. 2019 storage (exchange_2019): the distinct (sender, genome)
+        entries, ordered as the 2019 storage lists them (first stored first; one step's
+        newcomers by sender id), with their counts; the own genome only if it was stored."""
+        g, n = self.geese, len(ids)
+        if self.storage_slots:
+            S = self.storage_slots
+            cid, cfit = np.empty((n, S), np.int32), np.empty((n, S), np.float32)
+            cnt, first, sender = (np.empty((n, S), np.int32) for _ in range(3))
+            cn = np.empty(n, np.int32)
+            g.gather_2019(ids, n, cid, cfit, cnt, first, sender, cn)
+            valid = np.arange(S)[None, :] < cn[:, None]
+            big = np.iinfo(np.int32).max
+            order = np.lexsort((sender, np.where(valid, first, big)), axis=1)
+            take = lambda a: np.take_along_axis(a, order, axis=1)  # noqa: E731
+            return take(cid), take(cfit).astype(np.float64), take(cnt), take(valid)
+        R = self.trigger
+        cand_id = np.empty((n, R + 1), np.int32)
+        cand_fit = np.empty((n, R + 1), np.float32)
+        cand_n = np.empty(n, np.int32)
+        g.gather(ids, n, cand_id, cand_fit, cand_n)
+        cols = np.arange(R + 1)[None, :]
+        valid = (cols < cand_n[:, None]) | (cols == R)
+        return cand_id, cand_fit.astype(np.float64), valid.astype(np.int32), valid
+
+    def _add_random(self, rows, codons, lengths, used, mask, fitness, count, valid):
+        """A stalled agent's ``stall_genomes`` random genomes as extra candidates (2019: scored
+        by their diversity x 25 under adoption_2019, sf/agent.py step; else fitness 0)."""
         s = self.cfg.ge.stall_genomes
         n, m, w = codons.shape
         rc, rl, ru = self._random_genomes(rows.size * s)
-        rmask = self.mapper.map_batch(rc, rl).behaviour_mask
+        rmapped = self.mapper.map_batch(rc, rl)
+        if self.compat.adoption_2019:
+            rfit = diversity25(behaviour_counts(rmapped), self.names_2019)
+        else:
+            rfit = np.zeros(rows.size * s)
         w2 = max(w, rc.shape[1])
         out = np.zeros((n, m + s, w2), np.int64)
         out[:, :m, :w] = codons
@@ -279,8 +329,9 @@ class Evolution:
             b[rows, m:] = new.reshape(rows.size, s)
             return b
 
-        return (out, widen(lengths, 0, rl), widen(used, 0, ru), widen(mask, 0, rmask),
-                widen(fitness, 0.0, np.zeros(rows.size * s)), widen(valid, False, np.ones(rows.size * s, bool)))
+        return (out, widen(lengths, 0, rl), widen(used, 0, ru), widen(mask, 0, rmapped.behaviour_mask),
+                widen(fitness, 0.0, rfit), widen(count, 0, np.ones(rows.size * s, count.dtype)),
+                widen(valid, False, np.ones(rows.size * s, bool)))
 
     # -- records ---------------------------------------------------------------------------------
 
@@ -324,12 +375,32 @@ class Evolution:
         count = 1 if method == "best" else max(1, math.ceil(fraction * A))
         out = []
         for k in range(self.world.n_arenas):
-            f = fit[k * A:(k + 1) * A]
-            order = np.lexsort((np.arange(A), -f.astype(np.float64)))[:count]
-            trees = [self.mapper.map(self.pool.genome(int(ids[k * A + i]))).tree for i in order]
-            out.append({"trees": trees, "fitness": [float(f[i]) for i in order],
-                        "genomes": [self.pool.genome(int(ids[k * A + i])) for i in order]})
+            if self.compat.sample_food_stamps:
+                gids, f = self._stamped_candidates(k, ids, fit)
+            else:
+                gids, f = ids[k * A:(k + 1) * A], fit[k * A:(k + 1) * A]
+            order = np.lexsort((np.arange(len(f)), -np.asarray(f, np.float64)))[:count]
+            genomes = [self.pool.genome(int(gids[i])) for i in order]
+            out.append({"trees": [self.mapper.map(g).tree for g in genomes], "fitness": [float(f[i]) for i in order],
+                        "genomes": genomes})
         return out
+
+    def _stamped_candidates(self, k, ids, fit):
+        """sample_food_stamps: arena k's candidates as the 2019 sampling lists them
+        (sf/model.py behavior_sampling_objects): the phenotypes stamped on its items (with the
+        stamper's fitness then), then its agents' current ones, merged as 2019 merges its
+        dicts (``{**new, **old}``: a phenotype keeps the first fitness given to it and moves to
+        the front), in that order for the stable sort by fitness. Returns (genome ids, fitness)."""
+        s, A, I = self.world.state, self.agents_per_arena, self.world.dims.items_per_arena
+        stamp_g = s.item_stamp_genome.to_numpy()[k * I:(k + 1) * I]
+        stamp_f = s.item_stamp_fit.to_numpy()[k * I:(k + 1) * I]
+        entries = [(int(g), float(f)) for g, f in zip(stamp_g, stamp_f) if g >= 0]
+        entries += [(int(g), float(f)) for g, f in zip(ids[k * A:(k + 1) * A], fit[k * A:(k + 1) * A])]
+        merged = {}
+        for g, f in entries:
+            merged = {int(self.pool.pheno[g]): (g, f), **merged}
+        gids = np.array([v[0] for v in merged.values()], np.int64)
+        return gids, np.array([v[1] for v in merged.values()], np.float64)
 
     def bytes_per_agent(self):
         """All arrays of the evolution (device fields and host arrays) per agent."""

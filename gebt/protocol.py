@@ -55,9 +55,23 @@ def test_phase(cfg, sampled):
             evolved["runs"].append({"arena": k, "run": i, **r})
         rates.append(res["steps_per_s"])
     evolved["steps_per_s"] = sum(rates) / len(rates) if rates else 0.0
-    handcoded = simulate(cfg, handcoded_tree(cfg.task), seed=seed)
+    handcoded = simulate(handcoded_test_config(cfg), handcoded_tree(cfg.task), seed=seed)
     handcoded["runs"] = [{"run": i, **r} for i, r in enumerate(handcoded["runs"])]
     return {"evolved": evolved, "handcoded": handcoded}
+
+
+def handcoded_test_config(cfg):
+    """The config the hand-coded baseline is tested with: the task's own, or (compat
+    handcoded_world_2019, foraging) the world the 2019 hand-coded script used."""
+    import json
+
+    from gebt.config import apply_overrides
+    from gebt.tasks import HANDCODED_WORLD_2019
+
+    world = HANDCODED_WORLD_2019.get(cfg.task) if cfg.compat.handcoded_world_2019 else None
+    if world is None:
+        return cfg
+    return apply_overrides(cfg, [f"world.{k}={json.dumps(v)}" for k, v in world.items()])
 
 
 def run_all(cfg, steps=None, arenas=None, progress=False):

@@ -190,7 +190,7 @@ class World:
         from kernels.fitness import Fitness
         from kernels.invariants import Invariants
         from kernels.resolve import Resolver
-        from kernels.world_state import Dims, WorldState
+        from kernels.world_state import WORLD_COMPAT, Dims, WorldState
 
         if phase not in ("test", "evolution"):
             raise GebtError(f"unknown phase {phase!r}")
@@ -229,6 +229,7 @@ class World:
             sensing_radius=cfg.world.sensing_radius,
             heavy_possible=any(g.weight[1] >= ag.capacity for g in L.items),
             serial=serial,
+            compat=[name for name in WORLD_COMPAT if getattr(cfg.compat, name)],
         )
         self.state = WorldState(self.dims)
         if binning not in (None, "arena", "atomic"):
@@ -313,6 +314,10 @@ class World:
             y = L.tile_cy[tile] + (_uniform(seeds, j, 0, rng.PURPOSE_PLACE_Y) - 0.5) * L.tile_h
             home = self._nearest_hub(np.broadcast_to(tile, (K, A)), x, y)
         x, y = self._clip(x, y)
+        if self.cfg.compat.truncate_positions:
+            # Integer positions from the start, uniform over the integers as the 2019 code's
+            # randint(-w/2, w/2) draws them (sf/model.py create_agents).
+            x, y = np.floor(x), np.floor(y)
         heading = _uniform(seeds, j, 0, rng.PURPOSE_HEADING) * (2.0 * math.pi)
         heading = np.broadcast_to(heading, (K, A))
         # Items: tile-major, then group, then index within the group.
@@ -335,7 +340,7 @@ class World:
                 gy = L.tile_cy[t] + (_uniform(seeds, ii, 1, rng.PURPOSE_PLACE_Y) - 0.5) * L.tile_h
             else:
                 rel = L.site_rel if g.placement == "site" else L.hub_rel
-                k = m % len(rel)
+                k = m % len(rel) if g.site is None or g.placement != "site" else np.full_like(m, g.site)
                 gx = L.tile_cx[t] + rel[k, 0]
                 gy = L.tile_cy[t] + rel[k, 1]
                 if g.spread > 0:

@@ -69,7 +69,8 @@ import taichi as ti
 
 from kernels import bytecode as bc
 from kernels import rng
-from kernels.world_state import F_CLAIM, F_CUE, F_SIGNAL, MEM_HUB, MEM_OBSTACLES, N_MEM, NO_ID, WEIGHT_SCALE
+from kernels.world_state import (F_CLAIM, F_CUE, F_SIGNAL, MEM_HUB, MEM_OBSTACLES, N_ITEM_TYPES, N_MEM, NO_ID,
+                                 WEIGHT_SCALE)
 
 EXPLORE_SIGMA = 0.1
 BIG = 3.0e38
@@ -118,7 +119,7 @@ class Behaviours:
     def leaf(self, agent, behaviour, obj, ordinal, step):
         st = bc.FAILURE
         if behaviour == bc.B_NEIGHBOUR_OBJECTS:
-            st = self.neighbour_objects(agent, obj)
+            st = self.neighbour_objects(agent, obj, step)
         elif behaviour == bc.B_IS_DROPABLE:
             st = self.is_dropable(agent, obj)
         elif behaviour == bc.B_IS_VISITED_BEFORE:
@@ -187,7 +188,8 @@ class Behaviours:
             step_len = s.force / (s.weight + ti.cast(s.agent_carried_fx[a], ti.f32) * (1.0 / WEIGHT_SCALE))
             hx = s.agent_hx[a]
             hy = s.agent_hy[a]
-            x, y, bounced = s.keep_inside(s.agent_x[a] + step_len * hx, s.agent_y[a] + step_len * hy)
+            x, y = s.moved(s.agent_x[a] + step_len * hx, s.agent_y[a] + step_len * hy)
+            x, y, bounced = s.keep_inside(x, y)
             s.agent_x[a] = x
             s.agent_y[a] = y
             if bounced:  # turned by pi
@@ -238,13 +240,42 @@ class Behaviours:
     # ---- conditions --------------------------------------------------------------------------
 
     @ti.func
-    def neighbour_objects(self, a, obj):
+    def neighbour_objects(self, a, obj, step):
         found = 0
         if ti.static(self.R == 0):
             found = self.neighbour_objects_own_cell(a, obj)
         else:
             found = self.neighbour_objects_range(a, obj)
+        if ti.static(self.s.ALWAYS_TRUE):
+            # The 2019 sense lists the agent itself among what is in its cell
+            # (swarms/lib/space.py get_objects): a bare NeighbourObjects always succeeds.
+            if obj == bc.OBJ_NONE:
+                found = 1
+        if ti.static(self.s.SENSE_FIRST):
+            # The 2019 blackboard: every NeighbourObjects replaces it with the movable items it
+            # sensed (sbehaviors.py NeighbourObjects.update); a pick-up reads it.
+            mask = 0
+            col = self.s.type_column(obj)
+            if col >= 0 and found:
+                mask = 1 << col
+            elif obj == bc.OBJ_NONE:
+                mask = self.sensed_item_types(a)
+            self.s.agent_sense_step[a] = step
+            self.s.agent_sense_mask[a] = mask
         return self.status(found)
+
+    @ti.func
+    def sensed_item_types(self, a):
+        """Bit per item type column lying in a sensed cell."""
+        c0 = self.here(a)
+        mask = 0
+        for j in range(self.n_around):
+            c = self.around(c0, j)
+            if c >= 0:
+                for t in ti.static(range(N_ITEM_TYPES)):
+                    if self.f.cell_type_count[c, t] > 0:
+                        mask |= 1 << t
+        return mask
 
     @ti.func
     def sense_dynamic(self, a, obj, c):
@@ -340,13 +371,21 @@ class Behaviours:
     @ti.func
     def is_dropable(self, a, obj):
         ok = 0
-        _c, local = self.here_local(a)
-        if obj == bc.OBJ_HUB:
-            if self.f.cover[local, MEM_HUB] >= 0:
-                ok = 1
-        elif obj == bc.OBJ_OBSTACLES:
-            if self.f.cover[local, MEM_OBSTACLES] >= 0:
-                ok = 1
+        if ti.static(self.s.ALWAYS_TRUE):
+            # 2019: the remembered object of that type has `dropable` (Hub, Obstacles), wherever
+            # the agent stands (sbehaviors.py IsDropable.update; objects.py); the hub is always
+            # remembered, so IsDropable Hub always succeeds.
+            if obj == bc.OBJ_HUB or obj == bc.OBJ_OBSTACLES:
+                if self.remembered(a, obj) >= 0:
+                    ok = 1
+        else:
+            _c, local = self.here_local(a)
+            if obj == bc.OBJ_HUB:
+                if self.f.cover[local, MEM_HUB] >= 0:
+                    ok = 1
+            elif obj == bc.OBJ_OBSTACLES:
+                if self.f.cover[local, MEM_OBSTACLES] >= 0:
+                    ok = 1
         return self.status(ok)
 
     @ti.func
@@ -408,7 +447,13 @@ class Behaviours:
         n = s.agent_ncarry[a]
         # (The claim list bounds the claims of one tick: a tree may claim, cancel by dropping,
         # and claim again.)
-        if col >= 0 and s.agent_attached[a] < 0 and n < s.MAXC and s.agent_nclaims[a] < s.MAXC:
+        sensed = 1
+        if ti.static(s.SENSE_FIRST):
+            # 2019: the item must be on the blackboard, put there by this tick's last sense.
+            if col >= 0:
+                if s.agent_sense_step[a] != step or (s.agent_sense_mask[a] >> col) & 1 == 0:
+                    sensed = 0
+        if col >= 0 and sensed and s.agent_attached[a] < 0 and n < s.MAXC and s.agent_nclaims[a] < s.MAXC:
             remaining = s.capacity_fx - s.agent_carried_fx[a]
             base = s.draw(a, rng.PURPOSE_CHOICE)
             best = NO_ID
@@ -476,6 +521,7 @@ class Behaviours:
                 s.item_x[it] = x
                 s.item_y[it] = y
                 s.item_carrier[it] = NO_ID
+                s.stamp(it, a)
                 self.f.item_cell[it] = self.f.cell_of(s.arena_of(a), x, y)
                 s.arena_items_dirty[s.arena_of(a)] = 1  # every writer stores the same 1
                 if s.item_credited[it] == 0 and self.fit.in_goal(it, x, y):

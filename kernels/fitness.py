@@ -42,6 +42,8 @@ class Fitness:
         self.explore = ti.field(ti.i32, N)
         self.prospective = ti.field(ti.f32, N)
         self.visited = ti.field(ti.u32, (N, self.W))
+        # task_credit_state: O as a state, summed in fixed point each step.
+        self.task_fx = ti.field(ti.i32, N if state.CREDIT_STATE else 1)
 
     @ti.func
     def in_goal(self, i, x, y):
@@ -72,6 +74,24 @@ class Fitness:
         if (old & m) == ti.u32(0):
             self.visited[a, w] = old | m
             self.explore[a] += 1
+
+    @ti.func
+    def credit_state_loops(self):
+        """task_credit_state: O := the weight of the items lying in their goal whose last toucher
+        is the agent, stamped with the phenotype it runs now (the 2019 get_food_in_hub,
+        sf/agent.py; another agent who picks the item up takes the credit away). Heavy items
+        carry no stamp (several agents detach at once), so they earn nobody anything, as in the
+        2019 transport code."""
+        s = self.s
+        for a in range(s.N):
+            self.task_fx[a] = 0
+        for i in range(s.M):
+            t = s.item_toucher[i]
+            if t >= 0 and s.item_carrier[i] < 0 and not s.is_heavy(i):
+                if s.item_stamp_pheno[i] == s.agent_pheno[t] and self.in_goal(i, s.item_x[i], s.item_y[i]):
+                    ti.atomic_add(self.task_fx[t], s.item_weight_fx[i])
+        for a in range(s.N):
+            self.task[a] = ti.cast(self.task_fx[a], ti.f32) / WEIGHT_SCALE
 
     @ti.func
     def account_loop(self):

@@ -22,6 +22,15 @@ receiver, sender): the result never depends on the order of ids within a cell, w
 binning does not fix. Each agent writes only its own repository, so the kernel has no races.
 Agents whose repository reached ``trigger`` are listed for the host's genetic step; the list
 is sorted on the host, so its order does not matter either.
+
+The 2019 exchange (``storage_2019``, compat switch exchange_2019; sf/agent.py ``store_genome``
+and ``step``): every step an agent that shares its cell appends every agent there, itself
+included, to its storage, duplicates kept, without bound. Duplicates of one (sender, genome)
+are one *entry* with a count (``st_count``): the entries of an agent are its distinct
+(sender, genome) pairs, at most ``storage_slots`` (a new pair beyond that is counted in
+``st_total`` but not kept: ``st_dropped``). An entry's fitness is the sender's as last seen;
+the host's gather reads the sender's live fitness instead while it still runs that genome.
+The 2019 triggers then read the total count.
 """
 
 import numpy as np
@@ -35,8 +44,13 @@ NO_GENOME = -1
 
 @ti.data_oriented
 class Geese:
-    def __init__(self, state, field, fitness, repo_size, exchange_range=0):
+    def __init__(self, state, field, fitness, repo_size, exchange_range=0, storage_slots=0):
         N = max(state.dims.n_agents, 1)
+        # Compile-time: the 2019 storage (storage_slots > 0), E counted minus one (details_2019),
+        # the fitness kept in the world's stamps.
+        self.S2019 = int(storage_slots)
+        self.E_MINUS_ONE = "details_2019" in state.dims.compat
+        self.STAMPS = state.STAMPS
         self.s, self.f, self.fit = state, field, fitness
         self.N = state.dims.n_agents
         self.R = int(repo_size)
@@ -56,6 +70,15 @@ class Geese:
         self.seen_n = ti.field(ti.i32, N)
         self.flagged = ti.field(ti.i32, N)
         self.flag_kind = ti.field(ti.i32, N)  # 1: repository full, 2: stalled (geese2019)
+        S, NS = (self.S2019, N) if self.S2019 else (1, 1)
+        self.st_sender = ti.field(ti.i32, (NS, S))
+        self.st_genome = ti.field(ti.i32, (NS, S))
+        self.st_fit = ti.field(ti.f32, (NS, S))
+        self.st_count = ti.field(ti.i32, (NS, S))
+        self.st_first = ti.field(ti.i32, (NS, S))  # step the entry was first stored (its order)
+        self.st_n = ti.field(ti.i32, NS)  # entries in use
+        self.st_total = ti.field(ti.i32, NS)  # genomes stored, duplicates counted
+        self.st_dropped = ti.field(ti.i64, ())
         self.n_flagged = ti.field(ti.i32, ())
         self.exchanges = ti.field(ti.i64, ())
         self.n_live = ti.field(ti.i32, ())
@@ -87,6 +110,9 @@ class Geese:
         self.generation.fill(0)
         self.gen_start.fill(step)
         self.repo_n.fill(0)
+        self.st_n.fill(0)
+        self.st_total.fill(0)
+        self.st_dropped[None] = 0
         self.seen_n.fill(-1)
         self.exchanges[None] = 0
         self.n_flagged[None] = 0
@@ -95,8 +121,11 @@ class Geese:
 
     @ti.func
     def fitness_of(self, a):
+        e = self.fit.explore[a]
+        if ti.static(self.E_MINUS_ONE):
+            e = ti.max(e - 1, 0)  # 2019: distinct cells visited minus one (sf/agent.py exploration_fitness)
         return (self.beta[None] * self.fit_prev[a] + self.w[0] * self.fit.task[a]
-                + self.w[1] * ti.cast(self.fit.explore[a], ti.f32) + self.w[2] * self.fit.prospective_of(a))
+                + self.w[1] * ti.cast(e, ti.f32) + self.w[2] * self.fit.prospective_of(a))
 
     @ti.func
     def idle(self, a):
@@ -134,6 +163,16 @@ class Geese:
         """The exchange as top-level loops, for fusing into the world's step kernel
         (``World.set_extra``); ``step`` is the step just simulated."""
         self.n_flagged[None] = 0
+        if ti.static(self.S2019):
+            self.loops_2019(step)
+        else:
+            self.loops_repository(step)
+        if ti.static(self.STAMPS):
+            for a in range(self.N):
+                self.s.agent_fit[a] = self.fitness_of(a)
+
+    @ti.func
+    def loops_repository(self, step):
         for a in range(self.N):
             n = self.repo_n[a]
             trig = self.trigger[None]
@@ -159,6 +198,80 @@ class Geese:
                 k = ti.atomic_add(self.n_flagged[None], 1)
                 self.flagged[k] = a
                 self.flag_kind[k] = kind
+
+    @ti.func
+    def loops_2019(self, step):
+        """The 2019 exchange and triggers (sf/agent.py step): store every cellmate, breed when
+        stalled (nothing gained after ``stall_steps``) or when the storage holds ``trigger``
+        genomes, more than ``min_generation_steps`` have passed and nothing was delivered."""
+        for a in range(self.N):
+            c = self.f.agent_cell[a]
+            cnt = self.f.cell_agent_count[c]
+            if cnt > 1:
+                lo, hi = self.f.agent_span(c)
+                for k in range(lo, hi):
+                    self._store_2019(a, self.f.cell_agents[k], step)
+                ti.atomic_add(self.exchanges[None], ti.cast(cnt, ti.i64))
+            age = step + 1 - self.gen_start[a]
+            kind = 0
+            if age > self.stall_steps[None] and self.idle(a):
+                kind = 2
+            elif self.st_total[a] >= self.trigger[None] and age > self.min_generation[None] and self.fit.task[a] <= 0.0:
+                kind = 1
+            if kind > 0:
+                j = ti.atomic_add(self.n_flagged[None], 1)
+                self.flagged[j] = a
+                self.flag_kind[j] = kind
+
+    @ti.func
+    def _store_2019(self, a, b, step):
+        g = self.genome[b]
+        n = self.st_n[a]
+        slot = -1
+        for j in range(n):
+            if self.st_sender[a, j] == b and self.st_genome[a, j] == g:
+                slot = j
+        if slot < 0 and n < self.S2019:
+            slot = n
+            self.st_n[a] = n + 1
+            self.st_sender[a, slot] = b
+            self.st_genome[a, slot] = g
+            self.st_count[a, slot] = 0
+            self.st_first[a, slot] = step
+        if slot >= 0:
+            self.st_count[a, slot] += 1
+            self.st_fit[a, slot] = self.fitness_of(b)
+        else:
+            ti.atomic_add(self.st_dropped[None], ti.i64(1))
+        self.st_total[a] += 1
+
+    @ti.kernel
+    def gather_2019(self, ids: ti.types.ndarray(dtype=ti.i32, ndim=1), n: ti.i32,
+                    out_id: ti.types.ndarray(dtype=ti.i32, ndim=2), out_fit: ti.types.ndarray(dtype=ti.f32, ndim=2),
+                    out_count: ti.types.ndarray(dtype=ti.i32, ndim=2), out_first: ti.types.ndarray(dtype=ti.i32, ndim=2),
+                    out_sender: ti.types.ndarray(dtype=ti.i32, ndim=2), out_n: ti.types.ndarray(dtype=ti.i32, ndim=1)):
+        """The storage of agents ``ids[:n]``: genome, fitness (the sender's live fitness while
+        it still runs that genome: 2019 stores references to the live individuals), count,
+        first step and sender of every entry; entries in use."""
+        for k in range(n):
+            a = ids[k]
+            m = self.st_n[a]
+            out_n[k] = m
+            for j in range(self.S2019):
+                if j < m:
+                    b = self.st_sender[a, j]
+                    g = self.st_genome[a, j]
+                    out_id[k, j] = g
+                    out_fit[k, j] = self.fitness_of(b) if self.genome[b] == g else self.st_fit[a, j]
+                    out_count[k, j] = self.st_count[a, j]
+                    out_first[k, j] = self.st_first[a, j]
+                    out_sender[k, j] = b
+                else:
+                    out_id[k, j] = NO_GENOME
+                    out_fit[k, j] = 0.0
+                    out_count[k, j] = 0
+                    out_first[k, j] = 0
+                    out_sender[k, j] = -1
 
     @ti.func
     def _around(self, a, c):
@@ -253,6 +366,9 @@ class Geese:
             self.fit_prev[a] = self.fitness_of(a)
             self.genome[a] = genomes[k]
             self.repo_n[a] = 0
+            if ti.static(self.S2019):
+                self.st_n[a] = 0
+                self.st_total[a] = 0
             self.generation[a] += 1
             self.gen_start[a] = step
             self.delivered[a] = 0
@@ -264,8 +380,19 @@ class Geese:
         self.n_live[None] = 0
         for a in range(self.N):
             m = self.repo_n[a]
+            if ti.static(self.S2019):
+                m = self.st_n[a]
             k = ti.atomic_add(self.n_live[None], 1 + m)
             out[k] = self.genome[a]
             for r in range(m):
-                out[k + 1 + r] = self.repo_id[a, r]
+                if ti.static(self.S2019):
+                    out[k + 1 + r] = self.st_genome[a, r]
+                else:
+                    out[k + 1 + r] = self.repo_id[a, r]
+        if ti.static(self.STAMPS):
+            for i in range(self.s.M):
+                g = self.s.item_stamp_genome[i]
+                if g >= 0:
+                    k = ti.atomic_add(self.n_live[None], 1)
+                    out[k] = g
         return self.n_live[None]

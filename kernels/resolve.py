@@ -74,6 +74,7 @@ class Resolver:
                         it = s.agent_carry[a, slot]
                         if s.item_claim[it] == pri:
                             s.item_carrier[it] = a  # the unique winner writes the item
+                            s.stamp(it, a)
                             f.item_cell[it] = NO_ID  # carried: off the ground
                             s.arena_items_dirty[s.arena_of(a)] = 1
                         else:
@@ -144,7 +145,8 @@ class Resolver:
                     if norm > 0.0:
                         nf = ti.cast(n, ti.f32)
                         speed = nf * s.force / (s.item_weight[i] + nf * s.weight)
-                        x, y, _b = s.keep_inside(s.item_x[i] + speed * vx / norm, s.item_y[i] + speed * vy / norm)
+                        x, y = s.moved(s.item_x[i] + speed * vx / norm, s.item_y[i] + speed * vy / norm)
+                        x, y, _b = s.keep_inside(x, y)
                         s.item_x[i] = x
                         s.item_y[i] = y
                         c = f.cell_of(s.item_arena[i], x, y)
@@ -170,6 +172,8 @@ class Resolver:
         ti.loop_config(serialize=s.SERIAL)
         for a in range(s.N):
             self.finish(a, step)
+        if ti.static(s.CREDIT_STATE):
+            self.fit.credit_state_loops()
         self.f.bin_loops()
 
     @ti.kernel

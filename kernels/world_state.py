@@ -56,6 +56,11 @@ F_CUE = 2  # a cue claim was made
 F_SIGNAL = 4  # a signal was started
 
 
+# Compat switches of gebt.config.CompatConfig that change the world's kernels.
+WORLD_COMPAT = ("truncate_positions", "always_true_conditions", "pickup_needs_sense", "task_credit_state",
+                "sample_food_stamps", "details_2019")
+
+
 class Dims:
     """Sizes and constants of one world (plain Python numbers, no Taichi)."""
 
@@ -80,6 +85,7 @@ class Dims:
         heavy_possible=True,
         explore_bits=None,
         serial=None,
+        compat=(),
     ):
         self.n_arenas = int(n_arenas)
         self.agents_per_arena = int(agents_per_arena)
@@ -114,6 +120,13 @@ class Dims:
         self.explore_exact = bits <= EXPLORE_BITS_MAX
         self.explore_bits = bits if self.explore_exact else EXPLORE_BITS_MAX
         self.explore_words = (self.explore_bits + 31) // 32
+        # The 2019 code's semantics that live in the world (gebt.config.CompatConfig names);
+        # compile-time switches: with none of them the kernels are the clean ones.
+        compat = set(compat)
+        unknown = compat - set(WORLD_COMPAT)
+        if unknown:
+            raise ValueError(f"unknown world compat switches {sorted(unknown)}")
+        self.compat = tuple(sorted(compat))
 
     def as_dict(self):
         return dict(vars(self))
@@ -136,6 +149,12 @@ class WorldState:
         self.MAXC = C
         self.HEAVY = d.heavy_possible
         self.SERIAL = d.serial
+        self.TRUNC = "truncate_positions" in d.compat
+        self.ALWAYS_TRUE = "always_true_conditions" in d.compat
+        self.SENSE_FIRST = "pickup_needs_sense" in d.compat
+        self.CREDIT_STATE = "task_credit_state" in d.compat
+        # Items remember who touched them last, with what genome and fitness (2019 stamps).
+        self.STAMPS = self.CREDIT_STATE or "sample_food_stamps" in d.compat
         self.x_min, self.y_min, self.x_max, self.y_max = d.x_min, d.y_min, d.x_max, d.y_max
         self.weight = d.agent_weight
         self.force = d.agent_force
@@ -164,6 +183,17 @@ class WorldState:
         self.agent_cue_object = ti.field(ti.i32, N)
         self.agent_cue_x = ti.field(ti.f32, N)
         self.agent_cue_y = ti.field(ti.f32, N)
+        # pickup_needs_sense: the item types the agent's latest NeighbourObjects sensed, and in
+        # which step (the 2019 blackboard, reset by every NeighbourObjects).
+        NS = N if self.SENSE_FIRST else 1
+        self.agent_sense_step = ti.field(ti.i32, NS)
+        self.agent_sense_mask = ti.field(ti.i32, NS)
+        # Stamps: the genome an agent runs (pool id, -1 in test worlds), its phenotype hash and
+        # its fitness as of the end of the last step, as the GEESE loop sets them.
+        NT, MT = (N, M) if self.STAMPS else (1, 1)
+        self.agent_tag = ti.field(ti.i32, NT)
+        self.agent_pheno = ti.field(ti.u64, NT)
+        self.agent_fit = ti.field(ti.f32, NT)
 
         # Items (food and debris; heavy ones, weight >= capacity, are carried by attachment).
         self.item_arena = ti.field(ti.i32, M)
@@ -178,6 +208,10 @@ class WorldState:
         self.item_credited = ti.field(ti.i32, M)  # 1 once the item reached its goal (credited once)
         self.item_delivered_step = ti.field(ti.i32, M)  # step a heavy item reached a hub, else -1
         self.item_home = ti.field(ti.i32, M)  # home hub (static id): the boundary is measured from it
+        self.item_toucher = ti.field(ti.i32, MT)  # stamps: the last agent that picked it up or dropped it
+        self.item_stamp_genome = ti.field(ti.i32, MT)  # ... the genome it ran then
+        self.item_stamp_pheno = ti.field(ti.u64, MT)
+        self.item_stamp_fit = ti.field(ti.f32, MT)  # ... and its fitness then
         # Heavy items: their ids, and integer accumulators (sums independent of thread order).
         H = M if d.heavy_possible else 1
         self.n_heavy = ti.field(ti.i32, ())
@@ -242,6 +276,24 @@ class WorldState:
         elif obj == bc.OBJ_DEBRIS:
             t = T_DEBRIS
         return t
+
+    @ti.func
+    def stamp(self, i, a):
+        """Item ``i`` was just picked up or dropped by agent ``a`` (2019 stamps)."""
+        if ti.static(self.STAMPS):
+            self.item_toucher[i] = a
+            self.item_stamp_genome[i] = self.agent_tag[a]
+            self.item_stamp_pheno[i] = self.agent_pheno[a]
+            self.item_stamp_fit[i] = self.agent_fit[a]
+
+    @ti.func
+    def moved(self, x, y):
+        """A position after a move: as it is, or truncated toward zero (truncate_positions,
+        the 2019 code's int(x + cos(d) v), swarms/behaviors/sbehaviors.py Move.update)."""
+        if ti.static(self.TRUNC):
+            x = ti.cast(ti.cast(x, ti.i32), ti.f32)
+            y = ti.cast(ti.cast(y, ti.i32), ti.f32)
+        return x, y
 
     @ti.func
     def keep_inside(self, x, y):
@@ -334,6 +386,23 @@ class WorldState:
             for k in range(self.MAXC):
                 self.agent_carry[a, k] = NO_ID
                 self.agent_claims[a, k] = NO_ID
+            if ti.static(self.SENSE_FIRST):
+                self.agent_sense_step[a] = -1
+                self.agent_sense_mask[a] = 0
+            if ti.static(self.STAMPS):
+                self.agent_tag[a] = NO_ID
+                self.agent_pheno[a] = ti.u64(0)
+                self.agent_fit[a] = 0.0
+
+    @ti.kernel
+    def set_tags(self, ids: ti.types.ndarray(dtype=ti.i32, ndim=1), genome: ti.types.ndarray(dtype=ti.i32, ndim=1),
+                 pheno: ti.types.ndarray(dtype=ti.u64, ndim=1), n: ti.i32):
+        """Agents ``ids[:n]`` now run genome ``genome[k]`` (phenotype hash ``pheno[k]``): what
+        their stamps on items will carry (STAMPS worlds only)."""
+        for k in range(n):
+            a = ids[k]
+            self.agent_tag[a] = genome[k]
+            self.agent_pheno[a] = pheno[k]
 
     @ti.kernel
     def load_items(
@@ -361,6 +430,11 @@ class WorldState:
             self.item_attached[i] = 0
             self.item_credited[i] = 0
             self.item_delivered_step[i] = -1
+            if ti.static(self.STAMPS):
+                self.item_toucher[i] = NO_ID
+                self.item_stamp_genome[i] = NO_ID
+                self.item_stamp_pheno[i] = ti.u64(0)
+                self.item_stamp_fit[i] = 0.0
         for j in range(self.heavy_ids.shape[0]):
             self.acc_n[j] = 0
             self.acc_cos[j] = 0

@@ -1,4 +1,5 @@
-"""Run by tests/test_geese.py in a fresh process: ``python _evolution_run.py THREADS BINNING``.
+"""Run by the tests in a fresh process: ``python _evolution_run.py THREADS BINNING [KEY=VALUE ...]``
+(the overrides go after the defaults below).
 
 Evolves a small foraging swarm (2019 triggers, so genetic steps happen early) and prints one
 JSON object of digests of everything the evolution produced.
@@ -14,7 +15,7 @@ from gebt.world import init_taichi
 
 init_taichi("cpu", int(sys.argv[1]))
 cfg = config_from_dict({"task": "foraging"}, ["preset=geese2019", "arenas=3", "evolution.agents=30", "record_every=50",
-                         "ge.stall_steps=20", "ge.min_generation_steps=20", "seed=7"])
+                         "ge.stall_steps=20", "ge.min_generation_steps=20", "seed=7", *sys.argv[3:]])
 evo = Evolution(cfg, binning=sys.argv[2])
 evo.run(150)
 

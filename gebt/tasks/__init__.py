@@ -70,6 +70,17 @@ TASK_DEFAULTS = {
 # The reduced grammar each task used in the 2019 code (preset geese2019).
 GRAMMAR_2019 = {"foraging": "sf", "transport": "ct", "maintenance": "nm"}
 
+# The world of the 2019 hand-coded foraging script (examples/handcoded/experiment.py
+# simulate_forg, world swarms/utils/world.json): four sites, all the food at the first; the
+# debris item of that file is left out (foraging scores food only).
+HANDCODED_WORLD_2019 = {
+    "foraging": {
+        "sites": [_disc(-35, -35, 8), _disc(45, -45, 12), _disc(-20, -25, 8), _disc(20, -25, 8)],
+        "obstacles": [_disc(45, 45, 2)],
+        "items": [{"type": "food", "count": None, "weight": 5, "placement": "site", "site": 0, "spread": 0}],
+    },
+}
+
 
 def handcoded_tree(task):
     """The hand-coded tree of ``task`` (SPEC section 6) as canonical JSON (nested dicts)."""
