@@ -15,8 +15,8 @@ import numpy as np
 
 from analysis.figures import draw_tree, score_boxes
 from analysis.results import load_run
-from analysis.tables import (batch_groups, batch_table, finals, flat, group_tasks, pairwise_markdown, pairwise_rows,
-                             run_comparison, summary_markdown, team_label)
+from analysis.tables import (batch_groups, batch_table, evolution_markdown, evolution_rows, finals, flat, group_tasks,
+                             pairwise_markdown, pairwise_rows, run_comparison, summary_markdown, team_label)
 
 TASK_TITLES = {"foraging": "Foraging", "transport": "Cooperative transport", "maintenance": "Nest maintenance"}
 
@@ -109,6 +109,12 @@ def batch_figures(batch_dir, out_dir=None, title=None):
         write_csv(out / "pairwise.csv", pairwise, list(pairwise[0]))
         text += "\n" + pairwise_markdown(pairwise)
         paths.append(out / "pairwise.csv")
+    evolutions = evolution_rows(groups, points)
+    if evolutions:
+        # Seed-level figures: every evolution (an arena of a run) is one sample.
+        write_csv(out / "evolutions.csv", evolutions, list(evolutions[0]))
+        text += "\n" + evolution_markdown(evolutions)
+        paths.append(out / "evolutions.csv")
     atomic_write(out / "summary.md", text)
     paths += [out / "summary.csv", out / "summary.md"]
     return paths, rows

@@ -27,22 +27,28 @@ def read_csv(path):
         return list(csv.DictReader(fh))
 
 
-def test_scores(run_dir):
+def test_scores(run_dir, arenas=False):
     """{team: (steps [T], scores [runs, T])} from a run's test_scores.csv (a row per
-    (arena, run): every evolution arena's test runs are runs of the team)."""
+    (arena, run): every evolution arena's test runs are runs of the team). With ``arenas``
+    the tuples carry a third item, the arena of every row (-1 where the team has none)."""
     rows = read_csv(pathlib.Path(run_dir) / "test_scores.csv")
     out = {}
     for team in sorted({r["team"] for r in rows}):
         mine = [r for r in rows if r["team"] == team]
         steps = sorted({int(r["step"]) for r in mine})
-        runs = sorted({(r.get("arena", ""), int(r["run"])) for r in mine})
+        runs = sorted({(_arena(r), int(r["run"])) for r in mine})
         col = {s: i for i, s in enumerate(steps)}
         row = {r: i for i, r in enumerate(runs)}
         scores = np.full((len(runs), len(steps)), np.nan)
         for r in mine:
-            scores[row[(r.get("arena", ""), int(r["run"]))], col[int(r["step"])]] = float(r["score"])
-        out[team] = (np.array(steps), scores)
+            scores[row[(_arena(r), int(r["run"]))], col[int(r["step"])]] = float(r["score"])
+        out[team] = (np.array(steps), scores) + ((np.array([a for a, _ in runs], np.int64),) if arenas else ())
     return out
+
+
+def _arena(row):
+    a = row.get("arena", "")
+    return int(a) if a not in ("", None) else -1
 
 
 def load_run(run_dir):
@@ -59,6 +65,7 @@ def load_run(run_dir):
         "summary": json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {},
         "history": read_csv(d / "history.csv") if (d / "history.csv").exists() else [],
         "test": test_scores(d) if (d / "test_scores.csv").exists() else {},
+        "test_arenas": {t: v[2] for t, v in test_scores(d, arenas=True).items()} if (d / "test_scores.csv").exists() else {},
         "sampled": [json.loads(p.read_text()) for p in sorted((d / "sampled").glob("*.json"))]
         if (d / "sampled").exists() else [],
     }

@@ -40,6 +40,70 @@ def run_comparison(run):
     return compare(team_finals([run], "evolved"), team_finals([run], "handcoded"))
 
 
+def evolution_medians(runs):
+    """Per evolution (an arena of a run) of the loaded runs: the median final score of the
+    test runs of its sampled trees, in run and arena order (the unit of a seed-level study)."""
+    out = []
+    for r in runs:
+        if "evolved" not in r["test"]:
+            continue
+        last = finals_with_arena(r["test"]["evolved"][1], r["test_arenas"]["evolved"])
+        for a in sorted(last):
+            out.append(float(np.median(last[a])))
+    return np.array(out)
+
+
+def finals_with_arena(scores, arenas):
+    """{arena: final scores of its test runs}."""
+    last = scores[:, -1]
+    ok = np.isfinite(last)
+    return {int(a): last[ok & (arenas == a)] for a in np.unique(arenas[ok])}
+
+
+def binomial_interval(k, n, z=1.959963984540054):
+    """The Wilson score interval of a proportion k / n (95 % by default): (low, high)."""
+    if n == 0:
+        return (None, None)
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z / (1 + z * z / n) * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return (float(max(0.0, centre - half)), float(min(1.0, centre + half)))
+
+
+def evolution_rows(groups, points):
+    """Per group, task and point: the evolutions' test medians (median, IQR), the fraction of
+    evolutions above 0 with its 95 % interval, and the Mann-Whitney U test against the
+    group's first point of that task."""
+    rows = []
+    for g in groups:
+        for task, pts in group_tasks(g, points).items():
+            ref = evolution_medians(points[pts[0]])
+            for p in pts:
+                med = evolution_medians(points[p])
+                s = compare(med, [])["evolved"]
+                k = int((med > 0).sum())
+                lo, hi = binomial_interval(k, len(med))
+                mw = compare(med, ref)["mann_whitney"] if p != pts[0] else {"u": None, "p": None}
+                rows.append({"group": g["name"], "task": task, "point": p, "evolutions": len(med),
+                             "median": s["median"], "q1": s["q1"], "q3": s["q3"], "above_0": k,
+                             "fraction_above_0": k / len(med) if len(med) else None, "fraction_lo": lo,
+                             "fraction_hi": hi, "against": pts[0], "mwu_u": mw["u"], "mwu_p": mw["p"]})
+    return rows
+
+
+def evolution_markdown(rows):
+    out = ("| group | task | point | evolutions | median [IQR] of their test medians | above 0 (95 % interval) "
+           "| against | Mann-Whitney U | p |\n|---|---|---|---|---|---|---|---|---|\n")
+    for r in rows:
+        if not r["evolutions"]:
+            continue
+        frac = f"{r['above_0']}/{r['evolutions']} = {100 * r['fraction_above_0']:.0f} % ({100 * r['fraction_lo']:.0f}-{100 * r['fraction_hi']:.0f} %)"
+        vs = "-" if r["mwu_u"] is None else r["against"]
+        out += (f"| {r['group']} | {r['task']} | {r['point']} | {r['evolutions']} | {r['median']:.1f} "
+                f"[{r['q1']:.1f}-{r['q3']:.1f}] | {frac} | {vs} | {_u(r['mwu_u'])} | {format_p(r['mwu_p'])} |\n")
+    return out
+
+
 def flat(c):
     """A compare() result as one flat table row."""
     out = {}

@@ -240,3 +240,44 @@ def test_empty_teams_and_odd_values_print_as_dashes():
     assert "<td class=l>evolved</td><td>0</td><td>-</td><td>-</td><td>-</td>" in scores_html(compare([], [1.0]))
     assert (num(float("nan")), num(float("inf")), num(None), num(3), num("a<b")) == ("-", "-", "-", "3.00", "a&lt;b")
     assert esc('<a href="x">') == "&lt;a href=&quot;x&quot;&gt;"
+
+
+def _evolution_medians(batch, point):
+    """Per seed folder and arena: the median of that arena's final evolved scores (csv module)."""
+    out = []
+    for d in sorted((batch / "runs" / point).iterdir()):
+        last = {}
+        with open(d / "test_scores.csv", newline="") as fh:
+            for r in csv.DictReader(fh):
+                if r["team"] == "evolved":
+                    key = (int(r["arena"]), int(r["run"]))
+                    if key not in last or int(r["step"]) > last[key][0]:
+                        last[key] = (int(r["step"]), float(r["score"]))
+        for arena in sorted({a for a, _ in last}):
+            out.append(statistics.median([v for (a, _), (_, v) in last.items() if a == arena]))
+    return out
+
+
+def test_plot_evolution_rows_treat_every_arena_as_one_evolution(batch, capsys):
+    from scipy.stats import binomtest
+
+    assert main(["plot", str(batch)]) == 0
+    capsys.readouterr()
+    with open(batch / "figures" / "evolutions.csv", newline="") as fh:
+        rows = {r["point"]: r for r in csv.DictReader(fh)}
+    ref = _evolution_medians(batch, "b")
+    for point, (_, seeds, arenas, _, _) in POINTS.items():
+        med = _evolution_medians(batch, point)
+        r = rows[point]
+        assert int(r["evolutions"]) == seeds * arenas == len(med)
+        m, q1, q3 = _quartiles(med) if len(med) > 1 else (med[0], med[0], med[0])
+        assert [float(r[k]) for k in ("median", "q1", "q3")] == pytest.approx([m, q1, q3], rel=1e-12)
+        k = sum(v > 0 for v in med)
+        ci = binomtest(k, len(med)).proportion_ci(method="wilson")
+        assert int(r["above_0"]) == k
+        assert (float(r["fraction_lo"]), float(r["fraction_hi"])) == pytest.approx((ci.low, ci.high), abs=1e-9)
+        if point in ("a", "c"):  # against b, the first foraging point of the group
+            u, p = _mwu(med, ref)
+            assert float(r["mwu_u"]) == u and float(r["mwu_p"]) == pytest.approx(p, rel=1e-9)
+        else:
+            assert r["mwu_u"] == ""
