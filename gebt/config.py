@@ -253,12 +253,17 @@ class Sweep(_Spec):
         for key, values in value.items():
             if not isinstance(key, str):
                 _fail(where, f"sweep key {key!r} is not a dotted key")
-            if not isinstance(values, (list, tuple)) or not values:
-                _fail(f"{where}.{key}", f"expected a non-empty list of values, got {values!r}")
+            if isinstance(values, dict) and values:
+                # Labelled values: the labels name the batch's points (``clean: {...}``).
+                for label in values:
+                    if not isinstance(label, str) or not re.fullmatch(r"[A-Za-z0-9_.+-]+", label):
+                        _fail(f"{where}.{key}", f"value label {label!r} must be letters, digits or _.+-")
+            elif not isinstance(values, (list, tuple)) or not values:
+                _fail(f"{where}.{key}", f"expected a non-empty list of values (or a mapping of labels to values), got {values!r}")
             if key.split(".")[0] == "sweep":
                 _fail(f"{where}.{key}", "a sweep cannot sweep itself")
             _check_dotted_key(key, f"{where}.{key}")
-            out[key] = list(values)
+            out[key] = dict(values) if isinstance(values, dict) else list(values)
         return out
 
     def check(self, value, where):
@@ -461,7 +466,7 @@ class Config:
     fitness: FitnessConfig = field(default_factory=FitnessConfig, metadata=_meta(None, "agent fitness"))
     sampling: SamplingConfig = field(default_factory=SamplingConfig, metadata=_meta(None, "behaviour sampling"))
     compat: CompatConfig = field(default_factory=CompatConfig, metadata=_meta(None, "the 2019 code's semantics, switch by switch"))
-    sweep: dict = _f({}, Sweep(), "batch sweeps: dotted key -> list of values (full cartesian product), or a list of groups {name, title, set, vary} (the union of their products)")
+    sweep: dict = _f({}, Sweep(), "batch sweeps: dotted key -> list of values, or a mapping of point labels to values (full cartesian product); or a list of groups {name, title, set, vary, runs} (the union of their products)")
 
     def test_agents(self):
         """Agents per tile in the test phase."""
@@ -683,8 +688,8 @@ def _resolve(raw, overrides=(), source="config"):
         raise GebtError(f"{source}: {exc}") from None
     _cross_checks(cfg, source)
     # The sweep's values must each be valid on this config.
-    pairs = [(k, vs) for g in sweep_groups(cfg.sweep) for k, vs in list(g["vary"].items())
-             + [(k, [v]) for k, v in g["set"].items()]]
+    pairs = [(k, list(vs.values()) if isinstance(vs, dict) else vs) for g in sweep_groups(cfg.sweep)
+             for k, vs in list(g["vary"].items()) + [(k, [v]) for k, v in g["set"].items()]]
     for key, values in pairs:
         for v in values:
             probe = copy.deepcopy(layered)

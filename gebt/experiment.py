@@ -59,8 +59,17 @@ def point_name(assignment):
     """A folder name for one sweep point, e.g. ``ge.genome_selection=random__fitness.beta=0.9``."""
     if not assignment:
         return "base"
-    parts = [f"{k}={_short(v)}" for k, v in assignment]
+    parts = [str(v) if isinstance(v, _Label) else f"{k}={_short(v)}" for k, v in assignment]
     return re.sub(r"[^A-Za-z0-9_.=,+-]", "-", "__".join(parts))[:200]
+
+
+class _Label(str):
+    """A labelled sweep value: named by its label alone."""
+
+
+def _labelled(values):
+    """A vary key's options as (label or None, value) pairs."""
+    return list(values.items()) if isinstance(values, dict) else [(None, v) for v in values]
 
 
 def _short(v):
@@ -82,11 +91,13 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
     """
     from gebt.config import config_from_dict, sweep_groups, to_dict
 
-    jobs, groups, seen = [], [], {}
+    jobs, groups, seen, used = [], [], {}, set()
     for group in sweep_groups(sweep) or [{"name": "base", "title": "base", "set": {}, "vary": {}, "runs": None}]:
         keys = list(group["vary"])
         names = []
-        for values in itertools.product(*(group["vary"][k] for k in keys)) if keys else [()]:
+        options = [_labelled(group["vary"][k]) for k in keys]
+        for chosen in itertools.product(*options) if keys else [()]:
+            values = [v for _, v in chosen]
             assignment = list(group["set"].items()) + list(zip(keys, values))
             point_overrides = tuple(overrides) + tuple(f"{k}={json.dumps(v)}" for k, v in assignment)
             cfg = config_from_dict(config, list(point_overrides))
@@ -95,7 +106,11 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
             if key in seen:
                 names.append(seen[key])
                 continue
-            name = point_name(assignment)
+            name = point_name(list(group["set"].items()) + [(k, _Label(label) if label is not None else v)
+                                                             for k, (label, v) in zip(keys, chosen)])
+            if name in used:
+                raise GebtError(f"sweep: two different points are both named {name!r} (give them different labels)")
+            used.add(name)
             seen[key] = name
             names.append(name)
             first = int(resolved["seed"])  # seeds per point start at the point's seed

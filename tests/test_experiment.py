@@ -5,6 +5,7 @@ import subprocess
 import sys
 import time
 
+import pytest
 import yaml
 
 from gebt.cli import main
@@ -145,3 +146,33 @@ def test_a_run_that_dies_of_a_signal_is_started_once_more(tmp_path):
     results = run_local(jobs[:1], 1, retries=1, target=_crashing_jobs.always_crash)
     assert [(r["ok"], r["tries"], r["exitcode"]) for r in results] == [(False, 2, -11)]
     assert (logs / "seed-0.crash-2.log").read_text() == "stacks\n"
+
+
+def test_labelled_sweep_values_name_their_points(tmp_path):
+    from gebt.config import load_config
+    from gebt.errors import GebtError
+    from gebt.experiment import expand
+
+    path = _tiny(tmp_path, """sweep:
+  - name: rows
+    vary:
+      compat:
+        clean: {}
+        trunc: {truncate_positions: true}
+      seed: [5, 6]
+""")
+    jobs, groups = expand(yaml.safe_load(TINY), load_config(path).sweep, 1, tmp_path)
+    assert groups[0]["points"] == ["clean__seed=5", "clean__seed=6", "trunc__seed=5", "trunc__seed=6"]
+    trunc = [j for j in jobs if j.point.startswith("trunc")][0]
+    assert 'compat={"truncate_positions": true}' in trunc.overrides
+    assert load_config(path, list(trunc.overrides)).compat.truncate_positions
+    bad = _tiny(tmp_path, "sweep:\n  compat:\n    'bad label': {}\n")
+    with pytest.raises(GebtError, match="value label 'bad label'"):
+        load_config(bad)
+    # Two groups whose different points carry one label: the folders would collide.
+    clash = _tiny(tmp_path, """sweep:
+  - {name: a, vary: {compat: {x: {}}}}
+  - {name: b, vary: {compat: {x: {truncate_positions: true}}}}
+""")
+    with pytest.raises(GebtError, match="both named 'x'"):
+        expand(yaml.safe_load(TINY), load_config(clash).sweep, 1, tmp_path)
