@@ -294,6 +294,7 @@ class Evolution:
             cn = np.empty(n, np.int32)
             g.gather_2019(ids, n, cid, cfit, cnt, first, sender, cn)
             valid = np.arange(S)[None, :] < cn[:, None]
+            cfit = np.where(valid, self._shared_fitness(cid, cfit), cfit)
             big = np.iinfo(np.int32).max
             order = np.lexsort((sender, np.where(valid, first, big)), axis=1)
             take = lambda a: np.take_along_axis(a, order, axis=1)  # noqa: E731
@@ -306,6 +307,22 @@ class Evolution:
         cols = np.arange(R + 1)[None, :]
         valid = (cols < cand_n[:, None]) | (cols == R)
         return cand_id, cand_fit.astype(np.float64), valid.astype(np.int32), valid
+
+    def _shared_fitness(self, ids, fallback):
+        """The fitness a 2019 storage entry shows: 2019 stores references to individuals,
+        and an individual adopted by several agents is one object that each of them writes its
+        fitness into every step, in agent order, so the last (highest-index) agent running a
+        genome decides what everyone sees of it. Genomes nobody runs keep ``fallback``."""
+        held = self.genomes().astype(np.int64)
+        fit = self.fitness()
+        # The highest agent index per genome id: sort by (id, agent) and take each run's last.
+        order = np.lexsort((np.arange(len(held)), held))
+        g, a = held[order], order
+        last = np.r_[g[1:] != g[:-1], True]
+        gid, writer = g[last], a[last]
+        pos = np.clip(np.searchsorted(gid, ids), 0, len(gid) - 1)
+        found = gid[pos] == ids
+        return np.where(found, fit[writer[pos]], fallback).astype(fallback.dtype)
 
     def _add_random(self, rows, codons, lengths, used, mask, fitness, count, valid):
         """A stalled agent's ``stall_genomes`` random genomes as extra candidates (2019: scored

@@ -29,7 +29,7 @@ included, to its storage, duplicates kept, without bound. Duplicates of one (sen
 are one *entry* with a count (``st_count``): the entries of an agent are its distinct
 (sender, genome) pairs, at most ``storage_slots`` (a new pair beyond that is counted in
 ``st_total`` but not kept: ``st_dropped``). An entry's fitness is the sender's as last seen;
-the host's gather reads the sender's live fitness instead while it still runs that genome.
+the host's gather reads what 2019 would see of the genome instead (``Evolution._shared_fitness``).
 The 2019 triggers then read the total count.
 """
 

@@ -221,6 +221,29 @@ def test_the_2019_exchange_stores_every_cellmate_every_step(ti_cpu):
     assert live[1] == pytest.approx(1 + 8 * 2)
 
 
+def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu):
+    # 2019 stores references to individuals; agents that adopted one individual share the
+    # object and each writes its fitness into it in agent order: others see the last writer's.
+    e = _evo("compat.exchange_2019=true", "ge.min_generation_steps=1000", "ge.stall_steps=1000")
+    g = e.geese
+    genome = e.genomes().copy()
+    genome[[1, 3, 6]] = genome[0]  # agents 0, 1, 3 and 6 run one genome
+    g.start(genome, 0)
+    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
+    xy[[0, 2]] = [5, 5]
+    _place(e, xy)
+    g.exchange(1)
+    task = np.zeros(10, np.float32)
+    task[[0, 1, 3, 6]] = [1, 2, 3, 4]
+    e.world.fitness.task.from_numpy(task)
+    ids, fit, count, valid = e._gather(np.array([2], np.int32))
+    held = {int(i): f for i, f, v in zip(ids[0], fit[0], valid[0]) if v}
+    live = e.fitness()
+    assert held[int(genome[0])] == pytest.approx(live[6])  # agent 6: the highest index
+    assert held[int(genome[2])] == pytest.approx(live[2])
+    assert live[6] == pytest.approx(1 + 8 * 4)
+
+
 def test_the_2019_triggers_read_the_storage_total(ti_cpu):
     # trigger = 10 agents / 10 = 1 stored genome; breed once more than 5 steps passed and
     # nothing was delivered; stall after 50 steps with nothing gained.
