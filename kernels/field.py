@@ -216,7 +216,7 @@ class Field:
         ti.loop_config(serialize=s.SERIAL)
         for k in range(s.K):
             c0 = k * self.CPA
-            signals = s.any_signal[None]
+            signals = s.any_signal[None] == 1
             for c in range(c0, c0 + self.CPA):
                 self.cell_agent_count[c] = 0
                 if signals:
@@ -242,7 +242,7 @@ class Field:
                 self.cell_agents[slot] = a
             # Items are sorted again only when one of the arena's items changed cell (most
             # steps none does: items lie still until picked up).
-            if s.arena_items_dirty[k] != 0:
+            if s.arena_items_dirty[k] == 1:
                 s.arena_items_dirty[k] = 0
                 for c in range(c0, c0 + self.CPA):
                     for t in ti.static(range(N_ITEM_TYPES)):

@@ -34,7 +34,7 @@ class Fitness:
         self.s = state
         self.f = field
         d = state.dims
-        N = max(d.n_agents, 1)
+        N = state.agent_x.shape[0]  # as allocated (at least 1)
         self.W = d.explore_words
         self.exact = d.explore_exact
         self.bits = d.explore_bits
@@ -47,20 +47,17 @@ class Fitness:
 
     @ti.func
     def in_goal(self, i, x, y):
-        """Whether item ``i`` standing at (x, y) is in its goal state."""
+        """Whether item ``i`` standing at (x, y) is in its goal state (1 or 0)."""
         s = self.s
-        ok = 0
+        ok = False
         if s.item_type[i] == bc.OBJ_DEBRIS:
             h = s.item_home[i]
             dx = x - s.static_x[h]
             dy = y - s.static_y[h]
-            if dx * dx + dy * dy > s.boundary * s.boundary:
-                ok = 1
+            ok = dx * dx + dy * dy > s.boundary * s.boundary
         else:
-            c = self.f.cell_of(s.item_arena[i], x, y)
-            if self.f.covers(c, MEM_HUB) >= 0:
-                ok = 1
-        return ok
+            ok = self.f.covers(self.f.cell_of(s.item_arena[i], x, y), MEM_HUB) >= 0
+        return ti.cast(ok, ti.i32)
 
     @ti.func
     def account(self, a, cell):
@@ -131,7 +128,6 @@ class Fitness:
     @ti.kernel
     def reset_all(self):
         for a in range(self.s.N):
-            self.prospective[a] = 0.0
             self.reset_agent(a)
 
     @ti.kernel
@@ -162,4 +158,4 @@ class Fitness:
         self.compute_scores()
         got = self.s.arena_score_fx.to_numpy().astype(np.float64)
         total = self.s.arena_total_fx.to_numpy().astype(np.float64)
-        return np.where(total > 0, 100.0 * got / np.maximum(total, 1), 0.0)
+        return 100.0 * got / np.maximum(total, 1)  # an arena without items scores 0

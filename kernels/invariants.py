@@ -5,7 +5,8 @@ After a step has been resolved:
 ``agent_outside`` / ``item_outside``  every position lies inside its arena's world.
 ``carrier``        an item with a carrier is listed exactly once in that agent's carry slots,
                    of the same arena; an item listed in some agent's slots names that agent
-                   as its carrier (no item is carried by two agents, none is lost).
+                   as its carrier (no item is carried by two agents, none is lost); the slots
+                   beyond the agent's count are empty.
 ``carried_weight`` an agent's carried weight is the sum of its slots' item weights, and
                    below its capacity (strict pick-up rule).
 ``attachment``     an agent is attached only to a heavy item of its arena that no single
@@ -21,6 +22,8 @@ After a step has been resolved:
 
 import numpy as np
 import taichi as ti
+
+from kernels.world_state import NO_ID
 
 
 CHECKS = (
@@ -80,6 +83,8 @@ class Invariants:
                 self.flag(_CARRIER, a)
             else:
                 for k in range(s.MAXC):
+                    if k >= n and s.agent_carry[a, k] != NO_ID:
+                        self.flag(_CARRIER, a)
                     if k < n:
                         it = s.agent_carry[a, k]
                         if it < 0 or it >= s.M:

@@ -68,9 +68,10 @@ class Resolver:
             if flags & F_CLAIM:
                 pend = s.agent_pending[a]
                 n = s.agent_ncarry[a]
-                for k in range(s.MAXC):
-                    slot = s.MAXC - 1 - k  # descending: removals never move unvisited slots
-                    if slot < n and (pend >> slot) & 1 == 1:
+                n0 = n
+                for k in range(n0):
+                    slot = n0 - 1 - k  # descending: removals never move unvisited slots
+                    if (pend >> slot) & 1 == 1:
                         it = s.agent_carry[a, slot]
                         if s.item_claim[it] == pri:
                             s.item_carrier[it] = a  # the unique winner writes the item
@@ -78,9 +79,8 @@ class Resolver:
                             f.item_cell[it] = NO_ID  # carried: off the ground
                             s.arena_items_dirty[s.arena_of(a)] = 1
                         else:
-                            for j in range(s.MAXC - 1):
-                                if j >= slot and j + 1 < n:
-                                    s.agent_carry[a, j] = s.agent_carry[a, j + 1]
+                            for j in range(slot, n - 1):
+                                s.agent_carry[a, j] = s.agent_carry[a, j + 1]
                             s.agent_carry[a, n - 1] = NO_ID
                             n -= 1
                             s.agent_carried_fx[a] -= s.item_weight_fx[it]
@@ -153,7 +153,7 @@ class Resolver:
                         if c != f.item_cell[i]:
                             f.item_cell[i] = c
                             s.arena_items_dirty[s.item_arena[i]] = 1
-                        if s.item_credited[i] == 0 and self.fit.in_goal(i, x, y):
+                        if s.item_credited[i] != 1 and self.fit.in_goal(i, x, y):
                             s.item_credited[i] = 1
                             s.item_delivered_step[i] = step
                 s.acc_n[i] = 0
@@ -181,10 +181,11 @@ class Resolver:
         """One whole simulation step in one launch: every agent ticks its program (the
         interpreter's ``tick_agent``), then the post-tick loops."""
         self.s.prepare_loop(step)
-        if ti.static(self.s.SERIAL):
-            ti.loop_config(serialize=True)
+        # Serial or parallel, the results are the same (docs/WORLD.md): performance only.
+        if ti.static(self.s.SERIAL):  # pragma: no mutate
+            ti.loop_config(serialize=True)  # pragma: no mutate
         else:
-            ti.loop_config(block_dim=256)
+            ti.loop_config(block_dim=256)  # pragma: no mutate
         for a in range(self.s.N):
             self.interp.tick_agent(code, a, step)
         self.post_loops(step)

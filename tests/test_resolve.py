@@ -214,3 +214,71 @@ def test_split_claims_an_agent_wins_one_of_two_same_tick_claims_and_loses_the_ot
     assert int(w.state.agent_carried_fx[a]) == int(w.state.agent_carried_fx[b]) == 2000
     assert int(w.state.agent_pending[a]) == 0
     assert w.invariants.check() == []
+
+
+def _heavy_world(weight):
+    from gebt.config import config_from_dict
+    from gebt.world import World
+
+    return World(config_from_dict({"task": "transport", "world": {
+        "size": [60, 60], "hubs": [{"position": [0, 0], "radius": 10}], "sites": [{"position": [-20, -20], "radius": 10}],
+        "items": [{"type": "food", "count": 1, "weight": weight, "placement": "site", "spread": 0}]},
+        "agents": {"count": 2}}), runs=[0])
+
+
+@pytest.mark.parametrize("weight, moves", [(20, True), (21, False)])
+def test_a_heavy_object_moves_once_joint_capacity_reaches_its_weight(ti_cpu, weight, moves):
+    # SPEC section 4: it moves when the attached agents' capacity (2 x 10) reaches its weight.
+    w = _heavy_world(weight)
+    for a in (0, 1):
+        put_agent(w, a, -20, -20, hx=1.0, hy=0.0)
+    settle(w)
+    assert probe(w, [0, 1], "CompositeMultipleCarry", "Food") == [S, S]
+    resolve(w)
+    x = float(w.state.item_x[0])
+    assert (x > -20) == moves and w.invariants.check() == []
+    if moves:
+        assert x == pytest.approx(-20 + 20 / (weight + 10), abs=1e-5)
+
+
+def test_opposite_pulls_cancel_and_the_object_stays(ti_cpu):
+    w = _heavy_world(20)
+    put_agent(w, 0, -20, -20, hx=1.0, hy=0.0)
+    put_agent(w, 1, -20, -20, hx=-1.0, hy=0.0)
+    settle(w)
+    probe(w, [0, 1], "CompositeMultipleCarry", "Food")
+    resolve(w)
+    assert (float(w.state.item_x[0]), float(w.state.item_y[0])) == (-20.0, -20.0)
+    assert all(math.isfinite(float(w.state.agent_x[a])) for a in (0, 1)) and w.invariants.check() == []
+
+
+def test_a_lost_claim_leaves_no_stale_slot(ti_cpu):
+    # An agent that fills every carry slot by claims and loses the last one: the slot is
+    # emptied (the invariant "carrier" checks the slots beyond the count).
+    w = fresh_lab()
+    s = w.state
+    C = w.dims.max_carry
+    for i in DEBRIS:
+        put_item(w, i, 15, -5)
+    put_agent(w, 0, 15, -5)
+    put_agent(w, 1, 15, -5)
+    settle(w)
+    for step in range(64):
+        w = fresh_lab()
+        for i in DEBRIS:
+            put_item(w, i, 15, -5)
+        put_agent(w, 0, 15, -5)
+        put_agent(w, 1, 15, -5)
+        settle(w)
+        for _ in range(C):
+            probe(w, [0], "CompositeSingleCarry", "Debris", step)
+        last = int(s.agent_carry[0, int(s.agent_ncarry[0]) - 1])
+        probe(w, [1], "CompositeSingleCarry", "Debris", step)
+        if int(s.agent_carry[1, 0]) == last and priority(w, 1, step) < priority(w, 0, step):
+            break
+    else:
+        pytest.fail("no step sets it up")
+    n_before = int(s.agent_ncarry[0])
+    resolve(w, step)
+    assert int(s.agent_ncarry[0]) == n_before - 1 and int(s.agent_carry[0, n_before - 1]) == -1
+    assert w.invariants.check() == []

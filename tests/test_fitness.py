@@ -1,0 +1,100 @@
+"""Fitness accounting and scores at their edges: goals measured from a hub away from the
+origin, the hashed exploration set of large arenas, the prospective share of a heavy item,
+arenas without items."""
+
+import numpy as np
+import pytest
+
+from gebt.config import config_from_dict
+
+
+def build(data, *overrides):
+    from gebt.world import World
+
+    return World(config_from_dict(data, list(overrides)), runs=[0])
+
+
+OFF_CENTRE = {
+    "task": "maintenance",
+    "world": {"size": [100, 100], "hubs": [{"position": [20, 0], "radius": 10}], "obstacles": [],
+              "items": [{"type": "debris", "count": 4, "weight": 2, "placement": "hub", "spread": 0}], "boundary": 15},
+    "agents": {"count": 2},
+}
+
+
+def test_debris_goal_is_measured_from_its_home_hub(ti_cpu):
+    w = build(OFF_CENTRE)
+    s = w.state
+    # Distances from the hub at (20, 0): 16 and 25 beyond the boundary of 15; 14 and 5 inside.
+    xy = np.array([[36, 0], [20, -25], [6, 0], [15, 0]], np.float32)
+    s.item_x.from_numpy(xy[:, 0])
+    s.item_y.from_numpy(xy[:, 1])
+    w.resolver.settle()
+    assert w.scores().tolist() == [50.0]
+
+
+def _mix(bit, bits):
+    from kernels.rng import _mix32_np
+
+    return int(_mix32_np(np.asarray([bit], np.uint32))[0] % np.uint32(bits))
+
+
+def test_large_arenas_count_exploration_in_a_hashed_set(ti_cpu):
+    # 60 x 60 cells (3600 > 2048): a cell's bit is mix32(local cell) % 2048. Walk one agent
+    # through cells whose bits are known, one of them sharing another's bit: E counts bits.
+    w = build({"task": "foraging", "world": {"size": [600, 600]}, "agents": {"count": 2}})
+    assert not w.dims.explore_exact and w.dims.explore_bits == 2048
+    nx = w.dims.nx
+    row = list(range(40))  # the first row of cells
+    extra = next(c for c in range(nx, nx * nx) if _mix(c, 2048) in {_mix(r, 2048) for r in row})
+    path = row + [extra]
+    s = w.state
+    w.fitness.reset_all()
+    start = int(w.field.agent_cell[0])  # counted at the reset
+    for k, c in enumerate(path):
+        s.agent_x[0] = w.dims.x_min + (c % nx + 0.5) * 10
+        s.agent_y[0] = w.dims.y_min + (c // nx + 0.5) * 10
+        w.resolver.post_step(k)
+    bits = {_mix(c, 2048) for c in [start] + path}
+    assert int(w.fitness.explore[0]) == len(bits) < len(path) + 1
+    words = w.fitness.visited.to_numpy()[0].astype(np.uint64)
+    got = {32 * i + b for i, word in enumerate(words) for b in range(32) if (int(word) >> b) & 1}
+    assert got == bits
+
+
+HEAVY_FIRST = {
+    "task": "transport",
+    "world": {"size": [60, 60], "hubs": [{"position": [0, 0], "radius": 10}],
+              "sites": [{"position": [-20, -20], "radius": 10}],
+              "items": [{"type": "food", "count": 2, "weight": 12, "placement": "site", "spread": 0},
+                        {"type": "food", "count": 2, "weight": 5, "placement": "site", "spread": 0}]},
+    "agents": {"count": 3},
+}
+
+
+def test_prospective_is_the_share_of_a_heavy_item_or_the_load(ti_cpu):
+    from _worlds import probe
+
+    w = build(HEAVY_FIRST)
+    s = w.state
+    for a in range(3):
+        s.agent_x[a], s.agent_y[a] = -20.0, -20.0
+    w.resolver.settle()
+    # Item 0 is heavy (12): agent 0 attaches alone, agent 1 picks up a light one, agent 2 idles.
+    assert int(s.item_type[0]) and float(s.item_weight[0]) == 12.0
+    probe(w, [0], "CompositeMultipleCarry", "Food", step=0)
+    probe(w, [1], "CompositeSingleCarry", "Food", step=0)
+    w.resolver.post_step(0)
+    assert int(s.agent_attached[0]) in (0, 1)
+    _, _, P = w.fitness_numpy()
+    assert P[:3].tolist() == [12.0, 5.0, 0.0]  # alone: the whole weight
+    s.agent_attached[2] = s.agent_attached[0]
+    s.item_attached[int(s.agent_attached[0])] = 2
+    _, _, P = w.fitness_numpy()
+    assert P[[0, 2]].tolist() == [6.0, 6.0]
+
+
+def test_an_arena_without_items_scores_zero(ti_cpu):
+    w = build({"task": "foraging", "world": {"items": []}, "agents": {"count": 3}})
+    assert w.n_items == 0
+    assert w.scores().tolist() == [0.0]
