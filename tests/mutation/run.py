@@ -34,17 +34,20 @@ GOLDEN = "tests/test_golden.py::test_golden_case_is_byte_identical"
 # module -> (file, the tests that exercise it, fastest and most telling first; one or two cases
 # of the golden set catch any other change of results at a fraction of its time)
 MODULES = {
-    "breed": ("gebt/breed.py", ["tests/test_genetic_step.py", "tests/test_breed.py", f"{GOLDEN}[maintenance-paper]"]),
-    "geese": ("gebt/geese.py", ["tests/test_geese.py", "tests/test_breed.py", "tests/test_store.py",
-                                f"{GOLDEN}[maintenance-paper]", f"{GOLDEN}[foraging-geese2019]"]),
-    "kernels.geese": ("kernels/geese.py", ["tests/test_geese.py", "tests/test_radius.py",
-                                           f"{GOLDEN}[maintenance-geese2019]"]),
-    "fitness": ("kernels/fitness.py", ["tests/test_resolve.py", "tests/test_geese.py", "tests/test_behaviours.py",
-                                       "tests/test_tasks.py", f"{GOLDEN}[foraging-paper]"]),
-    "resolve": ("kernels/resolve.py", ["tests/test_resolve.py", "tests/test_behaviours.py", "tests/test_invariants.py",
-                                       "tests/test_tasks.py", f"{GOLDEN}[maintenance-paper]", "tests/test_determinism.py"]),
     "stats": ("analysis/stats.py", ["tests/test_stats.py", "tests/test_tables.py"]),
     "tables": ("analysis/tables.py", ["tests/test_tables.py"]),
+    "breed": ("gebt/breed.py", ["tests/test_genetic_step.py", "tests/test_breed.py", f"{GOLDEN}[maintenance-paper]"]),
+    "breed2019": ("gebt/breed2019.py", ["tests/test_breed2019.py", "tests/test_compat.py"]),
+    "geese": ("gebt/geese.py", ["tests/test_geese.py", "tests/test_compat.py", "tests/test_breed.py", "tests/test_store.py",
+                                f"{GOLDEN}[maintenance-paper]", f"{GOLDEN}[foraging-geese2019]"]),
+    "kernels.geese": ("kernels/geese.py", ["tests/test_geese.py", "tests/test_compat.py", "tests/test_radius.py",
+                                           f"{GOLDEN}[maintenance-geese2019]"]),
+    "fitness": ("kernels/fitness.py", ["tests/test_fitness.py", "tests/test_resolve.py", "tests/test_geese.py",
+                                       "tests/test_compat.py", "tests/test_behaviours.py", "tests/test_tasks.py",
+                                       f"{GOLDEN}[foraging-paper]"]),
+    "resolve": ("kernels/resolve.py", ["tests/test_resolve.py", "tests/test_behaviours.py", "tests/test_invariants.py",
+                                       "tests/test_compat.py", "tests/test_tasks.py", f"{GOLDEN}[maintenance-paper]",
+                                       "tests/test_determinism.py"]),
 }
 
 KEEP = [
