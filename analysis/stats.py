@@ -24,8 +24,6 @@ def mann_whitney(a, b):
     a, b = np.asarray(a, float), np.asarray(b, float)
     if a.size == 0 or b.size == 0:
         return {"u": None, "p": None}
-    if np.all(a == a[0]) and np.all(b == a[0]):
-        return {"u": float(a.size * b.size / 2), "p": 1.0}
     res = mannwhitneyu(a, b, alternative="two-sided")
     return {"u": float(res.statistic), "p": float(res.pvalue)}
 
