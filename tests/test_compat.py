@@ -336,3 +336,16 @@ def test_every_switch_on_is_deterministic_on_1_and_2_threads():
     two = _run(2, "arena", *on)
     assert one["genetic_steps"] > 10
     assert one == two
+
+
+def test_simulate_tests_the_handcoded_tree_in_the_2019_world(ti_cpu, capsys):
+    from gebt.cli import main
+
+    args = ["simulate", "configs/foraging.yaml", "--bt", "handcoded", "--runs", "2", "--steps", "300", "--json",
+            "--set", "test.agents=30"]
+    assert main(args) == 0
+    clean = json.loads(capsys.readouterr().out)
+    assert main(args + ["--set", "compat.handcoded_world_2019=true"]) == 0
+    old = json.loads(capsys.readouterr().out)
+    # The same seeds, another world: the food is 49.5 units from the hub instead of 42.4.
+    assert [r["final_score"] for r in clean["runs"]] != [r["final_score"] for r in old["runs"]]

@@ -31,6 +31,10 @@ def run(args):
             overrides.append(f"{key}={value}")
     cfg = load_config(args.config, overrides)
     tree = load_tree(args.bt, cfg.task)
+    if args.bt == "handcoded":
+        from gebt.protocol import handcoded_test_config
+
+        cfg = handcoded_test_config(cfg)  # compat.handcoded_world_2019: the 2019 script's world
     result = simulate(cfg, tree)
     if args.json:
         print_json(result)
