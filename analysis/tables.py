@@ -60,14 +60,15 @@ def finals_with_arena(scores, arenas):
     return {int(a): last[ok & (arenas == a)] for a in np.unique(arenas[ok])}
 
 
-def binomial_interval(k, n, z=1.959963984540054):
-    """The Wilson score interval of a proportion k / n (95 % by default): (low, high)."""
+def binomial_interval(k, n):
+    """The Wilson score interval, 95 %, of a proportion k / n: (low, high); (None, None) for
+    n = 0."""
     if n == 0:
         return (None, None)
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z / (1 + z * z / n) * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return (float(max(0.0, centre - half)), float(min(1.0, centre + half)))
+    from scipy.stats import binomtest
+
+    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=0.95, method="wilson")
+    return (float(ci.low), float(ci.high))
 
 
 def evolution_rows(groups, points):
@@ -131,7 +132,7 @@ def batch_table(batch_dir):
     rows = []
     for point, runs in sorted(points.items()):
         c = compare(team_finals(runs, "evolved"), team_finals(runs, "handcoded"))
-        rows.append({"point": point, "seeds": len(runs), "task": runs[0]["config"]["task"], **flat(c)})
+        rows.append({"point": point, "seeds": len(runs), "task": point_task(runs), **flat(c)})
     return rows, points
 
 
@@ -146,8 +147,14 @@ def group_tasks(group, points):
     by_task = {}
     for p in group["points"]:
         if p in points:
-            by_task.setdefault(points[p][0]["config"]["task"], []).append(p)
+            by_task.setdefault(point_task(points[p]), []).append(p)
     return by_task
+
+
+def point_task(runs):
+    """The task of a sweep point's runs (one task: a point is one config)."""
+    (task,) = {r["config"]["task"] for r in runs}
+    return task
 
 
 def pairwise_rows(groups, points):

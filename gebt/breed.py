@@ -75,7 +75,7 @@ def selection_score(rng, mask, n_behaviours, selection):
     """Genome-selection fitness of genomes with the given behaviour masks (any shape)."""
     mask = np.asarray(mask, np.int64)
     if selection == "diversity":
-        return _popcount(mask) / max(1, n_behaviours)
+        return _popcount(mask) / n_behaviours
     if selection == "random":
         return rng.random(mask.shape)
     if selection == "simplified":
@@ -91,16 +91,19 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
     """
     k, m, width = codons.shape
     rows = np.arange(k)
+    if not mapper.grammar.behaviours:
+        raise ValueError(f"grammar {mapper.grammar.name} derives no behaviours: nothing to breed")
     order, n_par = ops.truncation(rng, fitness, valid, params.parent_fraction)
     if np.any(n_par == 0):
         raise ValueError("an agent breeding with no valid candidate (its own genome is always one)")
     pairs = -(-params.children // 2)
     ia = (rng.random((k, pairs)) * n_par[:, None]).astype(np.int64)
-    # The second parent differs from the first whenever there are two parents to choose from.
-    shift = 1 + (rng.random((k, pairs)) * np.maximum(n_par - 1, 1)[:, None]).astype(np.int64)
-    ib = np.where(n_par[:, None] > 1, (ia + shift) % n_par[:, None], ia)
-    pa = order[rows[:, None], ia].reshape(-1)
-    pb = order[rows[:, None], ib].reshape(-1)
+    # The second parent differs from the first whenever there are two parents to choose from
+    # (a shift of 1..n-1; with one parent the shift is 1 and the modulus gives it back).
+    shift = 1 + (rng.random((k, pairs)) * (n_par - 1)[:, None]).astype(np.int64)
+    ib = (ia + shift) % n_par[:, None]
+    pa = order[rows[:, None], ia].ravel()
+    pb = order[rows[:, None], ib].ravel()
     prow = np.repeat(rows, pairs)
     c0, n0, c1, n1 = ops.crossover(
         rng,
@@ -112,11 +115,11 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
     )
     w = max(c0.shape[1], c1.shape[1])
     kids = np.zeros((k, 2 * pairs, w), np.int64)
-    kids[:, 0::2, : c0.shape[1]] = c0.reshape(k, pairs, -1)
-    kids[:, 1::2, : c1.shape[1]] = c1.reshape(k, pairs, -1)
+    kids[:, 0::2, : c0.shape[1]] = c0.reshape(k, pairs, c0.shape[1])
+    kids[:, 1::2, : c1.shape[1]] = c1.reshape(k, pairs, c1.shape[1])
     kid_len = np.stack([n0.reshape(k, pairs), n1.reshape(k, pairs)], axis=2).reshape(k, 2 * pairs)
     kids, kid_len = kids[:, : params.children], kid_len[:, : params.children]
-    flat, flat_len = kids.reshape(k * params.children, w), kid_len.reshape(-1)
+    flat, flat_len = kids.reshape(k * params.children, w), kid_len.ravel()
     # Children over the length limit are rejected before any mapping (their tails were cut).
     fits = flat_len <= params.max_length
     kid_used = None
@@ -134,18 +137,21 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
     scores = np.concatenate([kid_score, elite_score], axis=1)
     best = ops.rank(rng, scores)[:, 0]
     from_child = best < params.children
-    kid = np.where(from_child, best, 0)
-    chosen = rows * params.children + kid
+    # The child rows of an elite winner are not read: any child will do there.
+    chosen = rows * params.children + np.minimum(best, params.children - 1)
+    candidate = np.full(k, -1, np.int64)
+    won = np.flatnonzero(~from_child)
+    candidate[won] = elite[won, best[won] - params.children]
     return BreedResult(
         from_child=from_child,
-        candidate=np.where(from_child, -1, elite[rows, np.clip(best - params.children, 0, params.elite_size - 1)]),
+        candidate=candidate,
         child_codons=flat[chosen],
         child_lengths=flat_len[chosen],
         child_used=mapped.used_codons[chosen],
         child_mask=mapped.behaviour_mask[chosen],
         mapped=mapped.take(chosen),
         score=scores[rows, best],
-        children=flat.reshape(k, params.children, -1),
+        children=flat.reshape(k, params.children, w),
         children_lengths=flat_len.reshape(k, params.children),
         scores=scores,
     )

@@ -202,3 +202,18 @@ def test_params_come_from_the_config_and_are_frozen():
     assert dataclasses.astuple(p) == (7, 0.3, 0.2, 77, 33, 8, 0.25, 3, "simplified", True, False)
     with pytest.raises(dataclasses.FrozenInstanceError):
         p.children = 1
+
+
+def test_with_two_parents_every_pair_is_both_of_them():
+    # Four candidates: int(4 / 2) = 2 parents; each crossover pair takes both (SPEC section 5:
+    # variable one-point crossover of two parents), never one twice.
+    res, (_, _, _, _, valid, _, parents) = _breed(_params(crossover_p=1.0), n_valid=(4,))
+    assert (parents.sum(axis=1) == 2).all()
+    for a in range(K):
+        for c in range(0, res.children.shape[1], 2):
+            n = int(res.children_lengths[a, c])
+            m = _marks(res.children[a, c], min(n, WIDTH))
+            c1 = res.children[a, c + 1]
+            m1 = _marks(c1, min(int(res.children_lengths[a, c + 1]), WIDTH))
+            # a[:pa] + b[pb:] and b[:pb] + a[pa:]: the two children start with different parents
+            assert m[0] != m1[0], (a, c)

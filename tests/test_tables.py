@@ -27,7 +27,10 @@ POINTS = {
     "c": ("foraging", 1, 1, 9, 2),
     "d": ("maintenance", 2, 1, 5, 5),
 }
-GROUP = ["b", "a", "c", "d"]  # b is the reference of the pairwise tests
+GROUP = ["b", "a", "c", "d", "e"]  # b is the reference of the pairwise tests
+# Point e, written by hand: one seed with hand-coded runs only, then one whose three arenas'
+# evolved finals have medians 0.5, 0 and 3.5 (an evolution median between 0 and 1 is above 0).
+E_FINALS = {0: [0.0, 1.0], 1: [0.0, 0.0], 2: [3.0, 4.0]}
 
 
 def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
@@ -54,8 +57,26 @@ def batch(tmp_path_factory):
     for k, (point, (task, seeds, arenas, runs, hc)) in enumerate(POINTS.items()):
         for seed in range(seeds):
             _write_run(root / "runs" / point / f"seed-{seed}", task, seed, arenas, runs, hc, rng, shift=k)
+    _write_e(root / "runs" / "e")
     (root / "batch.json").write_text(json.dumps({"groups": [{"name": "g", "title": "G", "points": GROUP}]}))
     return root
+
+
+def _write_e(root):
+    for seed, teams in ((0, {"handcoded": {"": [20.0, 30.0]}}), (1, {"evolved": E_FINALS, "handcoded": {"": [50.0]}})):
+        d = root / f"seed-{seed}"
+        d.mkdir(parents=True)
+        (d / "config.yaml").write_text(yaml.safe_dump({"task": "foraging", "seed": seed}))
+        (d / "meta.json").write_text("{}")
+        with open(d / "test_scores.csv", "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["team", "arena", "run", "step", "score"])
+            for team, arenas in teams.items():
+                for arena, finals in arenas.items():
+                    for run, v in enumerate(finals):
+                        w.writerow([team, arena, run, 0, 0.0])
+                        w.writerow([team, arena, run, 100, v])
+        (d / "DONE").write_text("")
 
 
 def _finals(run_dir):
@@ -167,7 +188,7 @@ def test_plot_summary_rows_match_an_independent_computation(batch, capsys):
     capsys.readouterr()
     with open(batch / "figures" / "summary.csv", newline="") as fh:
         rows = {r["point"]: r for r in csv.DictReader(fh)}
-    assert sorted(rows) == sorted(POINTS)
+    assert sorted(rows) == sorted(POINTS) + ["e"]
     text = (batch / "figures" / "summary.md").read_text()
     summary_part = text.split("\n\n")[0].splitlines()[2:]
     md = {c[0]: c for c in ([x.strip() for x in line.split("|")[1:-1]] for line in summary_part)}
@@ -185,6 +206,10 @@ def test_plot_summary_rows_match_an_independent_computation(batch, capsys):
         u, p = _mwu(ev, hc)
         assert float(r["mwu_u"]) == u and float(r["mwu_p"]) == pytest.approx(p, rel=1e-9)
         assert md[point] == [point, str(seeds), _cell(ev), _cell(hc), f"{u:.0f}", _p(p)]
+    e = _pooled(batch, "e")
+    assert (len(e["evolved"]), len(e["handcoded"])) == (6, 3) and rows["e"]["seeds"] == "2"
+    u, p = _mwu(e["evolved"], e["handcoded"])
+    assert md["e"] == ["e", "2", _cell(e["evolved"]), _cell(e["handcoded"]), f"{u:.0f}", _p(p)]
 
 
 def test_plot_pairwise_rows_compare_each_point_with_the_groups_first(batch, capsys):
@@ -193,7 +218,8 @@ def test_plot_pairwise_rows_compare_each_point_with_the_groups_first(batch, caps
     with open(batch / "figures" / "pairwise.csv", newline="") as fh:
         rows = list(csv.DictReader(fh))
     # Within the group, per task: b is the first foraging point; d is alone in maintenance.
-    assert [(r["task"], r["point"], r["against"]) for r in rows] == [("foraging", "a", "b"), ("foraging", "c", "b")]
+    assert [(r["task"], r["point"], r["against"]) for r in rows] == [("foraging", "a", "b"), ("foraging", "c", "b"),
+                                                                      ("foraging", "e", "b")]
     ref = _pooled(batch, "b")["evolved"]
     md = (batch / "figures" / "summary.md").read_text().split("\n\n")[1].splitlines()[2:]
     assert len(md) == len(rows)
@@ -209,7 +235,7 @@ def test_report_tables_match_an_independent_computation(batch, tmp_path, ti_cpu)
     page = _parse(out)
     (summary,) = page.tables["summary"]
     body = {row[0]: row for row in summary[1:]}
-    assert sorted(body) == sorted(POINTS)
+    assert sorted(body) == sorted(POINTS) + ["e"]
     for point, (_, seeds, *_) in POINTS.items():
         got = _pooled(batch, point)
         u, p = _mwu(got["evolved"], got["handcoded"])
@@ -265,19 +291,41 @@ def test_plot_evolution_rows_treat_every_arena_as_one_evolution(batch, capsys):
     capsys.readouterr()
     with open(batch / "figures" / "evolutions.csv", newline="") as fh:
         rows = {r["point"]: r for r in csv.DictReader(fh)}
+    text = (batch / "figures" / "summary.md").read_text().split("\n\n")[2].splitlines()[2:]
+    md = {c[2]: c for c in ([x.strip() for x in line.split("|")[1:-1]] for line in text)}
     ref = _evolution_medians(batch, "b")
-    for point, (_, seeds, arenas, _, _) in POINTS.items():
+    assert _evolution_medians(batch, "e") == [0.5, 0.0, 3.5]
+    for point in list(POINTS) + ["e"]:
         med = _evolution_medians(batch, point)
         r = rows[point]
-        assert int(r["evolutions"]) == seeds * arenas == len(med)
+        assert int(r["evolutions"]) == len(med) and (point != "e" or len(med) == 3)
         m, q1, q3 = _quartiles(med) if len(med) > 1 else (med[0], med[0], med[0])
         assert [float(r[k]) for k in ("median", "q1", "q3")] == pytest.approx([m, q1, q3], rel=1e-12)
         k = sum(v > 0 for v in med)
         ci = binomtest(k, len(med)).proportion_ci(method="wilson")
-        assert int(r["above_0"]) == k
-        assert (float(r["fraction_lo"]), float(r["fraction_hi"])) == pytest.approx((ci.low, ci.high), abs=1e-9)
-        if point in ("a", "c"):  # against b, the first foraging point of the group
+        assert int(r["above_0"]) == k and float(r["fraction_above_0"]) == pytest.approx(k / len(med))
+        assert (float(r["fraction_lo"]), float(r["fraction_hi"])) == pytest.approx((ci.low, ci.high), abs=1e-12)
+        first = "d" if point == "d" else "b"
+        assert r["against"] == first
+        frac = f"{k}/{len(med)} = {100 * k / len(med):.0f} % ({100 * ci.low:.0f}-{100 * ci.high:.0f} %)"
+        if point != first:  # against the group's first point of the task
             u, p = _mwu(med, ref)
             assert float(r["mwu_u"]) == u and float(r["mwu_p"]) == pytest.approx(p, rel=1e-9)
+            assert md[point][3:] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac, first, f"{u:.0f}", _p(p)]
         else:
-            assert r["mwu_u"] == ""
+            assert r["mwu_u"] == "" and md[point][6:] == ["-", "-", "-"]
+            assert md[point][3:6] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac]
+    assert rows["e"]["above_0"] == "2"
+
+
+def test_binomial_interval_and_the_default_group():
+    from scipy.stats import binomtest
+
+    from analysis.tables import batch_groups, binomial_interval
+
+    assert binomial_interval(0, 0) == (None, None)
+    for k, n in ((0, 5), (1, 5), (17, 41), (32, 32), (3, 64)):
+        ci = binomtest(k, n).proportion_ci(method="wilson")
+        assert binomial_interval(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
+    assert batch_groups({}, {"x": [], "a": []}) == [{"name": "comparison", "title": "evolved vs hand-coded",
+                                                      "points": ["a", "x"]}]
