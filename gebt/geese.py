@@ -277,6 +277,8 @@ class Evolution:
         with clock("exchange_bookkeeping"):
             g.adopt(ids, adopted.astype(np.int32), n, step)
             self.world.fitness.reset(ids)
+            if self.storage_slots and self.world.state.STAMPS:
+                self._share_writers()
         self.genetic_steps += n
 
     def _gather(self, ids):
@@ -308,21 +310,31 @@ class Evolution:
         valid = (cols < cand_n[:, None]) | (cols == R)
         return cand_id, cand_fit.astype(np.float64), valid.astype(np.int32), valid
 
-    def _shared_fitness(self, ids, fallback):
-        """The fitness a 2019 storage entry shows: 2019 stores references to individuals,
-        and an individual adopted by several agents is one object that each of them writes its
-        fitness into every step, in agent order, so the last (highest-index) agent running a
-        genome decides what everyone sees of it. Genomes nobody runs keep ``fallback``."""
-        held = self.genomes().astype(np.int64)
-        fit = self.fitness()
-        # The highest agent index per genome id: sort by (id, agent) and take each run's last.
+    def _writers(self, held=None):
+        """Per genome id that agents run: the highest agent index running it (sorted ids,
+        writers). 2019 stores references to individuals, and an individual adopted by several
+        agents is one object that each of them writes its fitness into every step, in agent
+        order: the last (highest-index) agent running a genome decides what everyone sees."""
+        held = self.genomes().astype(np.int64) if held is None else held
         order = np.lexsort((np.arange(len(held)), held))
-        g, a = held[order], order
+        g = held[order]
         last = np.r_[g[1:] != g[:-1], True]
-        gid, writer = g[last], a[last]
+        return g[last], order[last]
+
+    def _shared_fitness(self, ids, fallback):
+        """The fitness 2019 shows for stored genomes ``ids`` (see :meth:`_writers`); genomes
+        nobody runs keep ``fallback``."""
+        gid, writer = self._writers()
+        fit = self.fitness()
         pos = np.clip(np.searchsorted(gid, ids), 0, len(gid) - 1)
         found = gid[pos] == ids
         return np.where(found, fit[writer[pos]], fallback).astype(fallback.dtype)
+
+    def _share_writers(self):
+        """Stamps show the fitness of the agent that writes into the stamper's individual."""
+        held = self.genomes().astype(np.int64)
+        gid, writer = self._writers(held)
+        self.world.state.agent_writer.from_numpy(writer[np.searchsorted(gid, held)].astype(np.int32))
 
     def _add_random(self, rows, codons, lengths, used, mask, fitness, count, valid):
         """A stalled agent's ``stall_genomes`` random genomes as extra candidates (2019: scored

@@ -169,7 +169,7 @@ class Geese:
             self.loops_repository(step)
         if ti.static(self.STAMPS):
             for a in range(self.N):
-                self.s.agent_fit[a] = self.fitness_of(a)
+                self.s.agent_fit[a] = self.fitness_of(self.s.agent_writer[a])
 
     @ti.func
     def loops_repository(self, step):

@@ -194,6 +194,10 @@ class WorldState:
         self.agent_tag = ti.field(ti.i32, NT)
         self.agent_pheno = ti.field(ti.u64, NT)
         self.agent_fit = ti.field(ti.f32, NT)
+        # Whose fitness a stamp shows: the 2019 individual is shared by the agents that adopted
+        # it, and the last of them in agent order wrote its fitness into it (the GEESE loop
+        # sets this; by default the agent itself).
+        self.agent_writer = ti.field(ti.i32, NT)
 
         # Items (food and debris; heavy ones, weight >= capacity, are carried by attachment).
         self.item_arena = ti.field(ti.i32, M)
@@ -393,6 +397,7 @@ class WorldState:
                 self.agent_tag[a] = NO_ID
                 self.agent_pheno[a] = ti.u64(0)
                 self.agent_fit[a] = 0.0
+                self.agent_writer[a] = a
 
     @ti.kernel
     def set_tags(self, ids: ti.types.ndarray(dtype=ti.i32, ndim=1), genome: ti.types.ndarray(dtype=ti.i32, ndim=1),

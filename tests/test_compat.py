@@ -244,6 +244,27 @@ def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu):
     assert live[6] == pytest.approx(1 + 8 * 4)
 
 
+def test_a_stamp_shows_the_fitness_of_its_individuals_last_writer(ti_cpu):
+    # The fitness a stamp carries is the shared individual's: the last agent (in agent order)
+    # that runs the stamper's genome wrote it, so agent 0's stamp shows agent 6's fitness.
+    e = _evo("compat.exchange_2019=true", "compat.sample_food_stamps=true",
+             "ge.min_generation_steps=1000", "ge.stall_steps=1000")
+    g = e.geese
+    genome = e.genomes().copy()
+    genome[[1, 3, 6]] = genome[0]
+    g.start(genome, 0)
+    e._share_writers()
+    assert e.world.state.agent_writer.to_numpy()[:8].tolist() == [6, 6, 2, 6, 4, 5, 6, 7]
+    task = np.zeros(10, np.float32)
+    task[[0, 1, 3, 6, 2]] = [1, 2, 3, 4, 5]
+    e.world.fitness.task.from_numpy(task)
+    g.exchange(1)
+    live = e.fitness()
+    shown = e.world.state.agent_fit.to_numpy()
+    assert shown[[0, 1, 3, 6]] == pytest.approx([live[6]] * 4)
+    assert shown[2] == pytest.approx(live[2]) and live[6] != pytest.approx(live[0])
+
+
 def test_the_2019_triggers_read_the_storage_total(ti_cpu):
     # trigger = 10 agents / 10 = 1 stored genome; breed once more than 5 steps passed and
     # nothing was delivered; stall after 50 steps with nothing gained.
