@@ -24,10 +24,10 @@ import re
 
 import numpy as np
 
-from analysis.figures import draw_tree, score_boxes
-from analysis.plots import TASK_TITLES
-from analysis.results import find_runs, is_run, load_run
-from analysis.tables import batch_table, esc, num, run_comparison, scores_html, summary_html, team_label
+from gebt.analysis.figures import draw_tree, score_boxes
+from gebt.analysis.plots import TASK_TITLES
+from gebt.analysis.results import find_runs, is_run, load_run
+from gebt.analysis.tables import batch_table, esc, num, run_comparison, scores_html, summary_html, team_label
 
 REPLAY_NAMES = ("replay.gif", "replay.mp4", "figures/replay.gif", "figures/replay.mp4")
 MIME = {".gif": "image/gif", ".mp4": "video/mp4", ".png": "image/png"}
@@ -160,7 +160,7 @@ def distinct_trees(sampled):
 
 
 def _tree_stats(tree):
-    from gebt.tree import from_json
+    from gebt.bt.tree import from_json
 
     t = from_json(tree)
     return t, t.size, t.depth

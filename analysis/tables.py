@@ -3,7 +3,7 @@
 A *final score* is a test run's task score at its last recorded step. Per sweep point the
 evolved runs of every seed are pooled, and so are the hand-coded runs; a row gives each
 team's median, quartiles and count, and the two-sided Mann-Whitney U test of evolved against
-hand-coded (:mod:`analysis.stats`). The same rows are written as CSV (``summary.csv``),
+hand-coded (:mod:`gebt.analysis.stats`). The same rows are written as CSV (``summary.csv``),
 Markdown (``summary.md``, printed by ``gebt plot``) and HTML (``gebt report``).
 """
 
@@ -12,8 +12,8 @@ import pathlib
 
 import numpy as np
 
-from analysis.results import find_runs, load_run
-from analysis.stats import compare, format_p, p_text
+from gebt.analysis.results import find_runs, load_run
+from gebt.analysis.stats import compare, format_p, p_text
 
 TEAMS = ("evolved", "handcoded")
 STATS = ("n", "median", "q1", "q3", "iqr")

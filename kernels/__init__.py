@@ -1,5 +1,6 @@
-"""Device code: Taichi fields, kernels, behaviour functions and the BT interpreter.
+"""Device code (``gebt.kernels``): Taichi fields, kernels, behaviour functions and the BT interpreter.
 
-Never imports ``gebt``. Modules here must not use ``from __future__ import annotations``
-(it breaks Taichi kernel signatures) and must not allocate fields at import time.
+Imports nothing else of ``gebt`` (tests/test_layering.py). Modules here must not use
+``from __future__ import annotations`` (it breaks Taichi kernel signatures) and must not
+allocate fields at import time.
 """

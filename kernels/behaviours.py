@@ -2,7 +2,7 @@
 
 ``Behaviours.leaf(agent, behaviour, obj, ordinal, step)`` runs one leaf of one agent's tree and
 returns ``bytecode.SUCCESS`` or ``FAILURE`` (GEESE behaviours never return RUNNING; the
-interpreter applies ``invert``). ``behaviour`` and ``obj`` are ``kernels.bytecode`` ids,
+interpreter applies ``invert``). ``behaviour`` and ``obj`` are ``gebt.kernels.bytecode`` ids,
 ``ordinal`` is the leaf's preorder index among the tree's leaves (it separates the random draws
 of two Explore leaves of one tree), ``step`` the simulation step.
 
@@ -67,9 +67,9 @@ import statistics
 import numpy as np
 import taichi as ti
 
-from kernels import bytecode as bc
-from kernels import rng
-from kernels.world_state import (F_CLAIM, F_CUE, F_SIGNAL, MEM_HUB, MEM_OBSTACLES, N_ITEM_TYPES, N_MEM, NO_ID,
+from gebt.kernels import bytecode as bc
+from gebt.kernels import rng
+from gebt.kernels.world_state import (F_CLAIM, F_CUE, F_SIGNAL, MEM_HUB, MEM_OBSTACLES, N_ITEM_TYPES, N_MEM, NO_ID,
                                  WEIGHT_SCALE)
 
 EXPLORE_SIGMA = 0.1

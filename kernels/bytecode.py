@@ -1,7 +1,7 @@
 """The behaviour-tree bytecode format: the one owner of opcodes, ids and operand layout.
 
-The compiler (``gebt.compiler``) writes programs in this format and the interpreter
-(``kernels.interpreter``) reads them; neither defines any of these numbers itself.
+The compiler (``gebt.bt.compiler``) writes programs in this format and the interpreter
+(``gebt.kernels.interpreter``) reads them; neither defines any of these numbers itself.
 
 A program is the preorder list of a tree's nodes, two ``int32`` words per node:
 

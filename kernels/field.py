@@ -42,7 +42,7 @@ reference implementation (it counts such ordered pairs) used by the tests.
 import numpy as np
 import taichi as ti
 
-from kernels.world_state import CLAIM_NONE, N_ITEM_TYPES, N_MEM, NO_ID
+from gebt.kernels.world_state import CLAIM_NONE, N_ITEM_TYPES, N_MEM, NO_ID
 
 SCAN_BLOCK = 1024
 

@@ -23,9 +23,9 @@ on thread order.
 import numpy as np
 import taichi as ti
 
-from kernels import bytecode as bc
-from kernels import rng
-from kernels.world_state import MEM_HUB, WEIGHT_SCALE
+from gebt.kernels import bytecode as bc
+from gebt.kernels import rng
+from gebt.kernels.world_state import MEM_HUB, WEIGHT_SCALE
 
 
 @ti.data_oriented

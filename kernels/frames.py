@@ -23,7 +23,7 @@ The loops only read the world's fields: recording never changes a run.
 
 import taichi as ti
 
-from kernels import bytecode as bc
+from gebt.kernels import bytecode as bc
 
 # Agent state codes.
 AGENT_IDLE = 0  # carries nothing
@@ -36,6 +36,10 @@ ITEM_CARRIED = 1  # single-carried (drawn with its carrier)
 ITEM_IN_GOAL = 2  # in its goal state (counts for the task score)
 ITEM_HELD = 4  # a heavy item with agents attached
 
+# What the codes mean, by name, for readers without the kernels (gebt.analysis draws frames).
+AGENT_STATES = ("idle", "food", "debris", "attached")  # AGENT_STATES[code]
+ITEM_BITS = {"carried": ITEM_CARRIED, "in_goal": ITEM_IN_GOAL, "held": ITEM_HELD}
+
 # Column of FrameBuffer.codes after the agents' and items' codes.
 COL_STEP = 0
 
@@ -45,8 +49,8 @@ class FrameBuffer:
     """A device buffer of ``capacity`` frames of one arena of a world.
 
     Args:
-        state: the world's :class:`kernels.world_state.WorldState`
-        fitness: its :class:`kernels.fitness.Fitness` (for the goal test)
+        state: the world's :class:`gebt.kernels.world_state.WorldState`
+        fitness: its :class:`gebt.kernels.fitness.Fitness` (for the goal test)
         capacity: frames held before the host must copy them back (a compile-time size;
             the frame interval and the arena are data, :meth:`configure`, so one compiled
             step serves every interval)

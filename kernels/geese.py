@@ -12,7 +12,7 @@ Per agent (struct of arrays):
 ``repo_n[a]``            entries in use
 
 Fitness (SPEC section 5, paper Eq. 1) is computed where it is needed, from the accounting of
-:mod:`kernels.fitness`: ``A = beta * A_prev + wO * O + wE * E + wP * P``.
+:mod:`gebt.kernels.fitness`: ``A = beta * A_prev + wO * O + wE * E + wP * P``.
 
 Exchange (one launch a step, after the world's step has binned the agents): every agent whose
 repository has room receives from the agents sharing its cell (or within ``exchange_range``
@@ -36,7 +36,7 @@ The 2019 triggers then read the total count.
 import numpy as np
 import taichi as ti
 
-from kernels import rng
+from gebt.kernels import rng
 
 PURPOSE_EXCHANGE = 40
 NO_GENOME = -1

@@ -2,7 +2,7 @@
 
 Device state (:class:`ProgramBuffer`), struct of arrays, one entry per agent except ``code``:
 
-    code[w]          int32   all agents' programs back to back (format: kernels.bytecode)
+    code[w]          int32   all agents' programs back to back (format: gebt.kernels.bytecode)
     offset[a]        int32   index in ``code`` of agent a's first word
     length[a]        int32   agent a's node count; 0 = no program (the agent is not ticked)
     running_leaf[a]  int32   the leaf at which a's previous tick ended RUNNING, else NO_LEAF
@@ -21,7 +21,7 @@ invalidates that branch.
 
 Two modes of one loop: a tick with no RUNNING behind it (always, with the GEESE behaviours)
 hops from leaf to leaf, since links name leaves and each leaf's ``chain`` counts the control
-nodes entered on the way (kernels.bytecode); a tick after a RUNNING one walks control nodes
+nodes entered on the way (gebt.kernels.bytecode); a tick after a RUNNING one walks control nodes
 one by one from each link's real target, to apply Sequence memory. The leaf function is
 inlined once.
 
@@ -42,7 +42,7 @@ of a stale pointer. Replacing programs never recompiles anything.
 
 import taichi as ti
 
-from kernels import bytecode as bc
+from gebt.kernels import bytecode as bc
 
 _KIND_MASK = bc.KIND_MASK
 _LINK_MASK = bc.LINK_MASK

@@ -23,7 +23,7 @@ After a step has been resolved:
 import numpy as np
 import taichi as ti
 
-from kernels.world_state import NO_ID
+from gebt.kernels.world_state import NO_ID
 
 
 CHECKS = (

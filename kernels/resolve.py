@@ -4,7 +4,7 @@
 that run one after the other (each one parallel, with a barrier between them):
 
 prepare    (arenas) this step's hash prefix per arena (``WorldState.prepare_loop``).
-tick       every agent runs its program (``kernels.interpreter``, leaves in ``kernels.behaviours``).
+tick       every agent runs its program (``gebt.kernels.interpreter``, leaves in ``gebt.kernels.behaviours``).
 grant      (agents, only those whose flags say they claimed something) each pick-up claim made
            this tick is granted or revoked: an item goes to the claimant with the lowest claim
            priority (``WorldState.claim_priority``: the agent's arena-local index rotated by a
@@ -34,7 +34,7 @@ the same for any number of threads and any scheduling order.
 
 import taichi as ti
 
-from kernels.world_state import CLAIM_NONE, F_CLAIM, F_CUE, F_SIGNAL, HEADING_SCALE, NO_ID
+from gebt.kernels.world_state import CLAIM_NONE, F_CLAIM, F_CUE, F_SIGNAL, HEADING_SCALE, NO_ID
 
 
 @ti.data_oriented
@@ -43,7 +43,7 @@ class Resolver:
 
     Args:
         state, field, fitness: the world's :class:`WorldState`, :class:`Field`, :class:`Fitness`
-        interpreter: a ``kernels.interpreter.Interpreter`` whose leaves are the world's
+        interpreter: a ``gebt.kernels.interpreter.Interpreter`` whose leaves are the world's
             behaviours; needed only by :meth:`step`
         extra: optional ``@ti.data_oriented`` object with a ``@ti.func loops(self, step)``
             made of top-level loops (the genome exchange, say): :meth:`step` runs them after

@@ -24,7 +24,7 @@ import math
 import numpy as np
 import taichi as ti
 
-from kernels import fastmath
+from gebt.kernels import fastmath
 
 # Purposes (keep distinct; leaf-dependent purposes add the leaf ordinal times PURPOSE_STRIDE).
 PURPOSE_PRIORITY = 1  # the per-step claim priority rotation
@@ -86,7 +86,7 @@ def hash_suffix(prefix, agent, purpose):
 @ti.func
 def normal_from(h1):
     """Standard normal by Box-Muller from a hash and one more round of it (polynomial log and
-    cos, see ``kernels.fastmath``); |z| <= 5.8 since the uniforms have 24 bits."""
+    cos, see ``gebt.kernels.fastmath``); |z| <= 5.8 since the uniforms have 24 bits."""
     h2 = mix32(h1 + ti.u32(_GOLDEN))
     u1 = 1.0 - to_unit(h1)  # (0, 1]: log is finite
     _s, c = fastmath.sincos(fastmath.TWO_PI * to_unit(h2))

@@ -1,7 +1,7 @@
 """Scripted leaves: leaf providers for tests and benchmarks, with no world behind them.
 
 Both implement the interpreter's leaf interface (``leaf(agent, behaviour, obj, ordinal, step)``,
-see :mod:`kernels.interpreter`) and ignore the behaviour and object: a leaf's status depends
+see :mod:`gebt.kernels.interpreter`) and ignore the behaviour and object: a leaf's status depends
 only on the agent, the leaf's ordinal (its preorder number in the agent's tree) and the step.
 
 - :class:`ScriptedLeaves`: statuses from a table ``status[agent, ordinal, tick]``
@@ -14,8 +14,8 @@ only on the agent, the leaf's ordinal (its preorder number in the agent's tree) 
 import numpy as np
 import taichi as ti
 
-from kernels import bytecode as bc
-from kernels import rng
+from gebt.kernels import bytecode as bc
+from gebt.kernels import rng
 
 
 @ti.data_oriented
@@ -69,7 +69,7 @@ class ScriptedLeaves:
         return st
 
 
-# Multipliers that spread the key words before the lowbias32 finaliser (kernels.rng.mix32).
+# Multipliers that spread the key words before the lowbias32 finaliser (gebt.kernels.rng.mix32).
 H_AGENT = 0x9E3779B1
 H_ORDINAL = 0x85EBCA77
 H_STEP = 0xC2B2AE3D
@@ -93,7 +93,7 @@ class HashLeaves:
     ``h = hash4(seed, agent, k, step)`` and succeeds when ``h < t_success``, returns RUNNING
     when ``t_success <= h < t_running`` (see :func:`thresholds`) and fails otherwise.
 
-    Reproducible and independent of thread count; ``gebt.benchmarks.bt.hash_status``
+    Reproducible and independent of thread count; ``gebt.cli.benchmarks.bt.hash_status``
     computes the same statuses on the host.
     """
 

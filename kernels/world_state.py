@@ -12,7 +12,7 @@ the centre, and one layout of static objects (hubs, sites, obstacles); dynamic t
 items, cues, signals) are per arena.
 
 Fields are allocated in the constructor, which must run after ``ti.init``. Sizes and physical
-constants come from :class:`Dims` (plain numbers; ``gebt.world`` builds it from the config) and
+constants come from :class:`Dims` (plain numbers; ``gebt.sim.world`` builds it from the config) and
 become compile-time constants of the kernels.
 
 Ownership during a tick (what makes the data-parallel step deterministic, docs/WORLD.md):
@@ -28,8 +28,8 @@ between.
 
 import taichi as ti
 
-from kernels import bytecode as bc
-from kernels import rng
+from gebt.kernels import bytecode as bc
+from gebt.kernels import rng
 
 NO_ID = -1
 CLAIM_NONE = 0x7FFFFFFF

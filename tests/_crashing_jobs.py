@@ -13,7 +13,7 @@ def _finish(job):
 
 def _log(log):
     pathlib.Path(log).parent.mkdir(parents=True, exist_ok=True)
-    pathlib.Path(log).write_text("stacks\n")  # as gebt.experiment._child's faulthandler file
+    pathlib.Path(log).write_text("stacks\n")  # as gebt.experiments.batch._child's faulthandler file
 
 
 def crash_once(job, slot=None, log=None):

@@ -13,7 +13,7 @@ import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 
-from gebt.world import World, init_taichi  # noqa: E402
+from gebt.sim.world import World, init_taichi  # noqa: E402
 
 init_taichi("cpu", int(sys.argv[1]))
 

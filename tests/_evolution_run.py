@@ -10,8 +10,8 @@ import json
 import sys
 
 from gebt.config import config_from_dict
-from gebt.geese import Evolution
-from gebt.world import init_taichi
+from gebt.evolution.geese import Evolution
+from gebt.sim.world import init_taichi
 
 init_taichi("cpu", int(sys.argv[1]))
 cfg = config_from_dict({"task": "foraging"}, ["preset=geese2019", "arenas=3", "evolution.agents=30", "record_every=50",

@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
-from gebt import operators as ops
-from gebt.grammar import load_grammar
-from gebt.mapper import map_batch, map_genome
+from gebt.ge import operators as ops
+from gebt.ge.grammar import load_grammar
+from gebt.ge.mapper import map_batch, map_genome
 
 G = load_grammar("bt")
 STEP = int(np.lcm.reduce(G.n_choices.astype(np.int64)))

@@ -15,7 +15,7 @@ import functools
 
 import numpy as np
 
-from kernels import bytecode as bc
+from gebt.kernels import bytecode as bc
 
 LAB = {
     "task": "foraging",
@@ -52,7 +52,7 @@ def lab_config(**overrides):
 
 @functools.lru_cache(maxsize=None)
 def lab_world():
-    from gebt.world import World
+    from gebt.sim.world import World
 
     return World(lab_config(), runs=[0, 1])
 
@@ -148,7 +148,7 @@ STRESS_TREE = {"type": "selector", "children": [
 
 def stress_trees(n_random=24, seed=5):
     """STRESS_TREE plus random trees (random behaviours and objects), as a list of trees."""
-    from gebt.tree import from_json, random_forest
+    from gebt.bt.tree import from_json, random_forest
 
     forest = random_forest(np.random.default_rng(seed), n_random, max_depth=5, node_range=(3, 30))
     return [from_json(STRESS_TREE)] + forest.trees()
@@ -225,7 +225,7 @@ def range_lab_config(radius, **overrides):
 
 @functools.lru_cache(maxsize=None)
 def range_lab_world(radius):
-    from gebt.world import World
+    from gebt.sim.world import World
 
     return World(range_lab_config(radius), runs=[0, 1])
 

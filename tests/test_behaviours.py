@@ -13,7 +13,7 @@ from _worlds import (
     AGENT_PARK, ARENA1, DEBRIS, FOOD, HEAVY, HUB, ITEM_PARK, ITEMS1, OBSTACLE, SITE, F, S,
     fresh_lab, probe, put_agent, put_item, resolve, settle,
 )
-from kernels.world_state import MEM_HUB, MEM_OBSTACLES, MEM_SITES
+from gebt.kernels.world_state import MEM_HUB, MEM_OBSTACLES, MEM_SITES
 
 
 @pytest.fixture
@@ -374,7 +374,7 @@ def test_send_and_receive_signal(w):
 
 
 def test_every_behaviour_has_a_test():
-    from kernels.bytecode import BEHAVIOURS
+    from gebt.kernels.bytecode import BEHAVIOURS
 
     text = open(__file__).read()
     assert all(f'"{name}"' in text for name in BEHAVIOURS)

@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 
-from gebt import operators as ops
-from gebt.breed import BreedParams, breed, selection_score
 from gebt.config import default_config
-from gebt.mapper import Mapper, map_batch
-from gebt.pool import GenomePool
-from kernels.bytecode import BEHAVIOUR_ID
+from gebt.evolution.breed import BreedParams, breed, selection_score
+from gebt.evolution.pool import GenomePool
+from gebt.ge import operators as ops
+from gebt.ge.mapper import Mapper, map_batch
+from gebt.kernels.bytecode import BEHAVIOUR_ID
 
 
 def _params(**changes):
@@ -116,7 +116,7 @@ def test_pool_keeps_codons_above_the_int16_range():
 
 def test_an_evolution_with_large_codons_stores_them_exactly(ti_cpu):
     from gebt.config import config_from_dict
-    from gebt.geese import Evolution
+    from gebt.evolution.geese import Evolution
 
     e = Evolution(config_from_dict({"task": "foraging"}, ["evolution.agents=8", "ge.codon_max=60000"]))
     codons, lengths, _, _ = e.pool.get(e.genomes())

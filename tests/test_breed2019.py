@@ -1,4 +1,4 @@
-"""The 2019 genetic step (gebt/breed2019.py) with exact expectations computed here from the
+"""The 2019 genetic step (gebt/evolution/breed2019.py) with exact expectations computed here from the
 2019 rules (COMPAT2019.md items 3 and 4), not from the code under test.
 
 Marked genomes (the technique of tests/_marked.py, here for the ``sf`` grammar): every choice
@@ -12,13 +12,13 @@ import math
 import numpy as np
 import pytest
 
-from gebt import operators as ops
-from gebt.breed import BreedParams
-from gebt.breed2019 import behaviour_counts, breed_2019, diversity25, names_2019
 from gebt.config import default_config
-from gebt.grammar import load_grammar
-from gebt.mapper import Mapper, map_batch, map_genome
-from kernels.bytecode import BEHAVIOUR_ID, BEHAVIOURS
+from gebt.evolution.breed import BreedParams
+from gebt.evolution.breed2019 import behaviour_counts, breed_2019, diversity25, names_2019
+from gebt.ge import operators as ops
+from gebt.ge.grammar import load_grammar
+from gebt.ge.mapper import Mapper, map_batch, map_genome
+from gebt.kernels.bytecode import BEHAVIOUR_ID, BEHAVIOURS
 
 G = load_grammar("sf")
 STEP = int(np.lcm.reduce(G.n_choices.astype(np.int64)))

@@ -99,7 +99,7 @@ def _vectors(name):
 
 @pytest.mark.parametrize("grammar", ["sf", "bt"])
 def test_genome_through_the_mapper(capsys, grammar):
-    pytest.importorskip("gebt.mapper")
+    pytest.importorskip("gebt.ge.mapper")
     checked = 0
     for v in _vectors(grammar):
         rc, out, err = run(capsys, "--grammar", grammar, "--genome", ",".join(map(str, v["genome"])),
@@ -114,6 +114,6 @@ def test_genome_through_the_mapper(capsys, grammar):
 
 
 def test_bad_genome(capsys):
-    pytest.importorskip("gebt.mapper")
+    pytest.importorskip("gebt.ge.mapper")
     rc, _, err = run(capsys, "--grammar", "sf", "--genome", "1,x,3")
     assert rc == 2 and "not an integer" in err

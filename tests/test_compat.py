@@ -14,14 +14,14 @@ import numpy as np
 import pytest
 
 from _worlds import FOOD, OBSTACLE, SITE, F, S, lab_config, probe, put_agent, put_item, resolve, settle
-from kernels.world_state import MEM_OBSTACLES, MEM_SITES
+from gebt.kernels.world_state import MEM_OBSTACLES, MEM_SITES
 
 HERE = pathlib.Path(__file__).parent
 
 
 @functools.lru_cache(maxsize=None)
 def _lab(*switches):
-    from gebt.world import World
+    from gebt.sim.world import World
 
     return World(lab_config(**{f"compat.{s}": "true" for s in switches}), runs=[0, 1])
 
@@ -170,7 +170,7 @@ def test_task_credit_is_a_state_of_the_items_in_the_hub(ti_cpu):
 
 def _evo(*overrides):
     from gebt.config import config_from_dict
-    from gebt.geese import Evolution
+    from gebt.evolution.geese import Evolution
 
     return Evolution(config_from_dict({"task": "foraging"}, ["preset=geese2019", "arenas=1", "evolution.agents=10",
                                                              *overrides]))
@@ -329,8 +329,8 @@ def test_adoption_2019_copies_a_fit_stored_genome(ti_cpu):
 
 def test_the_2019_handcoded_world_has_four_sites_and_food_at_the_first(ti_cpu):
     from gebt.config import config_from_dict
-    from gebt.protocol import handcoded_test_config
-    from gebt.world import World
+    from gebt.experiments.protocol import handcoded_test_config
+    from gebt.sim.world import World
 
     cfg = config_from_dict({"task": "foraging"}, ["compat.handcoded_world_2019=true", "test.agents=20"])
     assert handcoded_test_config(config_from_dict({"task": "foraging"})).world.sites == cfg.world.sites

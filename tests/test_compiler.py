@@ -4,11 +4,11 @@ meaning checked against an independent recursive evaluation."""
 import numpy as np
 import pytest
 
-import gebt.compiler as compiler
-from gebt.compiler import compile_forest, compile_many, compile_tree, decompile, disassemble
+from gebt.bt import compiler
+from gebt.bt.compiler import compile_forest, compile_many, compile_tree, decompile, disassemble
+from gebt.bt.tree import Action, Condition, Forest, Selector, Sequence, Tree, from_json, random_forest
 from gebt.errors import GebtError
-from gebt.tree import Action, Condition, Forest, Selector, Sequence, Tree, from_json, random_forest
-from kernels import bytecode as bc
+from gebt.kernels import bytecode as bc
 from test_tree import FORAGING, vector_trees
 
 TS, TF = bc.TARGET_SUCCESS, bc.TARGET_FAILURE

@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
-from gebt import operators as ops
-from gebt.derivation import forest_from_batch
-from gebt.grammar import parse_grammar
-from gebt.mapper import map_batch
-from gebt.tree import Forest
+from gebt.bt.tree import Forest
+from gebt.ge import operators as ops
+from gebt.ge.derivation import forest_from_batch
+from gebt.ge.grammar import parse_grammar
+from gebt.ge.mapper import map_batch
 
 
 @pytest.mark.parametrize("grammar", ["bt", "sf", "ct", "nm"])

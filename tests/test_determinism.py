@@ -66,7 +66,7 @@ def test_rng_matches_its_numpy_mirror(ti_cpu):
     import numpy as np
     import taichi as ti
 
-    from kernels import rng
+    from gebt.kernels import rng
 
     n = 4096
     seeds = np.random.default_rng(0).integers(0, 2**31 - 1, n).astype(np.int32)
@@ -95,7 +95,7 @@ def test_fast_math_is_accurate(ti_cpu):
     import numpy as np
     import taichi as ti
 
-    from kernels import fastmath, rng
+    from gebt.kernels import fastmath, rng
 
     xs = np.concatenate([np.linspace(-7, 7, 20001), [0.0, np.pi / 4, -np.pi / 2, np.pi]]).astype(np.float32)
     ls = np.geomspace(1e-7, 1.0, 5001).astype(np.float32)

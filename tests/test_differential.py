@@ -18,16 +18,16 @@ import pytest
 
 py_trees = pytest.importorskip("py_trees")
 
-from gebt.compiler import compile_many  # noqa: E402
-from gebt.store import ProgramStore  # noqa: E402
-from gebt.tree import random_forest  # noqa: E402
+from gebt.bt.compiler import compile_many  # noqa: E402
+from gebt.bt.store import ProgramStore  # noqa: E402
+from gebt.bt.tree import random_forest  # noqa: E402
 
 SEED = int(os.environ.get("GEBT_DIFF_SEED", "20190810"))
 N_TREES = int(os.environ.get("GEBT_DIFF_TREES", "1000"))
 N_TICKS = 6
 MAX_DEPTH = 6
 MAX_NODES = 40
-S, F, R = 0, 1, 2  # kernels.bytecode SUCCESS / FAILURE / RUNNING
+S, F, R = 0, 1, 2  # gebt.kernels.bytecode SUCCESS / FAILURE / RUNNING
 PT = {S: py_trees.common.Status.SUCCESS, F: py_trees.common.Status.FAILURE,
       R: py_trees.common.Status.RUNNING}
 FROM_PT = {v: k for k, v in PT.items()}
@@ -93,8 +93,8 @@ def _depth(node):
 
 
 def test_differential_py_trees(ti_cpu):
-    from kernels.interpreter import Interpreter
-    from kernels.scripted import ScriptedLeaves
+    from gebt.kernels.interpreter import Interpreter
+    from gebt.kernels.scripted import ScriptedLeaves
 
     rng = np.random.default_rng(SEED)
     forest = random_forest(rng, N_TREES, max_depth=MAX_DEPTH, children=(1, 4),

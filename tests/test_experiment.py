@@ -120,7 +120,7 @@ def test_config_errors_are_one_line(tmp_path, capsys):
 
 def test_a_batch_starts_its_longest_runs_first(tmp_path):
     from gebt.config import load_config
-    from gebt.experiment import expand, schedule
+    from gebt.experiments.batch import expand, schedule
 
     path = _tiny(tmp_path, """sweep:
   - {name: small, vary: {evolution.steps: [20, 40]}, runs: 2}
@@ -135,7 +135,7 @@ def test_a_batch_starts_its_longest_runs_first(tmp_path):
 
 def test_a_run_that_dies_of_a_signal_is_started_once_more(tmp_path):
     import _crashing_jobs
-    from gebt.experiment import Job, run_local
+    from gebt.experiments.batch import Job, run_local
 
     jobs = [Job({}, (), s, str(tmp_path / "runs" / "p" / f"seed-{s}"), "p") for s in (0, 1)]
     results = run_local(jobs, 2, retries=1, target=_crashing_jobs.crash_once)
@@ -151,7 +151,7 @@ def test_a_run_that_dies_of_a_signal_is_started_once_more(tmp_path):
 def test_labelled_sweep_values_name_their_points(tmp_path):
     from gebt.config import load_config
     from gebt.errors import GebtError
-    from gebt.experiment import expand
+    from gebt.experiments.batch import expand
 
     path = _tiny(tmp_path, """sweep:
   - name: rows

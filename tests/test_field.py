@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from kernels import bytecode as bc
-from kernels.field import Field, static_cover
-from kernels.world_state import Dims, WorldState
+from gebt.kernels import bytecode as bc
+from gebt.kernels.field import Field, static_cover
+from gebt.kernels.world_state import Dims, WorldState
 
 NX, NY, CELL, X0, Y0 = 36, 36, 10.0, -180.0, -180.0  # 1296 cells: more than one scan block
 

@@ -9,7 +9,7 @@ from gebt.config import config_from_dict
 
 
 def build(data, *overrides):
-    from gebt.world import World
+    from gebt.sim.world import World
 
     return World(config_from_dict(data, list(overrides)), runs=[0])
 
@@ -34,7 +34,7 @@ def test_debris_goal_is_measured_from_its_home_hub(ti_cpu):
 
 
 def _mix(bit, bits):
-    from kernels.rng import _mix32_np
+    from gebt.kernels.rng import _mix32_np
 
     return int(_mix32_np(np.asarray([bit], np.uint32))[0] % np.uint32(bits))
 

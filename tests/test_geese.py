@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from gebt.config import config_from_dict
-from gebt.geese import RECORD_KEYS, Evolution
-from gebt.mapper import map_batch
+from gebt.evolution.geese import RECORD_KEYS, Evolution
+from gebt.ge.mapper import map_batch
 
 HERE = pathlib.Path(__file__).parent
 
@@ -97,7 +97,7 @@ def test_an_evolution_only_adopts_valid_genomes_within_the_limits(ti_cpu):
     assert mapped.depth.max() <= 10 and lengths.max() <= 40
     assert np.array_equal(mapped.used_codons, used)
     # The programs the agents run are the trees of their genomes.
-    from gebt.compiler import compile_tree
+    from gebt.bt.compiler import compile_tree
 
     for a in range(0, e.n_agents, 5):
         assert np.array_equal(e.store.program(a), compile_tree(e.mapper.map(e.pool.genome(int(ids[a]))).tree))
@@ -144,8 +144,8 @@ def _write(field, rows, values):
 
 
 def test_the_exchange_takes_the_senders_of_lowest_hash_priority(ti_cpu):
-    from kernels.geese import PURPOSE_EXCHANGE
-    from kernels.rng import hash5_np
+    from gebt.kernels.geese import PURPOSE_EXCHANGE
+    from gebt.kernels.rng import hash5_np
 
     e = Evolution(_cfg("ge.trigger=3", "arenas=1", "evolution.agents=20", "seed=1234"))
     g = e.geese
@@ -211,7 +211,7 @@ def test_a_controlled_genetic_step_breeds_the_best_received_genomes(ti_cpu):
     # least diverse, the own genome (least fit) and the other two the most diverse.
     from _marked import marked_population, marks
 
-    from gebt.compiler import compile_tree
+    from gebt.bt.compiler import compile_tree
 
     R = 4
     e = Evolution(_cfg("arenas=1", "evolution.agents=12", f"ge.trigger={R}", "ge.crossover_p=0", "ge.mutation_p=0"))

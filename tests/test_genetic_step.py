@@ -10,9 +10,9 @@ made here from the rules (SPEC section 5), not from the code under test.
 import numpy as np
 import pytest
 
-from gebt.breed import BreedParams, breed
+from gebt.evolution.breed import BreedParams, breed
 from gebt.config import default_config
-from gebt.mapper import Mapper
+from gebt.ge.mapper import Mapper
 
 from _marked import G, K, M, STEP, WIDTH, marked_population
 from _marked import diversity as _diversity

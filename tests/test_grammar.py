@@ -4,7 +4,7 @@ import warnings
 import pytest
 
 from gebt.errors import GebtError, GrammarError
-from gebt.grammar import load_grammar, parse_grammar
+from gebt.ge.grammar import load_grammar, parse_grammar
 
 # SPEC section 2, written out independently of the shipped files: rule -> alternatives.
 _BT = {

@@ -9,10 +9,10 @@ import textwrap
 import numpy as np
 import pytest
 
-from gebt.compiler import compile_many, compile_tree
-from gebt.store import ProgramStore
-from gebt.tree import Action, Condition, Selector, Sequence, Tree, random_forest
-from kernels import bytecode as bc
+from gebt.bt.compiler import compile_many, compile_tree
+from gebt.bt.store import ProgramStore
+from gebt.bt.tree import Action, Condition, Selector, Sequence, Tree, random_forest
+from gebt.kernels import bytecode as bc
 
 S, F, R = bc.SUCCESS, bc.FAILURE, bc.RUNNING
 
@@ -28,8 +28,8 @@ def act(name="Explore", obj=None):
 def run_script(trees, table, ticks):
     """Tick each tree (agent i = trees[i]) with statuses table[i][leaf][tick]; per tick the
     lists of (status, leaves ticked, nodes visited, running leaf) of every agent."""
-    from kernels.interpreter import Interpreter
-    from kernels.scripted import ScriptedLeaves
+    from gebt.kernels.interpreter import Interpreter
+    from gebt.kernels.scripted import ScriptedLeaves
 
     table = np.asarray(table, np.int32)
     store = ProgramStore(len(trees))
@@ -109,7 +109,7 @@ def test_leaf_arguments_reach_the_provider(ti_cpu):
     """The leaf gets the agent, the behaviour and object ids, the ordinal and the step."""
     import taichi as ti
 
-    from kernels.interpreter import Interpreter
+    from gebt.kernels.interpreter import Interpreter
 
     @ti.data_oriented
     class Recorder:
@@ -139,8 +139,8 @@ def test_leaf_arguments_reach_the_provider(ti_cpu):
 
 
 def test_n_active_and_agents_without_programs(ti_cpu):
-    from kernels.interpreter import Interpreter
-    from kernels.scripted import HashLeaves
+    from gebt.kernels.interpreter import Interpreter
+    from gebt.kernels.scripted import HashLeaves
 
     tree = Tree(Selector(c(), act()))
     store = ProgramStore(6)
@@ -157,8 +157,8 @@ def test_n_active_and_agents_without_programs(ti_cpu):
 
 
 def test_serial_and_parallel_kernels_agree(ti_cpu):
-    from kernels.interpreter import Interpreter
-    from kernels.scripted import HashLeaves
+    from gebt.kernels.interpreter import Interpreter
+    from gebt.kernels.scripted import HashLeaves
 
     forest = random_forest(np.random.default_rng(5), 3000)
     results = []
@@ -177,11 +177,11 @@ def test_serial_and_parallel_kernels_agree(ti_cpu):
 
 
 def test_hash_leaves_match_the_host_mirror(ti_cpu):
-    """HashLeaves on the device and gebt.benchmarks.bt.hash_status on the host agree (both
+    """HashLeaves on the device and gebt.cli.benchmarks.bt.hash_status on the host agree (both
     modes, ordinals below and above 32)."""
-    from gebt.benchmarks.bt import hash4, hash_status
-    from kernels.interpreter import Interpreter
-    from kernels.scripted import HashLeaves, thresholds
+    from gebt.cli.benchmarks.bt import hash4, hash_status
+    from gebt.kernels.interpreter import Interpreter
+    from gebt.kernels.scripted import HashLeaves, thresholds
 
     ordinals = np.array([0, 1, 5, 31, 32, 33, 63, 64, 200, 1000])
     n = len(ordinals) * 7
@@ -216,10 +216,10 @@ def test_hash_leaves_match_the_host_mirror(ti_cpu):
 RUN = textwrap.dedent(
     """
     import numpy as np
-    from gebt.store import ProgramStore
-    from gebt.tree import random_forest
-    from kernels.interpreter import Interpreter
-    from kernels.scripted import HashLeaves
+    from gebt.bt.store import ProgramStore
+    from gebt.bt.tree import random_forest
+    from gebt.kernels.interpreter import Interpreter
+    from gebt.kernels.scripted import HashLeaves
     forest = random_forest(np.random.default_rng(11), 400, node_range=(1, 40))
     store = ProgramStore(400, capacity_words=2048)   # forces growth and compaction
     store.set_programs(np.arange(400), forest)
@@ -279,7 +279,7 @@ def test_bench_bt_smoke(ti_cpu, capsys):
 
 
 def test_distinct_programs_counts_duplicates():
-    from gebt.benchmarks.bt import distinct_programs
+    from gebt.cli.benchmarks.bt import distinct_programs
 
     a = compile_tree(Tree(Sequence(c(), act())))
     b = compile_tree(Tree(Selector(c(), act())))

@@ -9,8 +9,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import DATA
-from gebt.grammar import load_grammar, parse_grammar
-from gebt.mapper import Mapper, map_batch, map_genome, render
+from gebt.ge.grammar import load_grammar, parse_grammar
+from gebt.ge.mapper import Mapper, map_batch, map_genome, render
 
 VECTOR_FILES = sorted(DATA.glob("ponyge2_map_*.json"))
 

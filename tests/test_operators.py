@@ -2,8 +2,8 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gebt import operators as ops
-from gebt.mapper import map_batch
+from gebt.ge import operators as ops
+from gebt.ge.mapper import map_batch
 
 
 def _rng(seed=0):

@@ -3,7 +3,7 @@ import json
 import pytest
 
 from gebt.cli import main
-from gebt.geese import HOST_PHASES
+from gebt.evolution.geese import HOST_PHASES
 
 TINY = ["--set", "arenas=2", "--set", "evolution.agents=20", "--set", "preset=geese2019", "--set", "ge.stall_steps=5",
         "--set", "world.size=[60,60]"]

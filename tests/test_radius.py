@@ -19,8 +19,8 @@ from _worlds import (
     ARENA1, DEBRIS, FOOD, HEAVY, HUB, ITEMS1, RANGE_AGENT_PARK, RANGE_CELLS, RANGE_OBSTACLE, RANGE_STATICS, SITE_A,
     SITE_B, F, S, cell_of, chebyshev, fresh_range_lab, in_cell, probe, put_agent, put_item, resolve, settle,
 )
-from kernels import rng
-from kernels.world_state import MEM_HUB, MEM_OBSTACLES, MEM_SITES
+from gebt.kernels import rng
+from gebt.kernels.world_state import MEM_HUB, MEM_OBSTACLES, MEM_SITES
 
 RADII = [1, 2]
 PER_ARENA = 8  # agents per arena of the range lab
@@ -374,7 +374,7 @@ SEED = 12345
 @functools.lru_cache(maxsize=None)
 def _evolution(exchange_range):
     from gebt.config import config_from_dict
-    from gebt.geese import Evolution
+    from gebt.evolution.geese import Evolution
 
     return Evolution(config_from_dict({"task": "foraging"}, [
         "arenas=2", "evolution.agents=12", "record_every=10", f"seed={SEED}", f"ge.trigger={TRIGGER}",
@@ -400,7 +400,7 @@ def _exchange_cells(r):
 
 @pytest.mark.parametrize("r", RADII, ids=lambda r: f"range{r}")
 def test_exchange_takes_the_agents_within_range_by_priority(ti_cpu, r):
-    from kernels.geese import PURPOSE_EXCHANGE
+    from gebt.kernels.geese import PURPOSE_EXCHANGE
 
     evo = _evolution(r)
     g = evo.geese

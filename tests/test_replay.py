@@ -41,9 +41,9 @@ def _hex(h):
 
 
 def test_frames_match_an_unrecorded_world(ti_cpu):
-    from analysis.replay import Recorder, replay_world
-    from gebt.simulate import world_for_runs
-    from kernels import frames as fr
+    from gebt.kernels import frames as fr
+    from gebt.sim.replay import Recorder, replay_world
+    from gebt.sim.simulate import world_for_runs
 
     cfg = load_config(FORAGING, SMALL)
     tree = handcoded_tree("foraging")
@@ -90,7 +90,7 @@ def test_frames_match_an_unrecorded_world(ti_cpu):
 
 
 def test_overhead_measurement_runs(ti_cpu):
-    from analysis.replay import measure_overhead
+    from gebt.sim.replay import measure_overhead
 
     cfg = load_config(FORAGING, SMALL)
     (row,) = measure_overhead(cfg, handcoded_tree("foraging"), every=[10], steps=200, repeats=1)
@@ -102,10 +102,25 @@ def test_overhead_measurement_runs(ti_cpu):
 # ---- drawing ---------------------------------------------------------------------------------
 
 
+def test_frame_codes_are_named_for_the_drawing():
+    """The drawing (gebt.analysis.replay) reads the codes' meaning from the replay, by name."""
+    from gebt.kernels import frames as fr
+    from gebt.sim.replay import Replay
+
+    codes = (fr.AGENT_IDLE, fr.AGENT_FOOD, fr.AGENT_DEBRIS, fr.AGENT_ATTACHED)
+    assert [fr.AGENT_STATES[c] for c in codes] == ["idle", "food", "debris", "attached"]
+    assert len(fr.AGENT_STATES) == len(codes)
+    assert fr.ITEM_BITS == {"carried": fr.ITEM_CARRIED, "in_goal": fr.ITEM_IN_GOAL, "held": fr.ITEM_HELD}
+    r = Replay(steps=np.zeros(1))
+    assert r.agent_states == fr.AGENT_STATES and r.item_bits == fr.ITEM_BITS
+    assert Replay(steps=np.zeros(1), agent_states=("idle",)).agent_states == ("idle",)
+
+
+
 def _hand_replay(n_frames=4):
     """Two agents and three items in a 100 x 100 world with a hub, a site and an obstacle."""
-    from analysis.replay import Replay
-    from kernels import frames as fr
+    from gebt.kernels import frames as fr
+    from gebt.sim.replay import Replay
 
     F = n_frames
     agent_xy = np.zeros((F, 2, 2), np.float32)
@@ -129,8 +144,8 @@ def _pixel(painter, rgb, x, y):
 
 
 def test_frames_show_layout_agents_items_and_score():
-    from analysis.replay import (AGENT_COLOURS, BOUNDARY_COLOUR, HUB_COLOURS, ITEM_COLOURS, OBSTACLE_COLOURS,
-                                 SITE_COLOURS, Painter)
+    from gebt.analysis.replay import (AGENT_COLOURS, BOUNDARY_COLOUR, HUB_COLOURS, ITEM_COLOURS, OBSTACLE_COLOURS,
+                                      SITE_COLOURS, Painter)
 
     r = _hand_replay()
     p = Painter(r, colour="carry")
@@ -179,7 +194,7 @@ def test_frames_show_layout_agents_items_and_score():
 def test_gif_and_mp4(tmp_path):
     from PIL import Image
 
-    from analysis.replay import render, video_available
+    from gebt.analysis.replay import render, video_available
 
     r = _hand_replay(5)
     gif = tmp_path / "r.gif"
@@ -230,8 +245,8 @@ def _final_score(out):
 def test_replay_of_a_run_folder_is_its_test_run(ti_cpu, fake_run, tmp_path, capsys):
     from PIL import Image
 
-    from gebt.protocol import test_seed
-    from gebt.simulate import simulate
+    from gebt.experiments.protocol import test_seed
+    from gebt.sim.simulate import simulate
 
     cfg = load_config(fake_run / "config.yaml")
     expected = simulate(cfg, None, trees=[handcoded_tree("foraging"), EXPLORE], seed=test_seed(cfg))
@@ -254,7 +269,7 @@ def test_replay_of_a_run_folder_is_its_test_run(ti_cpu, fake_run, tmp_path, caps
 
 
 def test_replay_of_a_config(ti_cpu, tmp_path, capsys):
-    from gebt.simulate import simulate
+    from gebt.sim.simulate import simulate
 
     cfg = load_config(FORAGING, SMALL)
     expected = simulate(cfg, handcoded_tree("foraging"))  # what gebt simulate CONFIG --bt handcoded runs
@@ -282,7 +297,7 @@ def test_replay_errors(fake_run, tmp_path, monkeypatch, capsys):
     assert "no trees sampled from arena 5 (it has arenas 0, 1)" in err([fake_run, "--arena", "5", "-o", tmp_path / "x.gif"])
     assert "no such run folder or config" in err([tmp_path / "nothing", "-o", tmp_path / "x.gif"])
     assert "--every must be at least 1" in err([fake_run, "--every", "0", "-o", tmp_path / "x.gif"])
-    import analysis.replay as rp
+    import gebt.analysis.replay as rp
 
     monkeypatch.setattr(rp, "video_available", lambda: False)
     assert "pip install 'gebt[video]'" in err([fake_run, "-o", tmp_path / "x.mp4"])
@@ -299,10 +314,11 @@ def test_live_without_a_display_says_so(fake_run, tmp_path):
 
 LIVE = """
 import sys
-from analysis.replay import Recorder, live
+from gebt.analysis.replay import live
+from gebt.sim.replay import Recorder
 from gebt.config import load_config
 from gebt.tasks import handcoded_tree
-from gebt.world import World, init_taichi
+from gebt.sim.world import World, init_taichi
 init_taichi("cpu", 2)
 cfg = load_config(sys.argv[1], sys.argv[3:])
 w = World(cfg, runs=[0], phase="test")
@@ -316,7 +332,7 @@ def test_live_window_under_xvfb(tmp_path):
     require_tool(xvfb is not None, "xvfb-run is not installed (Debian: xvfb): the live window is not checked")
     from PIL import Image
 
-    from analysis.replay import AGENT_COLOURS
+    from gebt.analysis.replay import AGENT_COLOURS
 
     snap = tmp_path / "live.png"
     r = subprocess.run([xvfb, "-a", sys.executable, "-c", LIVE, str(FORAGING), str(snap), *SMALL], capture_output=True,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from _worlds import ARENA1, DEBRIS, FOOD, HEAVY, ITEMS1, F, S, fresh_lab, probe, put_agent, put_item, resolve, settle
-from kernels import rng
+from gebt.kernels import rng
 
 
 @pytest.fixture
@@ -129,7 +129,7 @@ def test_transport_credit_goes_to_every_attached_agent_once(w):
 
 
 def test_cue_contention_one_cue_per_cell(w):
-    from kernels.world_state import MEM_OBSTACLES, MEM_SITES
+    from gebt.kernels.world_state import MEM_OBSTACLES, MEM_SITES
 
     for a in (0, 1, 2):
         w.state.agent_memory[a, MEM_SITES] = 1
@@ -218,7 +218,7 @@ def test_split_claims_an_agent_wins_one_of_two_same_tick_claims_and_loses_the_ot
 
 def _heavy_world(weight):
     from gebt.config import config_from_dict
-    from gebt.world import World
+    from gebt.sim.world import World
 
     return World(config_from_dict({"task": "transport", "world": {
         "size": [60, 60], "hubs": [{"position": [0, 0], "radius": 10}], "sites": [{"position": [-20, -20], "radius": 10}],

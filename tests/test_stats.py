@@ -2,7 +2,7 @@
 
 import math
 
-from analysis.stats import format_p, mann_whitney, p_text, summary
+from gebt.analysis.stats import format_p, mann_whitney, p_text, summary
 
 
 def test_summary_gives_median_and_quartiles():

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from gebt.compiler import compile_many, compile_tree
+from gebt.bt.compiler import compile_many, compile_tree
+from gebt.bt.store import SLOT_WORDS, ProgramStore
+from gebt.bt.tree import random_forest
 from gebt.errors import GebtError
-from gebt.store import SLOT_WORDS, ProgramStore
-from gebt.tree import random_forest
-from kernels import bytecode as bc
+from gebt.kernels import bytecode as bc
 
 
 def forest(seed, n, **kw):
@@ -48,8 +48,8 @@ def test_initial_upload_and_readback(ti_cpu):
 
 
 def test_replacing_k_agents_is_one_upload_of_their_words(ti_cpu):
-    from kernels.interpreter import Interpreter
-    from kernels.scripted import HashLeaves
+    from gebt.kernels.interpreter import Interpreter
+    from gebt.kernels.scripted import HashLeaves
 
     n = 400
     f = forest(2, n)
@@ -93,8 +93,8 @@ def test_replacing_k_agents_is_one_upload_of_their_words(ti_cpu):
 
 
 def test_compaction_and_growth_keep_programs_and_state(ti_cpu):
-    from kernels.interpreter import Interpreter
-    from kernels.scripted import HashLeaves
+    from gebt.kernels.interpreter import Interpreter
+    from gebt.kernels.scripted import HashLeaves
 
     n = 200
     store = ProgramStore(n, capacity_words=200 * 48)
@@ -176,8 +176,8 @@ def test_clear_and_errors(ti_cpu):
 
 def test_replacing_programs_compiles_nothing(ti_cpu):
     """Programs are data: after the first round, set_programs and ticks compile no kernel."""
-    from kernels.interpreter import Interpreter, ProgramBuffer
-    from kernels.scripted import HashLeaves
+    from gebt.kernels.interpreter import Interpreter, ProgramBuffer
+    from gebt.kernels.scripted import HashLeaves
 
     def compiled():
         try:
@@ -208,7 +208,7 @@ def test_memory_is_counted_without_touching_retired_fields(ti_cpu):
     import taichi as ti
 
     from gebt.config import config_from_dict
-    from gebt.geese import Evolution, memory_bytes
+    from gebt.evolution.geese import Evolution, memory_bytes
 
     class Dead(ti.Field):
         def __init__(self):

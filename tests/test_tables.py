@@ -258,8 +258,8 @@ def test_report_tables_match_an_independent_computation(batch, tmp_path, ti_cpu)
 
 
 def test_empty_teams_and_odd_values_print_as_dashes():
-    from analysis.stats import compare
-    from analysis.tables import esc, flat, num, scores_html, summary_markdown
+    from gebt.analysis.stats import compare
+    from gebt.analysis.tables import esc, flat, num, scores_html, summary_markdown
 
     row = {"point": "p", "seeds": 2, **flat(compare([], [10.0, 20.0]))}
     assert summary_markdown([row]).splitlines()[2] == "| p | 2 | - | 15.0 [12.5-17.5] (2) | - | - |"
@@ -321,7 +321,7 @@ def test_plot_evolution_rows_treat_every_arena_as_one_evolution(batch, capsys):
 def test_binomial_interval_and_the_default_group():
     from scipy.stats import binomtest
 
-    from analysis.tables import batch_groups, binomial_interval
+    from gebt.analysis.tables import batch_groups, binomial_interval
 
     assert binomial_interval(0, 0) == (None, None)
     for k, n in ((0, 5), (1, 5), (17, 41), (32, 32), (3, 64)):

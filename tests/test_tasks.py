@@ -6,10 +6,10 @@ import pathlib
 import numpy as np
 import pytest
 
+from gebt.bt.tree import from_json
 from gebt.config import default_config, load_config
+from gebt.kernels import bytecode as bc
 from gebt.tasks import TASKS, handcoded_tree
-from gebt.tree import from_json
-from kernels import bytecode as bc
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -54,7 +54,7 @@ def test_handcoded_trees_are_the_2019_trees_in_canonical_json(task):
 
 
 def _run(ti, task, runs, steps):
-    from gebt.simulate import world_for_runs
+    from gebt.sim.simulate import world_for_runs
 
     w = world_for_runs(default_config(task), range(runs))  # shared with the simulate tests
     w.set_trees([handcoded_tree(task)])
@@ -108,7 +108,7 @@ def test_handcoded_maintenance_clears_the_hub(ti_cpu):
 
 def test_task_configs_scale_by_tiles():
     cfg = load_config(ROOT / "configs" / "foraging.yaml", ["world.tiles=[3, 2]"])
-    from gebt.world import Layout
+    from gebt.sim.world import Layout
 
     lay = Layout(cfg)
     assert (lay.nx, lay.ny, lay.n_tiles, lay.n_static) == (30, 20, 6, 12)

@@ -9,9 +9,9 @@ import pytest
 
 from conftest import DATA, require_tool
 from gebt.errors import GebtError
-from gebt.tree import (Action, Condition, Forest, Selector, Sequence, Tree, from_json,
+from gebt.bt.tree import (Action, Condition, Forest, Selector, Sequence, Tree, from_json,
                        from_phenotype, random_forest)
-from kernels import bytecode as bc
+from gebt.kernels import bytecode as bc
 
 
 def vector_trees():

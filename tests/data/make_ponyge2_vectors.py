@@ -7,7 +7,7 @@ and the vectors record which commit produced them. Every genome is mapped by Pon
 ``algorithm.mapper.map_ind_from_genome`` over a ``representation.grammar.Grammar`` read from
 the project's shipped grammar files, with PonyGE2's global ``params`` set for each file.
 ``phenotype`` is PonyGE2's string as it returned it; ``tree`` is that phenotype parsed by the
-project's ``gebt.phenotype.parse_phenotype`` (the canonical form of SPEC section 1), so the
+project's ``gebt.ge.phenotype.parse_phenotype`` (the canonical form of SPEC section 1), so the
 vectors test the project's mapper against PonyGE2 and its parser on PonyGE2's output.
 
 The genomes of a file that already exists are read back from it, so regenerating changes
@@ -96,7 +96,7 @@ def _git(path, *args):
 
 
 def _vector(pony, genome):
-    from gebt.phenotype import parse_phenotype
+    from gebt.ge.phenotype import parse_phenotype
 
     phenotype, invalid, used, depth, nodes = pony.map(genome)
     v = {"genome": list(genome), "invalid": invalid, "used_codons": used, "depth": depth, "nodes": nodes,
@@ -184,7 +184,7 @@ def make(pony, name, out):
         "generated_by": "python tests/data/make_ponyge2_vectors.py --ponyge2 PonyGE2/src --out tests/data",
         "fields": "phenotype, invalid, used_codons, depth, nodes: map_ind_from_genome's return values, also "
                   "for invalid genomes (PonyGE2's mapper() would set those to NaN); tree: the phenotype "
-                  "parsed by gebt.phenotype.parse_phenotype",
+                  "parsed by gebt.ge.phenotype.parse_phenotype",
         "vectors": vectors,
     }
     path.write_text(json.dumps(doc, indent=1))

@@ -23,7 +23,7 @@ CASES = {f"{task}-{preset}": {"task": task, "overrides": [f"preset={preset}", *C
 def run_case(name, out):
     """Run one golden case into the run folder ``out``."""
     from gebt.config import config_from_dict
-    from gebt.protocol import run_protocol
+    from gebt.experiments.protocol import run_protocol
 
     case = CASES[name]
     cfg = config_from_dict({"task": case["task"]}, case["overrides"])
@@ -35,7 +35,7 @@ def main():
     import shutil
     import tempfile
 
-    from gebt.world import init_taichi
+    from gebt.sim.world import init_taichi
 
     init_taichi("cpu", 2)
     for name in CASES:

@@ -36,9 +36,9 @@ GOLDEN = "tests/test_golden.py::test_golden_case_is_byte_identical"
 MODULES = {
     "stats": ("analysis/stats.py", ["tests/test_stats.py", "tests/test_tables.py"]),
     "tables": ("analysis/tables.py", ["tests/test_tables.py"]),
-    "breed": ("gebt/breed.py", ["tests/test_genetic_step.py", "tests/test_breed.py", f"{GOLDEN}[maintenance-paper]"]),
-    "breed2019": ("gebt/breed2019.py", ["tests/test_breed2019.py", "tests/test_compat.py"]),
-    "geese": ("gebt/geese.py", ["tests/test_geese.py", "tests/test_compat.py", "tests/test_breed.py", "tests/test_store.py",
+    "breed": ("gebt/evolution/breed.py", ["tests/test_genetic_step.py", "tests/test_breed.py", f"{GOLDEN}[maintenance-paper]"]),
+    "breed2019": ("gebt/evolution/breed2019.py", ["tests/test_breed2019.py", "tests/test_compat.py"]),
+    "geese": ("gebt/evolution/geese.py", ["tests/test_geese.py", "tests/test_compat.py", "tests/test_breed.py", "tests/test_store.py",
                                 f"{GOLDEN}[maintenance-paper]", f"{GOLDEN}[foraging-geese2019]"]),
     "kernels.geese": ("kernels/geese.py", ["tests/test_geese.py", "tests/test_compat.py", "tests/test_radius.py",
                                            f"{GOLDEN}[maintenance-geese2019]"]),
@@ -100,6 +100,12 @@ def run_module(name, out, snapshot, count_only=False, timeout=None):
         shutil.rmtree(work)
     repo = work / "repo"
     shutil.copytree(snapshot, repo)
+    # Installed, kernels/ and analysis/ are gebt.kernels and gebt.analysis (pyproject.toml's
+    # package-dir). The copy is imported through PYTHONPATH, where its gebt/ has neither, and
+    # the checkout's editable install would map them to the checkout's own folders, not to
+    # the mutated copy: link them into the copy's gebt/.
+    for sub in ("kernels", "analysis"):
+        (repo / "gebt" / sub).symlink_to(pathlib.Path("..") / sub, target_is_directory=True)
     env = dict(os.environ, PYTHONPATH=str(repo), TI_SKIP_VERSION_CHECK="ON",
                TI_OFFLINE_CACHE_FILE_PATH=str(work / "ticache"))
     t0 = time.time()

@@ -1,0 +1,64 @@
+"""The ``gebt`` command line: parse, call, print. Thin on purpose; the work lives elsewhere.
+
+One module per subcommand in :mod:`gebt.cli.commands`, one per benchmark target in
+:mod:`gebt.cli.benchmarks`.
+"""
+
+import argparse
+import importlib
+import os
+import pkgutil
+import sys
+
+from gebt.errors import GebtError
+
+os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+# Taichi prints a banner on import to stdout, which would corrupt --json output.
+os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
+
+
+def _command_modules():
+    import gebt.cli.commands as package
+
+    for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
+        if not info.name.startswith("_"):
+            yield importlib.import_module(f"gebt.cli.commands.{info.name}")
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="gebt", description="GEESE-BT: evolve swarm behaviour trees with grammatical evolution."
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for module in _command_modules():
+        p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
+        module.add_arguments(p)
+        p.set_defaults(_run=module.run)
+    return parser
+
+
+def _one_line_warnings(message, category, filename, lineno, file=None, line=None):
+    return f"gebt: warning: {message}\n"
+
+
+def main(argv=None):
+    import warnings
+
+    warnings.formatwarning = _one_line_warnings
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args._run(args) or 0
+    except GebtError as exc:
+        print(f"gebt {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"gebt {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        # Output piped into head and the like: not an error worth a traceback.
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,49 @@
+"""``gebt batch CONFIG``: a sweep of runs on a local process pool or on Dask."""
+
+import pathlib
+import sys
+
+import yaml
+
+from gebt.cli.commands import add_set_argument
+
+NAME = "batch"
+HELP = "run a batch: the config's sweep (cartesian product) x seeds, locally or on Dask; reruns skip finished runs"
+
+
+def add_arguments(parser):
+    parser.add_argument("config", metavar="CONFIG", help="YAML config file with an optional sweep: block")
+    parser.add_argument("--runs", type=int, default=None, metavar="N",
+                        help="seeds per sweep point (default 1; a sweep group's own runs: wins)")
+    parser.add_argument("--workers", type=int, default=None, metavar="W", help="worker processes (default: CPU cores)")
+    parser.add_argument("--dask", metavar="local|ADDRESS", help="run on Dask: a local cluster of W workers, or a scheduler")
+    parser.add_argument("--threads", type=int, metavar="K", help="Taichi threads per worker (default: cores / workers)")
+    parser.add_argument("-o", "--out", metavar="DIR", help="batch folder (default: results/<config name>)")
+    add_set_argument(parser)
+
+
+def run(args):
+    from gebt.config import load_config
+    from gebt.errors import GebtError
+    from gebt.experiments.batch import run_batch
+
+    cfg = load_config(args.config, args.set)  # validates the file, the overrides and the sweep
+    raw = yaml.safe_load(pathlib.Path(args.config).read_text()) or {}
+    raw.pop("sweep", None)
+    import os
+
+    runs = args.runs if args.runs is not None else 1
+    workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
+    if runs < 1 or workers < 1:
+        raise GebtError("--runs and --workers must be at least 1")
+    out = pathlib.Path(args.out or f"results/{pathlib.Path(args.config).stem}")
+    results = run_batch(raw, cfg.sweep, runs, out, workers=workers, dask=args.dask, threads=args.threads,
+                        overrides=args.set)
+    done = sum(1 for r in results if not r.get("skipped") and r.get("ok", True))
+    failed = [r for r in results if r.get("ok") is False]
+    print(f"batch folder: {out}: {done} run(s) done now, the others were finished before")
+    if failed:
+        print(f"{len(failed)} run(s) failed; run the same command again to retry them", file=sys.stderr)
+        return 1
+    print(f"next: gebt plot {out}")
+    return 0

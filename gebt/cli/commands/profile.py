@@ -1,0 +1,51 @@
+"""``gebt profile CONFIG``: the cost of every kernel and host phase of an evolution step."""
+
+
+from gebt.cli.commands import add_set_argument, add_threads_argument, print_json
+
+NAME = "profile"
+HELP = "profile an evolution step: Taichi kernels and host phases per step, with the profiler's overhead"
+
+
+def add_arguments(parser):
+    parser.add_argument("config", metavar="CONFIG", help="YAML config file")
+    parser.add_argument("--steps", type=int, default=100, metavar="N", help="profiled steps (default 100)")
+    parser.add_argument("--warmup", type=int, default=20, metavar="N", help="steps before profiling (default 20)")
+    add_threads_argument(parser)
+    parser.add_argument("--repeats", type=int, default=2, metavar="R",
+                        help="plain and profiled runs, alternating (medians; default 2)")
+    add_set_argument(parser)
+    parser.add_argument("--plot", default="profile.png", metavar="FILE", help="stacked-bar plot (default profile.png)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object: kernels, host, overhead")
+
+
+def run(args):
+    from gebt.config import load_config
+    from gebt.errors import GebtError
+    from gebt.experiments.profiling import plot, profile
+
+    load_config(args.config, args.set)  # check the config and overrides here, not in a worker
+    if args.steps < 1 or args.warmup < 0:
+        raise GebtError("--steps must be >= 1 and --warmup >= 0")
+    res = profile(args.config, args.set, args.steps, args.warmup, args.threads, args.repeats)
+    if args.plot:
+        plot(res, args.plot)
+    if args.json:
+        print_json(res)
+        return 0
+    ms = 1e3
+    print(f"{res['agents']:,} agents, {res['steps']} steps after {args.warmup} warm-up steps: "
+          f"{res['seconds_per_step'] * ms:.2f} ms a step ({res['seconds_per_step_unprofiled'] * ms:.2f} ms unprofiled, "
+          f"profiler overhead {100 * res['overhead']:+.1f} %)")
+    print(f"{'kernel (grouped by Python name)':<44}{'ms/step':>10}")
+    for r in res["kernels"]:
+        print(f"  {r['name']:<42}{r['seconds_per_step'] * ms:>10.3f}")
+    print(f"{'  tasks of the kernels':<44}")
+    for r in res["tasks"][:12]:
+        print(f"    {r['name']:<40}{r['seconds_per_step'] * ms:>10.3f}")
+    print(f"{'host phase':<44}{'ms/step':>10}")
+    for r in res["host"]:
+        print(f"  {r['name']:<42}{r['seconds_per_step'] * ms:>10.3f}")
+    if args.plot:
+        print(f"plot: {args.plot}")
+    return 0

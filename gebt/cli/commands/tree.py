@@ -1,0 +1,100 @@
+"""``gebt tree (FILE.json | --grammar G --genome CSV) --format ...``: view and export a tree."""
+
+import json
+import sys
+
+from gebt.errors import GebtError, read_text
+
+NAME = "tree"
+HELP = "show or export a behaviour tree (ascii, json, dot, svg, png, btcpp) from a JSON file or a genome"
+
+FORMATS = ("ascii", "json", "dot", "svg", "png", "btcpp")
+
+
+def add_arguments(p):
+    p.add_argument("file", nargs="?", metavar="FILE.json",
+                   help="a canonical JSON tree (or a mapper result with a \"tree\"); - for stdin")
+    p.add_argument("--grammar", metavar="NAME_OR_PATH", help="with --genome: bt, sf, ct, nm or a BNF file")
+    p.add_argument("--genome", metavar="CSV", help="with --grammar: a genome, e.g. 3,14,15")
+    p.add_argument("--max-depth", type=int, default=None, help="derivation depth limit (default: the mapper's, 10)")
+    p.add_argument("--max-wraps", type=int, default=None, help="genome wraps allowed (default: the mapper's, 0)")
+    p.add_argument("--format", "-f", choices=FORMATS, default="ascii", help="output format (default ascii)")
+    p.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of standard output")
+
+
+def _read_json(path):
+    text = read_text(path, "tree file", missing=f"cannot read {path}: no such file")
+    name = "<stdin>" if path == "-" else path
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise GebtError(f"{name}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+    # A mapper result ({"invalid": ..., "tree": {...}}) is accepted as well as a bare tree.
+    if isinstance(data, dict) and "type" not in data and "tree" in data:
+        if data.get("invalid") or data["tree"] is None:
+            raise GebtError(f"{name}: the genome is invalid: it has no tree")
+        data = data["tree"]
+    return data
+
+
+def load_tree(args):
+    """The :class:`~gebt.bt.tree.Tree` the arguments name."""
+    from gebt.bt.tree import from_json, from_phenotype
+
+    if args.file is not None:
+        if args.grammar or args.genome:
+            raise GebtError("give either FILE.json or --grammar and --genome, not both")
+        data = _read_json(args.file)
+        try:
+            return from_json(data)
+        except GebtError as exc:
+            raise GebtError(f"{'<stdin>' if args.file == '-' else args.file}: {exc}") from None
+    if not (args.grammar and args.genome):
+        raise GebtError("give FILE.json, or both --grammar and --genome")
+    from gebt.ge.genome_io import parse_genome
+    from gebt.ge.grammar import load_grammar
+    from gebt.ge.mapper import DEFAULT_MAX_DEPTH, DEFAULT_MAX_WRAPS, map_genome
+
+    max_depth = DEFAULT_MAX_DEPTH if args.max_depth is None else args.max_depth
+    max_wraps = DEFAULT_MAX_WRAPS if args.max_wraps is None else args.max_wraps
+    if max_depth < 0 or max_wraps < 0:
+        raise GebtError("--max-depth and --max-wraps must be >= 0")
+    result = map_genome(load_grammar(args.grammar), parse_genome(args.genome), max_depth, max_wraps)
+    if result.invalid:
+        raise GebtError(f"the genome is invalid under grammar {args.grammar}: it maps to no tree "
+                        f"(codons run out or the derivation is deeper than {max_depth})")
+    return from_phenotype(result)
+
+
+def render(tree, fmt):
+    """The tree in format ``fmt``: text (str) or, for svg/png, bytes."""
+    if fmt == "ascii":
+        return tree.to_ascii()
+    if fmt == "json":
+        return json.dumps(tree.to_json(), indent=2) + "\n"
+    if fmt == "dot":
+        return tree.to_dot()
+    if fmt == "btcpp":
+        return tree.to_btcpp_xml()
+    if fmt == "svg":
+        return tree.to_svg()
+    return tree.to_png()
+
+
+def run(args):
+    out = render(load_tree(args), args.format)
+    if args.output:
+        try:
+            mode = "wb" if isinstance(out, bytes) else "w"
+            with open(args.output, mode, **({} if mode == "wb" else {"encoding": "utf-8"})) as fh:
+                fh.write(out)
+        except OSError as exc:
+            raise GebtError(f"cannot write {args.output}: {exc.strerror}") from None
+    elif isinstance(out, bytes):
+        if sys.stdout.isatty():
+            raise GebtError(f"--format {args.format} is binary: give -o FILE or redirect standard output")
+        sys.stdout.flush()
+        sys.stdout.buffer.write(out)
+    else:
+        sys.stdout.write(out)
+    return 0

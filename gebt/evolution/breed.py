@@ -1,0 +1,166 @@
+"""One GEESE genetic step for many agents at once (SPEC section 5), as a pure function.
+
+Each agent's candidates are its repository (genomes received, with their senders' fitness)
+plus its own current genome. Per agent: keep the best ``parent_fraction`` as parents
+(truncation), breed ``children`` by variable one-point crossover and integer-flip mutation,
+add the best parent (the elite), and pick the one genome with the highest *selection score*
+(diversity fitness by default; ties by a seeded draw). Children that are invalid or break the
+length or depth limit can never be picked, so an agent never adopts an invalid genome.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from gebt.ge import operators as ops
+from gebt.ge.mapper import BatchResult, popcount
+from gebt.kernels.bytecode import BEHAVIOUR_ID
+
+SELECTIONS = ("diversity", "random", "simplified")
+# The simplified genome-selection fitness of the paper's Figure 1 counts these three.
+_SIMPLIFIED_BITS = [BEHAVIOUR_ID[n] for n in ("Explore", "CompositeSingleCarry", "CompositeDrop")]
+
+
+@dataclasses.dataclass(frozen=True)
+class BreedParams:
+    """The genetic step's parameters; no defaults of their own: :meth:`from_config` builds
+    them from the config's ``ge`` section, the one place that knows the defaults."""
+
+    children: int
+    crossover_p: float
+    mutation_p: float
+    codon_max: int
+    max_length: int
+    max_depth: int
+    parent_fraction: float
+    elite_size: int
+    selection: str
+    mutation_within_used: bool
+    crossover_within_used: bool
+
+    @classmethod
+    def from_config(cls, cfg, **changes):
+        """The parameters of ``cfg.ge`` (a :class:`gebt.config.Config`), with ``changes``."""
+        ge = cfg.ge
+        params = cls(children=ge.children, crossover_p=ge.crossover_p, mutation_p=ge.mutation_p,
+                     codon_max=ge.codon_max, max_length=ge.max_genome_length, max_depth=ge.max_depth,
+                     parent_fraction=ge.parent_fraction, elite_size=ge.elite_size, selection=ge.genome_selection,
+                     mutation_within_used=ge.mutation_within_used, crossover_within_used=ge.crossover_within_used)
+        return dataclasses.replace(params, **changes)
+
+
+@dataclasses.dataclass
+class BreedResult:
+    """Per agent: ``from_child`` tells whether the adopted genome is a new child (its codons,
+    length, used codons and behaviour mask are in the ``child_*`` rows, and ``mapped`` holds
+    its mapping, row for row) or an existing candidate (its column in ``candidate``)."""
+
+    from_child: np.ndarray
+    candidate: np.ndarray
+    child_codons: np.ndarray
+    child_lengths: np.ndarray
+    child_used: np.ndarray
+    child_mask: np.ndarray
+    mapped: BatchResult
+    score: np.ndarray
+    # Every candidate of the choice, per agent: the children ([k, children, width] codons and
+    # their lengths), then the elite; ``scores`` holds their selection scores (-inf: not
+    # eligible), so ``score`` is the row maximum.
+    children: np.ndarray = None
+    children_lengths: np.ndarray = None
+    scores: np.ndarray = None
+
+
+def selection_score(rng, mask, n_behaviours, selection):
+    """Genome-selection fitness of genomes with the given behaviour masks (any shape)."""
+    mask = np.asarray(mask, np.int64)
+    if selection == "diversity":
+        return popcount(mask) / n_behaviours
+    if selection == "random":
+        return rng.random(mask.shape)
+    if selection == "simplified":
+        have = sum(((mask >> b) & 1) for b in _SIMPLIFIED_BITS)
+        return np.round(have / 3.0, 2)  # 100 %, 66 %, 33 %, 0 %
+    raise ValueError(f"unknown genome selection {selection!r}; expected one of {SELECTIONS}")
+
+
+def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
+    """The genetic step of k agents; candidates are [k, M] (codons [k, M, L]).
+
+    ``valid[i, j]`` marks filled candidate slots (all stored genomes are valid ones).
+    """
+    k, m, width = codons.shape
+    rows = np.arange(k)
+    if not mapper.grammar.behaviours:
+        raise ValueError(f"grammar {mapper.grammar.name} derives no behaviours: nothing to breed")
+    order, n_par = ops.truncation(rng, fitness, valid, params.parent_fraction)
+    if np.any(n_par == 0):
+        raise ValueError("an agent breeding with no valid candidate (its own genome is always one)")
+    pairs = -(-params.children // 2)
+    ia = (rng.random((k, pairs)) * n_par[:, None]).astype(np.int64)
+    # The second parent differs from the first whenever there are two parents to choose from
+    # (a shift of 1..n-1; with one parent the shift is 1 and the modulus gives it back).
+    shift = 1 + (rng.random((k, pairs)) * (n_par - 1)[:, None]).astype(np.int64)
+    ib = (ia + shift) % n_par[:, None]
+    pa = order[rows[:, None], ia].ravel()
+    pb = order[rows[:, None], ib].ravel()
+    prow = np.repeat(rows, pairs)
+    c0, n0, c1, n1 = ops.crossover(
+        rng,
+        codons[prow, pa], lengths[prow, pa], used[prow, pa],
+        codons[prow, pb], lengths[prow, pb], used[prow, pb],
+        params.crossover_p,
+        within_used=params.crossover_within_used,
+        max_width=params.max_length,
+    )
+    w = max(c0.shape[1], c1.shape[1])
+    kids = np.zeros((k, 2 * pairs, w), np.int64)
+    kids[:, 0::2, : c0.shape[1]] = c0.reshape(k, pairs, c0.shape[1])
+    kids[:, 1::2, : c1.shape[1]] = c1.reshape(k, pairs, c1.shape[1])
+    kid_len = np.stack([n0.reshape(k, pairs), n1.reshape(k, pairs)], axis=2).reshape(k, 2 * pairs)
+    kids, kid_len = kids[:, : params.children], kid_len[:, : params.children]
+    flat, flat_len = kids.reshape(k * params.children, w), kid_len.ravel()
+    # Children over the length limit are rejected before any mapping (their tails were cut).
+    fits = flat_len <= params.max_length
+    kid_used = None
+    if params.mutation_within_used:
+        kid_used = map_some(mapper, flat, flat_len, fits).used_codons
+    flat = ops.mutate(rng, flat, np.minimum(flat_len, w), params.mutation_p, params.codon_max, used=kid_used)
+    mapped = map_some(mapper, flat, flat_len, fits)
+    ok = fits & ops.within_limits(mapped.invalid, flat_len, mapped.depth, params.max_length, params.max_depth)
+    n_b = len(mapper.grammar.behaviours)
+    kid_score = np.where(ok, selection_score(rng, mapped.behaviour_mask, n_b, params.selection), -np.inf)
+    kid_score = kid_score.reshape(k, params.children)
+    elite = order[:, : params.elite_size]
+    elite_ok = np.arange(params.elite_size)[None, :] < n_par[:, None]
+    elite_score = np.where(elite_ok, selection_score(rng, mask[rows[:, None], elite], n_b, params.selection), -np.inf)
+    scores = np.concatenate([kid_score, elite_score], axis=1)
+    best = ops.rank(rng, scores)[:, 0]
+    from_child = best < params.children
+    # The child rows of an elite winner are not read: any child will do there.
+    chosen = rows * params.children + np.minimum(best, params.children - 1)
+    candidate = np.full(k, -1, np.int64)
+    won = np.flatnonzero(~from_child)
+    candidate[won] = elite[won, best[won] - params.children]
+    return BreedResult(
+        from_child=from_child,
+        candidate=candidate,
+        child_codons=flat[chosen],
+        child_lengths=flat_len[chosen],
+        child_used=mapped.used_codons[chosen],
+        child_mask=mapped.behaviour_mask[chosen],
+        mapped=mapped.take(chosen),
+        score=scores[rows, best],
+        children=flat.reshape(k, params.children, w),
+        children_lengths=flat_len.reshape(k, params.children),
+        scores=scores,
+    )
+
+
+def map_some(mapper, codons, lengths, which):
+    """Map the rows in ``which``; the others come back invalid."""
+    idx = np.flatnonzero(which)
+    part = mapper.map_batch(codons[idx], lengths[idx])
+    out = BatchResult.empty(part.grammar, len(lengths), part.derivations.shape[1])
+    out.put(idx, part)
+    return out

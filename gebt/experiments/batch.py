@@ -1,0 +1,276 @@
+"""Batches of runs: sweep expansion, jobs, and their executors (a local pool or Dask).
+
+A batch config is an ordinary config plus a ``sweep:`` block mapping dotted keys to lists of
+values; the batch is the full cartesian product of the lists, ``runs`` seeds per point (the
+same seeds at every point, so points compare on the same worlds). Each job is one run folder
+``runs/<point>/seed-<seed>``; a folder with a ``DONE`` marker is never run again, so a batch
+killed midway loses at most the runs in flight and rerunning it finishes the rest. A job's
+result depends only on its config and seed, never on the executor, the worker or the
+thread count.
+
+Executors: a pool of spawned local processes (default), or Dask.distributed (``dask="local"``
+starts a LocalCluster of ``workers`` processes; any other value is a scheduler address).
+Each worker initialises Taichi itself with its own thread count.
+"""
+
+import dataclasses
+import itertools
+import json
+import os
+import pathlib
+import re
+import shutil
+import sys
+
+from gebt.errors import GebtError
+from gebt.runfolder import is_done, write_json
+
+
+@dataclasses.dataclass(frozen=True)
+class Job:
+    """One run of a batch: the base config (resolved mapping), the point's overrides, a seed."""
+
+    config: dict
+    overrides: tuple
+    seed: int
+    out: str
+    point: str
+    threads: int = 1
+    cache_root: str = ""  # Taichi kernel caches, one per worker (see execute)
+    cost: float = 0.0  # estimated work (see job_cost): the longest jobs start first
+
+
+def job_cost(cfg):
+    """Agent-steps of the evolution plus a tenth of the test's (a test step is several times
+    cheaper than an evolution step): an estimate to order jobs by, longest first, so that a
+    batch does not end with one long run on one worker while the others sit idle."""
+    tiles = cfg.world.tiles[0] * cfg.world.tiles[1]
+    evolve = cfg.arenas * tiles * cfg.evolution_agents() * cfg.evolution.steps
+    test = cfg.arenas * cfg.test.runs * tiles * cfg.test_agents() * cfg.test.steps * 2  # evolved and hand-coded
+    return float(evolve + test / 10)
+
+
+def schedule(jobs):
+    """Longest (estimated) first; equal costs keep the sweep's order (the sort is stable)."""
+    return sorted(jobs, key=lambda j: -j.cost)
+
+
+def point_name(assignment):
+    """A folder name for one sweep point, e.g. ``ge.genome_selection=random__fitness.beta=0.9``."""
+    if not assignment:
+        return "base"
+    parts = [str(v) if isinstance(v, _Label) else f"{k}={_short(v)}" for k, v in assignment]
+    return re.sub(r"[^A-Za-z0-9_.=,+-]", "-", "__".join(parts))[:200]
+
+
+class _Label(str):
+    """A labelled sweep value: named by its label alone."""
+
+
+def _labelled(values):
+    """A vary key's options as (label or None, value) pairs."""
+    return list(values.items()) if isinstance(values, dict) else [(None, v) for v in values]
+
+
+def _short(v):
+    if isinstance(v, dict):
+        return ",".join(f"{k}-{_short(x)}" for k, x in v.items())
+    if isinstance(v, (list, tuple)):
+        return "x".join(_short(x) for x in v)
+    return str(v)
+
+
+def expand(config, sweep, runs, out, threads=1, overrides=()):
+    """The jobs of a batch and its groups: per group, the cartesian product of its ``vary``
+    lists (with its ``set`` keys) times ``runs`` seeds.
+
+    ``config`` is the raw config mapping (as in the file, without its sweep): each job
+    resolves it anew with its point's overrides, so a sweep over ``preset`` or ``task`` gets
+    that preset's or task's defaults. Points of different groups that resolve to the same
+    config are one point (run once, listed in both groups).
+    """
+    from gebt.config import config_from_dict, sweep_groups, to_dict
+
+    jobs, groups, seen, used = [], [], {}, set()
+    for group in sweep_groups(sweep) or [{"name": "base", "title": "base", "set": {}, "vary": {}, "runs": None}]:
+        keys = list(group["vary"])
+        names = []
+        options = [_labelled(group["vary"][k]) for k in keys]
+        for chosen in itertools.product(*options) if keys else [()]:
+            values = [v for _, v in chosen]
+            assignment = list(group["set"].items()) + list(zip(keys, values))
+            point_overrides = tuple(overrides) + tuple(f"{k}={json.dumps(v)}" for k, v in assignment)
+            cfg = config_from_dict(config, list(point_overrides))
+            resolved = to_dict(cfg)
+            key = json.dumps(resolved, sort_keys=True)
+            if key in seen:
+                names.append(seen[key])
+                continue
+            name = point_name(list(group["set"].items()) + [(k, _Label(label) if label is not None else v)
+                                                             for k, (label, v) in zip(keys, chosen)])
+            if name in used:
+                raise GebtError(f"sweep: two different points are both named {name!r} (give them different labels)")
+            used.add(name)
+            seen[key] = name
+            names.append(name)
+            first = int(resolved["seed"])  # seeds per point start at the point's seed
+            for r in range(group.get("runs") or runs):
+                seed = first + r
+                jobs.append(Job(config, point_overrides, seed, str(pathlib.Path(out) / "runs" / name / f"seed-{seed}"),
+                                name, threads, cost=job_cost(cfg)))
+        groups.append({"name": group["name"], "title": group["title"], "points": names})
+    return jobs, groups
+
+
+def execute(job, slot=None):
+    """Run one job in this process (a pool or Dask worker); returns its summary.
+
+    Each worker compiles into its own Taichi offline cache (``<batch>/.ticache/<slot>``).
+    Segfaults inside Taichi were first seen here while two workers shared one cache; Taichi
+    locks its cache files, and rare crashes still happen with separate caches (see
+    :func:`run_local`), so this is caution, not a known fix. It costs a few seconds of
+    compiling per worker.
+    """
+    from gebt.config import config_from_dict
+    from gebt.experiments.protocol import run_protocol
+    from gebt.sim.world import init_taichi
+
+    out = pathlib.Path(job.out)
+    if is_done(out):
+        return {"out": str(out), "skipped": True}
+    if out.exists():
+        shutil.rmtree(out)  # a run that died midway: start it again
+    cfg = config_from_dict(job.config, overrides=list(job.overrides) + [f"seed={job.seed}", f"threads={job.threads}"])
+    if job.cache_root:
+        name = f"slot{slot}" if slot is not None else f"pid{os.getpid()}"
+        os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = str(pathlib.Path(job.cache_root) / name)
+    init_taichi(cfg.arch, cfg.threads, reinit=True)  # a fresh runtime per job, also on Dask
+    summary = run_protocol(cfg, out, progress=False)
+    return {"out": str(out), "skipped": False, "point": job.point, "seed": job.seed, "summary": summary}
+
+
+def _progress(total, desc):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="run", disable=not sys.stderr.isatty(), file=sys.stderr)
+
+
+def _child(job, slot=None, log=None):
+    if log:
+        # A crash inside Taichi's C++ (a signal) leaves the Python stacks here, not nothing.
+        import faulthandler
+
+        pathlib.Path(log).parent.mkdir(parents=True, exist_ok=True)
+        faulthandler.enable(open(log, "w"), all_threads=True)  # the file stays open until the process ends
+    execute(job, slot)
+
+
+def fault_log(job):
+    """The file a run's process writes its Python stacks to if it crashes (faulthandler)."""
+    out = pathlib.Path(job.out)
+    return out.parent / f"{out.name}.fault.log"
+
+
+def crash_log(job, attempt):
+    """Where the stacks of a crashed attempt are kept (beside the run folder, which a retry
+    deletes)."""
+    out = pathlib.Path(job.out)
+    return out.parent / f"{out.name}.crash-{attempt}.log"
+
+
+def run_local(jobs, workers, retries=1, target=_child):
+    """Jobs on up to ``workers`` spawned processes, a fresh one per job (Taichi hangs in a
+    process forked after ti.init; a fresh process also gives each run a fresh Taichi).
+
+    A job whose process is killed by a signal (a crash inside Taichi, seen here about once
+    in a hundred runs; the OOM killer) is started again up to ``retries`` times: a run is a
+    pure function of its config and seed, so a retry gives the result the first try would
+    have. A job that still fails is reported and the others go on; its run folder has no
+    DONE, so the next ``gebt batch`` runs it again. The Python stacks of each crashed
+    attempt are kept in ``seed-N.crash-K.log``. ``target(job, slot, log)`` runs a job
+    (tests replace it)."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("spawn")
+    todo, running, results = [(j, 0) for j in jobs], [], []
+    free = list(range(workers))
+    with _progress(len(jobs), "batch") as bar:
+        while todo or running:
+            while todo and free:
+                (job, tries), slot = todo.pop(0), free.pop(0)
+                proc = ctx.Process(target=target, args=(job, slot, str(fault_log(job))), daemon=False)
+                proc.start()
+                running.append((proc, job, slot, tries))
+            for entry in list(running):
+                proc, job, slot, tries = entry
+                proc.join(timeout=0.05)
+                if proc.exitcode is None:
+                    continue
+                running.remove(entry)
+                free.append(slot)
+                ok = proc.exitcode == 0 and is_done(job.out)
+                kept = None
+                if proc.exitcode < 0 and fault_log(job).exists():
+                    kept = crash_log(job, tries + 1)
+                    fault_log(job).replace(kept)
+                fault_log(job).unlink(missing_ok=True)
+                where = f", stacks in {kept}" if kept else ""
+                if not ok and proc.exitcode < 0 and tries < retries:
+                    print(f"gebt batch: run {job.out} died (signal {-proc.exitcode}{where}); starting it again",
+                          file=sys.stderr)
+                    todo.insert(0, (job, tries + 1))
+                    continue
+                results.append({"out": job.out, "point": job.point, "seed": job.seed, "skipped": False, "ok": ok,
+                                "exitcode": proc.exitcode, "tries": tries + 1})
+                if not ok:
+                    print(f"gebt batch: run {job.out} failed (exit code {proc.exitcode}{where}); "
+                          "rerun the batch to retry it", file=sys.stderr)
+                bar.update(1)
+    return results
+
+
+def run_dask(jobs, workers, address):
+    """Jobs on Dask.distributed: a LocalCluster of ``workers`` processes, or a scheduler."""
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise GebtError("Dask is not installed: pip install 'gebt[dask]'") from None
+    cluster = None
+    if address == "local":
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(address, timeout=30)
+        except OSError as exc:
+            raise GebtError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    results = []
+    try:
+        futures = client.map(execute, jobs, pure=False)
+        with _progress(len(jobs), "batch (dask)") as bar:
+            for f in as_completed(futures):
+                results.append(f.result())
+                bar.update(1)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return results
+
+
+def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, overrides=()):
+    """Run (or finish) a batch into ``out``; returns the results of the jobs it ran."""
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if threads is None:
+        threads = max(1, (os.cpu_count() or 1) // max(1, workers))
+    jobs, groups = expand(config, sweep, runs, out, threads, overrides)
+    jobs = [dataclasses.replace(j, cache_root=str(out / ".ticache")) for j in jobs]
+    write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
+                                    "points": sorted({j.point for j in jobs}), "groups": groups})
+    todo = schedule(j for j in jobs if not is_done(j.out))
+    if not todo:
+        return []
+    if dask:
+        return run_dask(todo, workers, dask)
+    return run_local(todo, max(1, workers))

@@ -1,0 +1,188 @@
+"""The paper's protocol (SPEC section 6): evolve, sample behaviours, test against hand-coded.
+
+1. Evolution: ``evolution.steps`` steps of GEESE in ``arenas`` independent arenas.
+2. Sampling, per arena: the best agent's tree (``sampling.method: best``) or the trees of the
+   best ceil(f N) agents by fitness (``top``), dealt out to the test agents in turn.
+3. Test: ``test.runs`` fresh worlds (seeds derived from the config seed, unlike any used in
+   evolution), ``test.agents`` agents starting at the hub, ``test.steps`` steps, with the task
+   score recorded every ``record_every`` steps. Every arena's sampled trees run in the *same*
+   test worlds, and so does the hand-coded tree: the comparison is paired by world.
+"""
+
+import sys
+import time
+
+from gebt.evolution.geese import Evolution
+from gebt.kernels.rng import derive_seed
+from gebt.sim.simulate import simulate
+from gebt.tasks import handcoded_tree
+
+TEST_SEED_RUN = 1 << 24  # the "run" index the test seed is derived from (no arena has it)
+
+
+def test_seed(cfg):
+    return int(derive_seed(cfg.seed, TEST_SEED_RUN))
+
+
+def _progress(total, desc, enabled):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="step", disable=not (enabled and sys.stderr.isatty()),
+                file=sys.stderr, mininterval=0.5)
+
+
+def evolve(cfg, steps=None, arenas=None, progress=False):
+    """Run the evolution phase; returns the Evolution (history, population, sampling)."""
+    steps = cfg.evolution.steps if steps is None else int(steps)
+    evo = Evolution(cfg, arenas=arenas)
+    with _progress(steps, f"evolve {cfg.task}", progress) as bar:
+        evo.run(steps, progress=bar)
+    return evo
+
+
+def test_phase(cfg, sampled):
+    """Test runs of every arena's sampled trees and of the hand-coded tree, in the same worlds.
+
+    Returns ``{"evolved": {...}, "handcoded": {...}}``, each shaped as ``gebt simulate --json``
+    prints it; evolved runs carry the ``arena`` they were sampled from.
+    """
+    seed = test_seed(cfg)
+    evolved = {"runs": [], "steps_per_s": 0.0}
+    rates = []
+    for k, s in enumerate(sampled):
+        res = simulate(cfg, None, trees=s["trees"], seed=seed)
+        for i, r in enumerate(res["runs"]):
+            evolved["runs"].append({"arena": k, "run": i, **r})
+        rates.append(res["steps_per_s"])
+    evolved["steps_per_s"] = sum(rates) / len(rates) if rates else 0.0
+    handcoded = simulate(handcoded_test_config(cfg), handcoded_tree(cfg.task), seed=seed)
+    handcoded["runs"] = [{"run": i, **r} for i, r in enumerate(handcoded["runs"])]
+    return {"evolved": evolved, "handcoded": handcoded}
+
+
+def handcoded_test_config(cfg):
+    """The config the hand-coded baseline is tested with: the task's own, or (compat
+    handcoded_world_2019, foraging) the world the 2019 hand-coded script used."""
+    import json
+
+    from gebt.config import apply_overrides
+    from gebt.tasks import HANDCODED_WORLD_2019
+
+    world = HANDCODED_WORLD_2019.get(cfg.task) if cfg.compat.handcoded_world_2019 else None
+    if world is None:
+        return cfg
+    return apply_overrides(cfg, [f"world.{k}={json.dumps(v)}" for k, v in world.items()])
+
+
+def run_all(cfg, steps=None, arenas=None, progress=False):
+    """Evolution, sampling and the test phase: the ``gebt evolve --json`` object, plus timings."""
+    t0 = time.perf_counter()
+    evo = evolve(cfg, steps, arenas, progress)
+    t1 = time.perf_counter()
+    sampled = evo.sample()
+    test = test_phase(cfg, sampled)
+    t2 = time.perf_counter()
+    return {
+        "history": evo.history,
+        "sampled": [{"arena": k, **s} for k, s in enumerate(sampled)],
+        "test": test,
+        "timings": {
+            "evolution_s": t1 - t0,
+            "test_s": t2 - t1,
+            "evolution_agent_steps_per_s": evo.world.step_index * evo.n_agents / max(t1 - t0, 1e-9),
+            "host_share": evo.host_seconds / max(evo.host_seconds + evo.device_seconds, 1e-9),
+            "genetic_steps": evo.genetic_steps,
+            "bytes_per_agent": evo.bytes_per_agent(),
+        },
+    }
+
+
+# -- run folders -------------------------------------------------------------------------------
+
+
+def _versions():
+    import platform
+
+    import numpy
+    import taichi
+
+    import gebt
+
+    return {"gebt": gebt.__version__, "taichi": ".".join(map(str, taichi.__version__)), "numpy": numpy.__version__,
+            "python": platform.python_version()}
+
+
+def _git_revision():
+    import pathlib
+    import subprocess
+
+    root = pathlib.Path(__file__).resolve().parents[2]
+    try:
+        out = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
+def _threads(cfg):
+    import os
+
+    from gebt.sim.world import taichi_init_args
+
+    args = taichi_init_args()
+    return int(args.get("cpu_max_num_threads") or cfg.threads or os.cpu_count() or 1)
+
+
+def test_rows(test, every):
+    """The test scores in long form: team, arena, run, step, score."""
+    return [{"team": team, "arena": r.get("arena", ""), "run": r["run"], "step": (k + 1) * every, "score": v}
+            for team, res in test.items() for r in res["runs"] for k, v in enumerate(r["scores"])]
+
+
+def run_protocol(cfg, out, progress=False):
+    """The whole protocol into run folder ``out``; returns its summary (also summary.json)."""
+    import pathlib
+
+    from gebt.analysis.stats import compare
+    from gebt.config import dump_yaml
+    from gebt.runfolder import atomic_write, mark_done, write_csv, write_json
+
+    out = pathlib.Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write(out / "config.yaml", dump_yaml(cfg))
+    t0 = time.time()
+    result = run_all(cfg, progress=progress)
+    hist_fields = ["step", "task_score", "mean_fitness", "best_fitness", "genetic_steps", "exchanges",
+                   "distinct_phenotypes", "mean_tree_size"]
+    write_csv(out / "history.csv", result["history"], hist_fields)
+    write_csv(out / "test_scores.csv", test_rows(result["test"], cfg.record_every),
+              ["team", "arena", "run", "step", "score"])
+    from gebt.bt.tree import from_json
+
+    for s in result["sampled"]:
+        for i, tree in enumerate(s["trees"]):
+            stem = f"arena{s['arena']:03d}_rank{i:03d}"
+            write_json(out / "sampled" / f"{stem}.json", {"tree": tree, "fitness": s["fitness"][i],
+                                                          "genome": s["genomes"][i], "arena": s["arena"], "rank": i})
+            atomic_write(out / "sampled" / f"{stem}.dot", from_json(tree).to_dot())
+    finals = {team: [r["final_score"] for r in res["runs"]] for team, res in result["test"].items()}
+    summary = {
+        "task": cfg.task,
+        "preset": cfg.preset,
+        "seed": cfg.seed,
+        "final_scores": compare(finals["evolved"], finals["handcoded"]),
+        "evolution": {k: result["history"][-1][k] for k in hist_fields},
+        "timings": result["timings"],
+    }
+    write_json(out / "summary.json", summary)
+    write_json(out / "meta.json", {
+        "seed": cfg.seed, "task": cfg.task, "preset": cfg.preset, "versions": _versions(), "git": _git_revision(),
+        "threads": _threads(cfg), "arch": cfg.arch, "started": t0, "wall_s": time.time() - t0,
+        "timings": result["timings"],
+    })
+    mark_done(out)
+    return summary

@@ -1,0 +1,177 @@
+"""Derivations to behaviour trees for many genomes at once (numpy, no loop over genomes).
+
+The batched mapper returns each genome's derivation: its production ids in expansion order.
+Here a lockstep walk over all derivations pops one symbol per genome per iteration (the
+PonyGE2 item order), emitting the BT tokens of each terminal, and the token rows become a
+:class:`gebt.bt.tree.Forest` (flat preorder node arrays with depths) that
+:func:`gebt.bt.compiler.compile_forest` compiles in one go. Rows whose tokens do not form one
+behaviour tree (possible only with user grammars) are reported, not guessed.
+"""
+
+import re
+
+import numpy as np
+
+from gebt.bt.tree import Forest
+from gebt.kernels import bytecode as bc
+
+# Token codes.
+T_NONE, T_OPEN_SEQ, T_OPEN_SEL, T_CLOSE, T_INVERT = 0, 1, 2, 3, 4
+T_BEHAVIOUR = 16  # + behaviour id
+T_OBJECT = 48  # + object id
+T_BAD = 99  # a word that is not part of the BT language
+_MAX_TOKENS = 4
+
+_WORDS = re.compile(r"Sequence\(|Selector\(|\)|[A-Za-z_][A-Za-z_0-9]*|\S")
+
+
+def _tokens_of(text):
+    out = []
+    for w in _WORDS.findall(text):
+        if w == "Sequence(":
+            out.append(T_OPEN_SEQ)
+        elif w == "Selector(":
+            out.append(T_OPEN_SEL)
+        elif w == ")":
+            out.append(T_CLOSE)
+        elif w == "invert":
+            out.append(T_INVERT)
+        elif w in bc.BEHAVIOUR_ID:
+            out.append(T_BEHAVIOUR + bc.BEHAVIOUR_ID[w])
+        elif w in bc.OBJECT_ID and w != "None":
+            out.append(T_OBJECT + bc.OBJECT_ID[w])
+        else:
+            out.append(T_BAD)
+    return out
+
+
+class _Tables:
+    """Per grammar: productions as pushable symbol rows and terminals as token rows."""
+
+    def __init__(self, g):
+        terms = sorted({s.text for alt in g.productions for s in alt if not s.nt})
+        term_id = {t: i for i, t in enumerate(terms)}
+        toks = [_tokens_of(t) for t in terms]
+        width = max([1] + [len(t) for t in toks])
+        self.term_tokens = np.zeros((len(terms), max(width, 1)), np.int64)
+        self.term_count = np.array([len(t) for t in toks], np.int64)
+        for i, t in enumerate(toks):
+            self.term_tokens[i, : len(t)] = t
+        # Symbols: rule ids >= 0, terminal i as -(i + 1); reversed, ready to push.
+        plen = max(len(alt) for alt in g.productions)
+        self.width = plen
+        self.prod_syms = np.zeros((len(g.productions), plen), np.int64)
+        self.prod_len = np.zeros(len(g.productions), np.int64)
+        for p, alt in enumerate(g.productions):
+            syms = [g.rule_id[s.text] if s.nt else -(term_id[s.text] + 1) for s in alt][::-1]
+            self.prod_syms[p, : len(syms)] = syms
+            self.prod_len[p] = len(syms)
+
+
+def _tables(g):
+    t = getattr(g, "_derivation_tables", None)
+    if t is None:
+        t = g._derivation_tables = _Tables(g)
+    return t
+
+
+def tokens(grammar, derivations, used):
+    """Token rows [k, T] (T_NONE padded) of complete derivations [k, L] (production ids)."""
+    t = _tables(grammar)
+    k = len(used)
+    used = np.asarray(used, np.int64)
+    deriv = np.asarray(derivations, np.int64)
+    if k == 0:
+        return np.zeros((0, 1), np.int64)
+    # Every expansion pushes at most `width` symbols; terminals emit at most _MAX_TOKENS each.
+    stack_cap = 2 + int(used.max()) * t.width
+    out_cap = 1 + int(used.max()) * t.width * t.term_tokens.shape[1]
+    stack = np.zeros(k * stack_cap, np.int64)
+    out = np.zeros(k * out_cap, np.int64)
+    rows = np.arange(k)
+    base = rows * stack_cap
+    obase = rows * out_cap
+    stack[base] = 0  # the start rule
+    sp = np.ones(k, np.int64)
+    nexp = np.zeros(k, np.int64)  # expansions done
+    npos = np.zeros(k, np.int64)  # tokens written
+    act = rows
+    while act.size:
+        top = base[act] + sp[act] - 1
+        sym = stack[top]
+        nt = sym >= 0
+        # Non-terminals: pop and push the next production's symbols.
+        a = act[nt]
+        if a.size:
+            p = deriv[a, nexp[a]]
+            nexp[a] += 1
+            tt = top[nt]
+            for j in range(t.width):
+                stack[tt + j] = t.prod_syms[p, j]
+            sp[a] += t.prod_len[p] - 1
+        # Terminals: pop and emit their tokens.
+        b = act[~nt]
+        if b.size:
+            term = -stack[top[~nt]] - 1
+            pos = obase[b] + npos[b]
+            for j in range(t.term_tokens.shape[1]):
+                out[pos + j] = t.term_tokens[term, j]
+            npos[b] += t.term_count[term]
+            sp[b] -= 1
+        act = act[sp[act] > 0]
+    width = max(1, int(npos.max()))
+    out = out.reshape(k, out_cap)[:, :width]
+    out[np.arange(width)[None, :] >= npos[:, None]] = T_NONE
+    return out
+
+
+def forest_from_tokens(tok):
+    """(forest, ok): ``ok[i]`` is False where token row i is not one BT; the forest holds
+    the trees of the other rows, in row order."""
+    tok = np.asarray(tok, np.int64)
+    k, width = tok.shape
+    is_open = (tok == T_OPEN_SEQ) | (tok == T_OPEN_SEL)
+    is_close = tok == T_CLOSE
+    is_beh = (tok >= T_BEHAVIOUR) & (tok < T_OBJECT)
+    is_obj = (tok >= T_OBJECT) & (tok < T_BAD)
+    is_inv = tok == T_INVERT
+    level = np.cumsum(is_open.astype(np.int64) - is_close, axis=1)
+    depth = level - is_open  # an opening token's node sits at the level before it
+    starts_node = is_open | is_beh
+    prev = np.concatenate([np.zeros((k, 1), np.int64), tok[:, :-1]], axis=1)
+    prev2 = np.concatenate([np.zeros((k, 2), np.int64), tok[:, :-2]], axis=1)
+    prev_beh = (prev >= T_BEHAVIOUR) & (prev < T_OBJECT)
+    prev_obj = (prev >= T_OBJECT) & (prev < T_BAD)
+    prev2_beh = (prev2 >= T_BEHAVIOUR) & (prev2 < T_OBJECT)
+    cond_prev = prev_beh & (prev < T_BEHAVIOUR + len(bc.CONDITIONS))
+    cond_prev2 = prev2_beh & (prev2 < T_BEHAVIOUR + len(bc.CONDITIONS))
+    obj_ok = is_obj & prev_beh
+    inv_ok = is_inv & (cond_prev | (prev_obj & cond_prev2))
+    bad = (tok == T_BAD) | (is_obj & ~obj_ok) | (is_inv & ~inv_ok) | (level < 0)
+    n_nodes = starts_node.sum(axis=1)
+    roots = (starts_node & (depth == 0)).sum(axis=1)
+    ok = ~bad.any(axis=1) & (level[:, -1] == 0) & (roots == 1) & (n_nodes > 0)
+    # Tokens are contiguous from position 0, so the root must be the very first token.
+    ok &= starts_node[:, 0]
+    # Modifiers of each leaf: the object right after it, invert after that (or right after).
+    nxt = np.concatenate([tok[:, 1:], np.zeros((k, 1), np.int64)], axis=1)
+    nxt2 = np.concatenate([tok[:, 2:], np.zeros((k, 2), np.int64)], axis=1)
+    nxt_obj = (nxt >= T_OBJECT) & (nxt < T_BAD)
+    obj = np.where(is_beh & nxt_obj, nxt - T_OBJECT, bc.OBJ_NONE)
+    inv = is_beh & ((nxt == T_INVERT) | (nxt_obj & (nxt2 == T_INVERT)))
+    beh = np.where(is_beh, tok - T_BEHAVIOUR, 0)
+    kind = np.where(tok == T_OPEN_SEQ, bc.KIND_SEQUENCE,
+                    np.where(tok == T_OPEN_SEL, bc.KIND_SELECTOR,
+                             np.where(beh < len(bc.CONDITIONS), bc.KIND_CONDITION, bc.KIND_ACTION)))
+    take = starts_node & ok[:, None]
+    counts = take.sum(axis=1)[ok]
+    starts = np.concatenate([[0], np.cumsum(counts)])
+    forest = Forest(kind[take], inv[take], beh[take], obj[take], depth[take], starts)
+    return forest, ok
+
+
+def forest_from_batch(batch, rows=None):
+    """(forest, ok) of the valid genomes ``rows`` of a mapper BatchResult (all when None)."""
+    rows = np.arange(len(batch)) if rows is None else np.asarray(rows, np.int64)
+    tok = tokens(batch.grammar, batch.derivations[rows], batch.used_codons[rows])
+    return forest_from_tokens(tok)
