@@ -13,6 +13,7 @@ starts a LocalCluster of ``workers`` processes; any other value is a scheduler a
 Each worker initialises Taichi itself with its own thread count.
 """
 
+import contextlib
 import dataclasses
 import itertools
 import json
@@ -23,7 +24,7 @@ import shutil
 import sys
 
 from gebt.errors import GebtError
-from gebt.runfolder import is_done, write_json
+from gebt.runfolder import DONE, is_done, write_json
 
 
 @dataclasses.dataclass(frozen=True)
@@ -258,19 +259,114 @@ def run_dask(jobs, workers, address):
     return results
 
 
-def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, overrides=()):
-    """Run (or finish) a batch into ``out``; returns the results of the jobs it ran."""
+# Resolved-config keys that record how a run was computed, not what it computed: a run is
+# bitwise the same on any thread count, so a resume with other threads is no change.
+PROVENANCE = frozenset({"threads"})
+
+LOCK = ".lock"
+
+
+def job_config(job):
+    """The resolved config (a mapping, as in the run folder's config.yaml) ``job`` runs."""
+    from gebt.config import config_from_dict, to_dict
+
+    return to_dict(config_from_dict(job.config, overrides=list(job.overrides) + [f"seed={job.seed}",
+                                                                                  f"threads={job.threads}"]))
+
+
+def first_difference(old, new, prefix=""):
+    """The first dotted key (in ``new``'s order, then keys only ``old`` has) where two resolved
+    configs differ, with both values; None when they agree outside :data:`PROVENANCE`."""
+    for key in list(new) + [k for k in old if k not in new]:
+        name = f"{prefix}{key}"
+        if name in PROVENANCE:
+            continue
+        a, b = old.get(key, "<absent>"), new.get(key, "<absent>")
+        if isinstance(a, dict) and isinstance(b, dict):
+            found = first_difference(a, b, f"{name}.")
+            if found:
+                return found
+        elif a != b:
+            return name, a, b
+    return None
+
+
+def changed_runs(jobs):
+    """The finished jobs whose run folder holds another config than they would run now, as
+    (job, (key, old, new)) pairs. A folder without a readable config.yaml counts as changed."""
+    import yaml
+
+    changed = []
+    for job in jobs:
+        if not is_done(job.out):
+            continue
+        path = pathlib.Path(job.out) / "config.yaml"
+        try:
+            old = yaml.safe_load(path.read_text())
+        except (OSError, yaml.YAMLError):
+            old = None
+        if not isinstance(old, dict):
+            changed.append((job, ("config.yaml", "<missing or unreadable>", "<the config>")))
+            continue
+        diff = first_difference(old, job_config(job))
+        if diff:
+            changed.append((job, diff))
+    return changed
+
+
+@contextlib.contextmanager
+def folder_lock(out):
+    """Hold an OS lock (flock) on ``out/.lock`` while a batch runs there. A second batch on the
+    same folder gets a GebtError naming the holder's pid at once; the lock dies with its
+    process, so a killed batch never leaves a folder blocked."""
+    import fcntl
+
+    fh = open(pathlib.Path(out) / LOCK, "a+")
+    try:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        fh.seek(0)
+        pid = fh.read().strip() or "unknown"
+        fh.close()
+        raise GebtError(f"batch folder {out} is in use by another gebt batch (pid {pid}); "
+                        "wait for it to finish or use another folder") from None
+    try:
+        fh.seek(0)
+        fh.truncate()
+        fh.write(f"{os.getpid()}\n")
+        fh.flush()
+        yield
+    finally:
+        fh.close()  # closing the file releases the lock
+
+
+def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, overrides=(), rerun_changed=False):
+    """Run (or finish) a batch into ``out``; returns the results of the jobs it ran.
+
+    A resume checks every finished run's config against the one it would run now: a change
+    stops the batch before anything runs (GebtError naming the run and the first differing
+    key), unless ``rerun_changed``, which runs exactly the changed runs again."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     if threads is None:
         threads = max(1, (os.cpu_count() or 1) // max(1, workers))
     jobs, groups = expand(config, sweep, runs, out, threads, overrides)
     jobs = [dataclasses.replace(j, cache_root=str(out / ".ticache")) for j in jobs]
-    write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
-                                    "points": sorted({j.point for j in jobs}), "groups": groups})
-    todo = schedule(j for j in jobs if not is_done(j.out))
-    if not todo:
-        return []
-    if dask:
-        return run_dask(todo, workers, dask)
-    return run_local(todo, max(1, workers))
+    with folder_lock(out):
+        changed = changed_runs(jobs)
+        if changed and not rerun_changed:
+            job, (key, old, new) = changed[0]
+            more = f" (and {len(changed) - 1} other run(s))" if len(changed) > 1 else ""
+            raise GebtError(f"{job.out} finished with another config{more}: first difference {key}: "
+                            f"{old!r} then, {new!r} now; --rerun-changed runs the changed runs again, "
+                            "or use a new folder")
+        for job, _ in changed:
+            (pathlib.Path(job.out) / DONE).unlink()  # execute starts an unfinished folder afresh
+        write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
+                                        "points": sorted({j.point for j in jobs}), "groups": groups})
+        todo = schedule(j for j in jobs if not is_done(j.out))
+        if not todo:
+            return []
+        if dask:
+            return run_dask(todo, workers, dask)
+        return run_local(todo, max(1, workers))

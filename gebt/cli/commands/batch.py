@@ -19,6 +19,9 @@ def add_arguments(parser):
     parser.add_argument("--dask", metavar="local|ADDRESS", help="run on Dask: a local cluster of W workers, or a scheduler")
     parser.add_argument("--threads", type=int, metavar="K", help="Taichi threads per worker (default: cores / workers)")
     parser.add_argument("-o", "--out", metavar="DIR", help="batch folder (default: results/<config name>)")
+    parser.add_argument("--rerun-changed", action="store_true",
+                        help="run again the finished runs whose config changed (otherwise a resume with a "
+                             "changed config stops before running anything)")
     add_set_argument(parser)
 
 
@@ -38,7 +41,7 @@ def run(args):
         raise GebtError("--runs and --workers must be at least 1")
     out = pathlib.Path(args.out or f"results/{pathlib.Path(args.config).stem}")
     results = run_batch(raw, cfg.sweep, runs, out, workers=workers, dask=args.dask, threads=args.threads,
-                        overrides=args.set)
+                        overrides=args.set, rerun_changed=args.rerun_changed)
     done = sum(1 for r in results if not r.get("skipped") and r.get("ok", True))
     failed = [r for r in results if r.get("ok") is False]
     print(f"batch folder: {out}: {done} run(s) done now, the others were finished before")

@@ -1,0 +1,151 @@
+"""A batch folder holds one batch: resumes check their config, and an OS lock keeps a second
+batch out (issue 16, items 1 and 2)."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from gebt.cli import main
+from gebt.experiments.batch import LOCK, first_difference
+
+TINY = """task: foraging
+preset: geese2019
+seed: 5
+record_every: 10
+world: {size: [60, 60]}
+evolution: {steps: STEPS, agents: 12}
+test: {steps: 20, runs: 2}
+ge: {stall_steps: 5}
+sweep:
+  ge.genome_selection: [diversity, random]
+"""
+
+
+def _config(tmp_path, steps=20):
+    p = tmp_path / f"tiny{steps}.yaml"
+    p.write_text(TINY.replace("STEPS", str(steps)))
+    return p
+
+
+def _done_times(root):
+    return {str(p.parent.relative_to(root)): p.stat().st_mtime_ns for p in root.rglob("DONE")}
+
+
+def test_first_difference_names_the_dotted_key_and_ignores_threads():
+    old = {"seed": 1, "threads": 1, "evolution": {"steps": 20, "agents": 12}, "ge": {"grammar": "sf"}}
+    assert first_difference(old, {**old, "threads": 2}) is None
+    new = {**old, "evolution": {"steps": 21, "agents": 13}}
+    assert first_difference(old, new) == ("evolution.steps", 20, 21)
+    assert first_difference(old, {**old, "ge": {}}) == ("ge.grammar", "sf", "<absent>")
+    assert first_difference({"seed": 1}, {"seed": 1, "arch": "cpu"}) == ("arch", "<absent>", "cpu")
+
+
+def test_a_resume_with_a_changed_config_stops_before_running_anything(tmp_path, capsys):
+    out = tmp_path / "b"
+    assert main(["batch", str(_config(tmp_path)), "--workers", "2", "-o", str(out)]) == 0
+    first = _done_times(out)
+    assert len(first) == 2
+    capsys.readouterr()
+    # Another thread count is provenance, not a change: nothing runs again.
+    assert main(["batch", str(_config(tmp_path)), "--workers", "1", "--threads", "2", "-o", str(out)]) == 0
+    assert "0 run(s) done now" in capsys.readouterr().out and _done_times(out) == first
+    # A changed key: exit 2, one line naming a run folder and the key, and nothing ran.
+    changed = _config(tmp_path, steps=30)
+    assert main(["batch", str(changed), "--workers", "2", "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "evolution.steps" in err[0] and "20" in err[0] and "30" in err[0]
+    assert str(out / "runs") in err[0] and "--rerun-changed" in err[0]
+    assert _done_times(out) == first
+    # The same through --set.
+    assert main(["batch", str(_config(tmp_path)), "--workers", "2", "-o", str(out),
+                 "--set", "test.runs=3"]) == 2
+    assert "test.runs" in capsys.readouterr().err
+    # --rerun-changed redoes exactly the changed runs: here both, with the new config.
+    assert main(["batch", str(changed), "--workers", "2", "-o", str(out), "--rerun-changed"]) == 0
+    assert "2 run(s) done now" in capsys.readouterr().out
+    after = _done_times(out)
+    assert sorted(after) == sorted(first) and all(after[k] != first[k] for k in first)
+    for rel in after:
+        assert "steps: 30" in (out / rel / "config.yaml").read_text()
+    # And now the folder agrees with the changed config.
+    assert main(["batch", str(changed), "--workers", "2", "-o", str(out)]) == 0
+    assert _done_times(out) == after
+
+
+def test_rerun_changed_leaves_unchanged_runs_alone(tmp_path, capsys):
+    out = tmp_path / "b"
+    cfg = _config(tmp_path)
+    assert main(["batch", str(cfg), "--workers", "2", "-o", str(out)]) == 0
+    first = _done_times(out)
+    # A sweep point's own key changes for one point only: the random point's selection.
+    cfg.write_text(cfg.read_text().replace("[diversity, random]", "[diversity, simplified]"))
+    assert main(["batch", str(cfg), "--workers", "2", "-o", str(out), "--rerun-changed"]) == 0
+    after = _done_times(out)
+    kept = "runs/ge.genome_selection=diversity/seed-5"
+    assert after[kept] == first[kept] and "runs/ge.genome_selection=simplified/seed-5" in after
+
+
+HOLD = """
+import sys, time, pathlib
+from gebt.experiments.batch import folder_lock
+with folder_lock(pathlib.Path(sys.argv[1])):
+    print("held", flush=True)
+    time.sleep(120)
+"""
+
+
+def _holder(out):
+    out.mkdir(parents=True, exist_ok=True)
+    proc = subprocess.Popen([sys.executable, "-c", HOLD, str(out)], stdout=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    assert proc.stdout.readline().strip() == "held"
+    return proc
+
+
+def test_a_second_batch_on_a_held_folder_exits_2_naming_the_holder(tmp_path):
+    out = tmp_path / "b"
+    holder = _holder(out)
+    try:
+        cmd = [sys.executable, "-m", "gebt", "batch", str(_config(tmp_path)), "--workers", "1", "-o", str(out)]
+        t0 = time.time()
+        second = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+        assert second.returncode == 2 and time.time() - t0 < 60
+        lines = second.stderr.strip().splitlines()
+        assert len(lines) == 1 and f"pid {holder.pid}" in lines[0] and "Traceback" not in second.stderr
+        assert not (out / "runs").exists()  # it ran nothing
+    finally:
+        os.killpg(holder.pid, signal.SIGKILL)
+        holder.wait()
+    # The killed holder's lock died with it: the folder is free again.
+    assert main(["batch", str(_config(tmp_path)), "--workers", "2", "-o", str(out)]) == 0
+    assert len(_done_times(out)) == 2 and (out / LOCK).read_text().strip() == str(os.getpid())
+
+
+def test_two_real_batches_on_one_folder_never_both_run(tmp_path):
+    out = tmp_path / "b"
+    cfg = _config(tmp_path)
+    cmd = [sys.executable, "-m", "gebt", "batch", str(cfg), "--workers", "1", "--threads", "1", "-o", str(out)]
+    first = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.time() + 120
+        while time.time() < deadline and not ((out / LOCK).exists() and (out / LOCK).read_text().strip()):
+            time.sleep(0.05)
+        second = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        if first.poll() is None:  # the first still runs: the second was turned away
+            assert second.returncode == 2 and f"pid {first.pid}" in second.stderr
+        assert first.wait(timeout=600) == 0
+    finally:
+        if first.poll() is None:
+            first.kill()
+    assert len(_done_times(out)) == 2
+
+
+@pytest.mark.parametrize("flag", ["--rerun-changed"])
+def test_the_flag_is_in_the_help(flag, capsys):
+    with pytest.raises(SystemExit):
+        main(["batch", "--help"])
+    assert flag in capsys.readouterr().out
