@@ -149,3 +149,28 @@ def test_the_flag_is_in_the_help(flag, capsys):
     with pytest.raises(SystemExit):
         main(["batch", "--help"])
     assert flag in capsys.readouterr().out
+
+
+def test_list_and_job_index_run_exactly_one_job_each(tmp_path, capsys):
+    cfg = _config(tmp_path)
+    out = tmp_path / "b"
+    assert main(["batch", str(cfg), "--runs", "2", "--list", "-o", str(out)]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert [ln.split("\t")[0] for ln in lines] == ["0", "1", "2", "3"] and not out.exists()
+    listed = [ln.split("\t")[3] for ln in lines]
+    assert listed == [str(out / "runs" / f"ge.genome_selection={s}" / f"seed-{n}")
+                      for s in ("diversity", "random") for n in (5, 6)]
+    assert main(["batch", str(cfg), "--runs", "2", "--job-index", "2", "-o", str(out)]) == 0
+    assert sorted(_done_times(out)) == ["runs/ge.genome_selection=random/seed-5"]
+    assert main(["batch", str(cfg), "--runs", "2", "--job-index", "2", "-o", str(out)]) == 0
+    assert "finished before" in capsys.readouterr().out
+    assert main(["batch", str(cfg), "--runs", "2", "--job-index", "4", "-o", str(out)]) == 2
+    assert "jobs 0-3" in capsys.readouterr().err
+    # The indexed run is the run the whole batch would make: the batch finishes the other three
+    # and its result for job 2 is the same file.
+    kept = (out / "runs/ge.genome_selection=random/seed-5/test_scores.csv").read_text()
+    whole = tmp_path / "whole"
+    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "-o", str(whole)]) == 0
+    assert (whole / "runs/ge.genome_selection=random/seed-5/test_scores.csv").read_text() == kept
+    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "-o", str(out)]) == 0
+    assert len(_done_times(out)) == 4

@@ -315,20 +315,20 @@ def changed_runs(jobs):
 
 
 @contextlib.contextmanager
-def folder_lock(out):
-    """Hold an OS lock (flock) on ``out/.lock`` while a batch runs there. A second batch on the
-    same folder gets a GebtError naming the holder's pid at once; the lock dies with its
-    process, so a killed batch never leaves a folder blocked."""
+def folder_lock(out, path=None, what="batch folder"):
+    """Hold an OS lock (flock) on ``out/.lock`` (or ``path``) while a batch runs there. A
+    second batch on the same folder gets a GebtError naming the holder's pid at once; the
+    lock dies with its process, so a killed batch never leaves a folder blocked."""
     import fcntl
 
-    fh = open(pathlib.Path(out) / LOCK, "a+")
+    fh = open(path or pathlib.Path(out) / LOCK, "a+")
     try:
         fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
         fh.seek(0)
         pid = fh.read().strip() or "unknown"
         fh.close()
-        raise GebtError(f"batch folder {out} is in use by another gebt batch (pid {pid}); "
+        raise GebtError(f"{what} {out} is in use by another gebt batch (pid {pid}); "
                         "wait for it to finish or use another folder") from None
     try:
         fh.seek(0)
@@ -340,6 +340,49 @@ def folder_lock(out):
         fh.close()  # closing the file releases the lock
 
 
+def batch_jobs(config, sweep, runs, out, threads=None, overrides=(), workers=1):
+    """The batch's jobs in their fixed order (the sweep's, seeds innermost) and its groups:
+    ``gebt batch --list`` numbers them, ``--job-index I`` runs the I-th."""
+    if threads is None:
+        threads = max(1, (os.cpu_count() or 1) // max(1, workers))
+    jobs, groups = expand(config, sweep, runs, pathlib.Path(out), threads, overrides)
+    return [dataclasses.replace(j, cache_root=str(pathlib.Path(out) / ".ticache")) for j in jobs], groups
+
+
+def _check_changed(jobs, rerun_changed):
+    changed = changed_runs(jobs)
+    if changed and not rerun_changed:
+        job, (key, old, new) = changed[0]
+        more = f" (and {len(changed) - 1} other run(s))" if len(changed) > 1 else ""
+        raise GebtError(f"{job.out} finished with another config{more}: first difference {key}: "
+                        f"{old!r} then, {new!r} now; --rerun-changed runs the changed runs again, "
+                        "or use a new folder")
+    for job, _ in changed:
+        (pathlib.Path(job.out) / DONE).unlink()  # execute starts an unfinished folder afresh
+
+
+def run_job_index(config, sweep, runs, out, index, threads=None, overrides=(), rerun_changed=False):
+    """Run exactly job ``index`` of the batch into the (shared) batch folder ``out``, in a
+    spawned process with the local path's crash retry: one task of a scheduler's job array.
+    Many such tasks run in one folder at once, so each locks its own run (``seed-N.lock``
+    beside the run folder), not the folder; a finished run is skipped, a changed one refused
+    as in a resume."""
+    out = pathlib.Path(out)
+    jobs, groups = batch_jobs(config, sweep, runs, out, threads, overrides)
+    if not 0 <= index < len(jobs):
+        raise GebtError(f"--job-index {index}: the batch has jobs 0-{len(jobs) - 1} (gebt batch CONFIG --list)")
+    job = jobs[index]
+    run = pathlib.Path(job.out)
+    run.parent.mkdir(parents=True, exist_ok=True)
+    with folder_lock(run, path=run.parent / f"{run.name}.lock", what="run"):
+        _check_changed([job], rerun_changed)
+        write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
+                                        "points": sorted({j.point for j in jobs}), "groups": groups})
+        if is_done(job.out):
+            return []
+        return run_local([job], 1)
+
+
 def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, overrides=(), rerun_changed=False):
     """Run (or finish) a batch into ``out``; returns the results of the jobs it ran.
 
@@ -348,20 +391,9 @@ def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, over
     key), unless ``rerun_changed``, which runs exactly the changed runs again."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    if threads is None:
-        threads = max(1, (os.cpu_count() or 1) // max(1, workers))
-    jobs, groups = expand(config, sweep, runs, out, threads, overrides)
-    jobs = [dataclasses.replace(j, cache_root=str(out / ".ticache")) for j in jobs]
+    jobs, groups = batch_jobs(config, sweep, runs, out, threads, overrides, workers)
     with folder_lock(out):
-        changed = changed_runs(jobs)
-        if changed and not rerun_changed:
-            job, (key, old, new) = changed[0]
-            more = f" (and {len(changed) - 1} other run(s))" if len(changed) > 1 else ""
-            raise GebtError(f"{job.out} finished with another config{more}: first difference {key}: "
-                            f"{old!r} then, {new!r} now; --rerun-changed runs the changed runs again, "
-                            "or use a new folder")
-        for job, _ in changed:
-            (pathlib.Path(job.out) / DONE).unlink()  # execute starts an unfinished folder afresh
+        _check_changed(jobs, rerun_changed)
         write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
                                         "points": sorted({j.point for j in jobs}), "groups": groups})
         todo = schedule(j for j in jobs if not is_done(j.out))

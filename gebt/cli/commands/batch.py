@@ -22,6 +22,10 @@ def add_arguments(parser):
     parser.add_argument("--rerun-changed", action="store_true",
                         help="run again the finished runs whose config changed (otherwise a resume with a "
                              "changed config stops before running anything)")
+    parser.add_argument("--list", action="store_true", help="print the batch's jobs, one a line with its index, and exit")
+    parser.add_argument("--job-index", type=int, metavar="I",
+                        help="run exactly job I (see --list) into the batch folder: one task of a SLURM array "
+                             "or any scheduler; many may run in one shared folder at once")
     add_set_argument(parser)
 
 
@@ -40,6 +44,22 @@ def run(args):
     if runs < 1 or workers < 1:
         raise GebtError("--runs and --workers must be at least 1")
     out = pathlib.Path(args.out or f"results/{pathlib.Path(args.config).stem}")
+    if args.list:
+        from gebt.experiments.batch import batch_jobs
+
+        jobs, _ = batch_jobs(raw, cfg.sweep, runs, out, args.threads, args.set, workers)
+        for i, job in enumerate(jobs):
+            print(f"{i}\t{job.point}\tseed-{job.seed}\t{job.out}")
+        return 0
+    if args.job_index is not None:
+        from gebt.experiments.batch import run_job_index
+
+        results = run_job_index(raw, cfg.sweep, runs, out, args.job_index, threads=args.threads,
+                                overrides=args.set, rerun_changed=args.rerun_changed)
+        failed = [r for r in results if r.get("ok") is False]
+        state = "failed" if failed else ("done now" if results else "finished before")
+        print(f"job {args.job_index}: {state}")
+        return 1 if failed else 0
     results = run_batch(raw, cfg.sweep, runs, out, workers=workers, dask=args.dask, threads=args.threads,
                         overrides=args.set, rerun_changed=args.rerun_changed)
     done = sum(1 for r in results if not r.get("skipped") and r.get("ok", True))
