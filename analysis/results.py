@@ -78,3 +78,118 @@ def find_runs(root):
     if is_run(root):
         return [root]
     return sorted(p.parent for p in root.rglob("DONE") if (p.parent / "meta.json").exists())
+
+
+# -- batch tables --------------------------------------------------------------------------------
+
+RUNS_CSV = "runs.csv"
+TABLES = ("runs", "test_scores", "history")
+
+
+def _point_keys(batch_dir):
+    """{point: {swept key: value}} from batch.json (written by gebt batch)."""
+    path = pathlib.Path(batch_dir) / "batch.json"
+    if not path.exists():
+        return {}
+    keys = {}
+    for group in json.loads(path.read_text()).get("groups", []):
+        keys.update(group.get("point_keys", {}))
+    return keys
+
+
+def _run_ids(batch_dir, run_dir):
+    """(point, seed) of a run folder ``runs/<point>/seed-<seed>`` (a lone run: its folder name)."""
+    run_dir = pathlib.Path(run_dir)
+    seed = run_dir.name[5:] if run_dir.name.startswith("seed-") else ""
+    point = run_dir.parent.name if seed and run_dir.parent.parent.name == "runs" else run_dir.name
+    return point, seed
+
+
+def runs_rows(batch_dir):
+    """One row (a dict) per finished run of a batch or run folder: the point, each swept key,
+    the seed, the final-score median and quartiles of the evolved and hand-coded teams, the
+    Mann-Whitney U and p, the run's timings and versions, and its folder."""
+    batch_dir = pathlib.Path(batch_dir)
+    keys = _point_keys(batch_dir)
+    swept = list(dict.fromkeys(k for ks in keys.values() for k in ks))
+    rows = []
+    for d in find_runs(batch_dir):
+        meta = json.loads((d / "meta.json").read_text())
+        summary = json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {}
+        point, _ = _run_ids(batch_dir, d)
+        row = {"point": point}
+        row.update({k: keys.get(point, {}).get(k, "") for k in swept})
+        row.update({"seed": meta.get("seed"), "task": meta.get("task"), "preset": meta.get("preset")})
+        finals = summary.get("final_scores", {})
+        for team in ("evolved", "handcoded"):
+            s = finals.get(team, {})
+            row.update({f"{team}_n": s.get("n"), f"{team}_median": s.get("median"), f"{team}_q1": s.get("q1"),
+                        f"{team}_q3": s.get("q3")})
+        mw = finals.get("mann_whitney", {})
+        row.update({"mann_whitney_u": mw.get("u"), "p": mw.get("p")})
+        t = meta.get("timings", {})
+        row.update({"evolution_s": t.get("evolution_s"), "test_s": t.get("test_s"), "wall_s": meta.get("wall_s"),
+                    "threads": meta.get("threads")})
+        row.update({f"{name}_version": v for name, v in meta.get("versions", {}).items()})
+        row.update({"git": meta.get("git"), "path": str(d.relative_to(batch_dir)) if d != batch_dir else "."})
+        rows.append(row)
+    return rows
+
+
+def to_frame(folder, table="runs"):
+    """A batch (or run) folder's table as a pandas DataFrame with proper dtypes:
+
+    - ``runs``: one row per run (see :func:`runs_rows`);
+    - ``test_scores``: every test record of every run (team, arena, run, step, score), with
+      the run's point, swept keys and seed;
+    - ``history``: every evolution record of every run, likewise.
+
+    Needs pandas (``pip install 'gebt[analysis]'``)."""
+    if table not in TABLES:
+        raise ValueError(f"table must be one of {', '.join(TABLES)}, not {table!r}")
+    try:
+        import pandas as pd
+    except ImportError:
+        raise ImportError("to_frame needs pandas: pip install 'gebt[analysis]'") from None
+    folder = pathlib.Path(folder)
+    runs = runs_rows(folder)
+    if table == "runs":
+        frame = pd.DataFrame(runs)
+    else:
+        parts = []
+        for row in runs:
+            path = folder / row["path"] / f"{table}.csv"
+            if not path.exists():
+                continue
+            part = pd.read_csv(path)
+            ids = {k: v for k, v in row.items() if k not in ("path",) and not k.endswith(("_median", "_q1", "_q3", "_n",
+                                                                                           "_s", "_version"))
+                   and k not in ("mann_whitney_u", "p", "threads", "git")}
+            for k, v in reversed(list(ids.items())):
+                part.insert(0, k, v)
+            parts.append(part)
+        frame = pd.concat(parts, ignore_index=True) if parts else pd.DataFrame()
+    return _typed(frame, pd)
+
+
+def _typed(frame, pd):
+    """Numbers as numbers (integers where every value is whole), text as strings, team and
+    point as categories."""
+    for col in frame.columns:
+        if frame[col].dtype == object:
+            num = pd.to_numeric(frame[col], errors="coerce")
+            if num.notna().sum() == frame[col].notna().sum() and frame[col].notna().any():
+                frame[col] = num
+            elif col in ("team", "point", "task", "preset"):
+                frame[col] = frame[col].astype("category")
+            else:
+                frame[col] = frame[col].astype("string")
+        real = col in ("score", "mann_whitney_u", "p") or col.endswith(("_median", "_q1", "_q3", "_s", "_score",
+                                                                          "_fitness", "_size"))
+        if frame[col].dtype.kind == "f" and not real and (frame[col].dropna() % 1 == 0).all():
+            # Whole numbers stay integers; a gap (a hand-coded row's arena) makes them nullable.
+            frame[col] = frame[col].astype("int64" if frame[col].notna().all() else "Int64")
+    for col in ("team", "point", "task", "preset"):
+        if col in frame.columns and frame[col].dtype != "category":
+            frame[col] = frame[col].astype("category")
+    return frame

@@ -73,6 +73,11 @@ def _labelled(values):
     return list(values.items()) if isinstance(values, dict) else [(None, v) for v in values]
 
 
+def _column(v):
+    """A swept value as a table cell: scalars as they are, anything else as JSON."""
+    return v if isinstance(v, (str, int, float, bool)) or v is None else json.dumps(v, sort_keys=True)
+
+
 def _short(v):
     if isinstance(v, dict):
         return ",".join(f"{k}-{_short(x)}" for k, x in v.items())
@@ -95,7 +100,7 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
     jobs, groups, seen, used = [], [], {}, set()
     for group in sweep_groups(sweep) or [{"name": "base", "title": "base", "set": {}, "vary": {}, "runs": None}]:
         keys = list(group["vary"])
-        names = []
+        names, point_keys = [], {}
         options = [_labelled(group["vary"][k]) for k in keys]
         for chosen in itertools.product(*options) if keys else [()]:
             values = [v for _, v in chosen]
@@ -114,12 +119,15 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
             used.add(name)
             seen[key] = name
             names.append(name)
+            # The point's swept keys as columns (runs.csv): a labelled value by its label.
+            point_keys[name] = {**{k: _column(v) for k, v in group["set"].items()},
+                                **{k: label if label is not None else _column(v) for k, (label, v) in zip(keys, chosen)}}
             first = int(resolved["seed"])  # seeds per point start at the point's seed
             for r in range(group.get("runs") or runs):
                 seed = first + r
                 jobs.append(Job(config, point_overrides, seed, str(pathlib.Path(out) / "runs" / name / f"seed-{seed}"),
                                 name, threads, cost=job_cost(cfg)))
-        groups.append({"name": group["name"], "title": group["title"], "points": names})
+        groups.append({"name": group["name"], "title": group["title"], "points": names, "point_keys": point_keys})
     return jobs, groups
 
 
@@ -380,7 +388,20 @@ def run_job_index(config, sweep, runs, out, index, threads=None, overrides=(), r
                                         "points": sorted({j.point for j in jobs}), "groups": groups})
         if is_done(job.out):
             return []
-        return run_local([job], 1)
+        try:
+            return run_local([job], 1)
+        finally:
+            write_runs_table(out)
+
+
+def write_runs_table(out):
+    """``runs.csv``: one row per finished run of the batch folder (gebt.analysis.results)."""
+    from gebt.analysis.results import RUNS_CSV, runs_rows
+    from gebt.runfolder import write_csv
+
+    rows = runs_rows(out)
+    fields = list(dict.fromkeys(k for r in rows for k in r))
+    write_csv(pathlib.Path(out) / RUNS_CSV, rows, fields)
 
 
 def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, overrides=(), rerun_changed=False):
@@ -398,7 +419,11 @@ def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, over
                                         "points": sorted({j.point for j in jobs}), "groups": groups})
         todo = schedule(j for j in jobs if not is_done(j.out))
         if not todo:
+            write_runs_table(out)
             return []
-        if dask:
-            return run_dask(todo, workers, dask)
-        return run_local(todo, max(1, workers))
+        try:
+            if dask:
+                return run_dask(todo, workers, dask)
+            return run_local(todo, max(1, workers))
+        finally:
+            write_runs_table(out)
