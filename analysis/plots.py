@@ -21,8 +21,11 @@ from gebt.analysis.tables import (batch_groups, batch_table, evolution_markdown,
 TASK_TITLES = {"foraging": "Foraging", "transport": "Cooperative transport", "maintenance": "Nest maintenance"}
 
 
-def run_figures(run_dir, out_dir=None):
-    """Figures of one run folder; returns their paths."""
+FORMATS = ("png", "pdf", "svg")
+
+
+def run_figures(run_dir, out_dir=None, fmt="png"):
+    """Figures of one run folder (as ``fmt``: png, pdf or svg); returns their paths."""
     run = load_run(run_dir)
     out = pathlib.Path(out_dir or pathlib.Path(run_dir) / "figures")
     out.mkdir(parents=True, exist_ok=True)
@@ -31,12 +34,12 @@ def run_figures(run_dir, out_dir=None):
     if run["test"]:
         steps, _ = next(iter(run["test"].values()))
         groups = {team_label(t): scores for t, (_, scores) in sorted(run["test"].items(), key=lambda kv: kv[0] != "evolved")}
-        p = out / "test_scores.png"
+        p = out / f"test_scores.{fmt}"
         score_boxes(groups, steps, f"{TASK_TITLES.get(task, task)}: evolved vs hand-coded (test)", path=p)
         paths.append(p)
     if run["sampled"]:
         best = min(run["sampled"], key=lambda s: (s.get("arena", 0), s.get("rank", 0)))
-        p = out / "best_tree.png"
+        p = out / f"best_tree.{fmt}"
         draw_tree(best["tree"], f"Best evolved tree ({TASK_TITLES.get(task, task)}, fitness {best['fitness']:.1f})", path=p)
         paths.append(p)
     return paths
@@ -57,7 +60,7 @@ def _pooled(runs, team):
     return parts[0][0], np.concatenate([p[1] for p in parts])
 
 
-def batch_figures(batch_dir, out_dir=None, title=None):
+def batch_figures(batch_dir, out_dir=None, title=None, fmt="png"):
     """Figures and summary tables of a batch folder; returns (paths written, summary rows).
 
     One figure per sweep group (``batch.json``), one panel per task within it: every point's
@@ -94,13 +97,13 @@ def batch_figures(batch_dir, out_dir=None, title=None):
             if steps is not None:
                 score_boxes(panel, steps, f"{g['title']}: {TASK_TITLES.get(task, task)}", ax=ax)
         fig.tight_layout()
-        path = out / f"{g['name']}.png"
+        path = out / f"{g['name']}.{fmt}"
         fig.savefig(path, dpi=110, bbox_inches="tight")  # keeps the legends outside the axes
         plt.close(fig)
         paths.append(path)
     for point, runs in sorted(points.items()):
         best = max(runs, key=lambda r: np.median(finals(r["test"]["evolved"][1])) if "evolved" in r["test"] else -1)
-        for q in run_figures(best["path"], out / "points" / point):
+        for q in run_figures(best["path"], out / "points" / point, fmt):
             paths.append(q)
     write_csv(out / "summary.csv", rows, list(rows[0]))
     text = summary_markdown(rows)
@@ -120,11 +123,13 @@ def batch_figures(batch_dir, out_dir=None, title=None):
     return paths, rows
 
 
-def plot(results_dir, out_dir=None):
-    """``gebt plot``: a run folder or a batch folder."""
+def plot(results_dir, out_dir=None, fmt="png"):
+    """``gebt plot``: a run folder or a batch folder; figures as ``fmt`` (png, pdf, svg)."""
+    if fmt not in FORMATS:
+        raise ValueError(f"figure format must be one of {', '.join(FORMATS)}, not {fmt!r}")
     root = pathlib.Path(results_dir)
     if (root / "DONE").exists():
-        paths = run_figures(root, out_dir)
+        paths = run_figures(root, out_dir, fmt)
         run = load_run(root)
         rows = [{"point": "run", "seeds": 1, **flat(run_comparison(run))}]
         from gebt.runfolder import atomic_write
@@ -132,4 +137,4 @@ def plot(results_dir, out_dir=None):
         p = pathlib.Path(out_dir or root / "figures") / "summary.md"
         atomic_write(p, summary_markdown(rows))
         return paths + [p], rows
-    return batch_figures(root, out_dir)
+    return batch_figures(root, out_dir, fmt=fmt)

@@ -80,3 +80,13 @@ def test_to_frame_gives_typed_tables(batch):
     assert history["genetic_steps"].dtype == np.int64 and len(history) == 4 * 3  # steps 0, 10, 20
     with pytest.raises(ValueError, match="runs, test_scores, history"):
         to_frame(batch, "nope")
+
+
+@pytest.mark.parametrize("fmt, magic", [("pdf", b"%PDF"), ("svg", b"<?xml")])
+def test_plot_writes_the_chosen_format(batch, tmp_path, capsys, fmt, magic):
+    out = tmp_path / fmt
+    assert main(["plot", str(batch), "--format", fmt, "-o", str(out)]) == 0
+    figures = sorted(out.rglob(f"*.{fmt}"))
+    assert figures and not list(out.rglob("*.png"))
+    assert (out / f"g.{fmt}") in figures and len(list(out.rglob(f"best_tree.{fmt}"))) == 4
+    assert all(p.read_bytes().startswith(magic) for p in figures)

@@ -7,6 +7,8 @@ HELP = "draw the paper-style figures and the summary table of a run or batch fol
 def add_arguments(parser):
     parser.add_argument("results", metavar="RESULTS_DIR", help="a run folder (gebt run) or a batch folder (gebt batch)")
     parser.add_argument("-o", "--out", metavar="DIR", help="where the figures go (default: RESULTS_DIR/figures)")
+    parser.add_argument("--format", choices=("png", "pdf", "svg"), default="png",
+                        help="figure file format (default png)")
 
 
 def run(args):
@@ -20,7 +22,7 @@ def run(args):
     from gebt.analysis.plots import plot, summary_markdown
 
     try:
-        paths, rows = plot(root, args.out)
+        paths, rows = plot(root, args.out, args.format)
     except ValueError as exc:
         raise GebtError(str(exc)) from None
     print(summary_markdown(rows), end="")
