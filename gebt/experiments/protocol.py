@@ -179,10 +179,12 @@ def run_protocol(cfg, out, progress=False):
         "timings": result["timings"],
     }
     write_json(out / "summary.json", summary)
+    from gebt.provenance import provenance
+
     write_json(out / "meta.json", {
         "seed": cfg.seed, "task": cfg.task, "preset": cfg.preset, "versions": _versions(), "git": _git_revision(),
         "threads": _threads(cfg), "arch": cfg.arch, "started": t0, "wall_s": time.time() - t0,
-        "timings": result["timings"],
+        "timings": result["timings"], **provenance(cfg),
     })
     mark_done(out)
     return summary

@@ -1,0 +1,81 @@
+"""Where and how a result was computed: the command line, the keys set away from the task's
+and preset's defaults, and the machine (host, CPU model, cores, the GPU for a GPU arch).
+``meta.json`` of every run and the result folders of ``gebt scale`` and ``gebt profile``
+carry it."""
+
+import os
+import platform
+import shlex
+import socket
+import subprocess
+import sys
+
+
+def command_line():
+    """The command as typed. A spawned worker process inherits its parent's ``sys.argv``, so a
+    batch's runs record the ``gebt batch`` command (a Dask worker records its own)."""
+    argv = list(sys.argv)
+    if argv and os.path.basename(argv[0]) in ("gebt", "__main__.py"):
+        argv[0] = "gebt"
+    return shlex.join(argv)
+
+
+def _flat(d, prefix=""):
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def overrides(cfg):
+    """{dotted key: value} of every key that differs from the defaults of the config's task
+    and preset (what a config file and ``--set`` changed), ``seed`` and ``threads`` aside."""
+    from gebt.config import config_from_dict, to_dict
+
+    base = _flat(to_dict(config_from_dict({"task": cfg.task, "preset": cfg.preset})))
+    now = _flat(to_dict(cfg))
+    return {k: v for k, v in now.items() if k not in ("seed", "threads") and base.get(k, "<absent>") != v}
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def gpu():
+    """{name, driver} of the first NVIDIA GPU (nvidia-smi), or None."""
+    try:
+        out = subprocess.run(["nvidia-smi", "--query-gpu=name,driver_version", "--format=csv,noheader"],
+                             capture_output=True, text=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0 or not out.stdout.strip():
+        return None
+    name, _, driver = out.stdout.strip().splitlines()[0].partition(",")
+    return {"name": name.strip(), "driver": driver.strip()}
+
+
+def machine(arch="cpu"):
+    """The host, OS, CPU model and core count; the GPU's name and driver for a GPU arch."""
+    info = {"host": socket.gethostname(), "os": platform.platform(), "cpu": cpu_model(),
+            "cores": os.cpu_count()}
+    if arch != "cpu":
+        info["gpu"] = gpu()
+    return info
+
+
+def provenance(cfg=None, arch=None):
+    """The provenance block of a meta.json."""
+    block = {"command": command_line(), "machine": machine(arch or (cfg.arch if cfg is not None else "cpu"))}
+    if cfg is not None:
+        block["overrides"] = overrides(cfg)
+    return block
