@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/config.schema.json
 # Issue 14: which of the 2019 code's choices produce its numbers. Every row is one point:
 # 16 independent evolutions (arenas) of the geese2019 setup with one test of 100 agents each,
 # the compat switches named by the row on and the others off (docs/WORLD.md, COMPAT2019.md).

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/config.schema.json
 # Figure 2 of the paper: which fitness types are needed (foraging). Task only, task +
 # exploration, task + prospective, all three (paper Eq. 1 with the weights of O, E, P).
 task: foraging

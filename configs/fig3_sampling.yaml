@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/config.schema.json
 # Figure 3 of the paper: behaviour sampling, the best agent against top fractions (foraging).
 task: foraging
 preset: paper

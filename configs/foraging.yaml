@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/config.schema.json
 # Single-source foraging (SPEC section 3): bring the food from the site to the hub.
 # Every key has a default (docs/CONFIG.md); the task's defaults are spelled out here.
 task: foraging

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/config.schema.json
 # Issue 14: the preset that matches the 2019 code's outcomes, geese2019-exact (every compat
 # switch on, docs/WORLD.md), as the 2019 scripts ran it: 50 evolving agents (foraging), one
 # 5000-step test of 100 agents per evolution. Every arena is one evolution, tested on its own.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/config.schema.json
 # Nest maintenance (SPEC section 3): carry the debris scattered around the hub beyond the
 # boundary, 40 units from the hub's centre; obstacles on the borders accept drops.
 task: maintenance

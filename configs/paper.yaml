@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/config.schema.json
 # The whole of docs/RESULTS.md in one batch (issue 8): every figure of the paper, both
 # presets, swarms of 10x and 100x the paper's size, and 128 independent evolutions per task.
 #   gebt batch configs/paper.yaml -o results/paper && gebt plot results/paper

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/config.schema.json
 # Scaling by one large world: a grid of foraging tiles (each with its hub, site, food and
 # 100 agents) that agents can cross: gebt scale configs/scale_world.yaml --mode world
 task: foraging

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../docs/config.schema.json
 # Cooperative transport (SPEC section 3): heavy objects (11-14, one value per run; an agent
 # carries 10) must be moved by two or more agents from the site to the hub.
 task: transport

@@ -845,3 +845,75 @@ def schema_markdown():
         cells = (f"`{key}`", typ, default, doc)
         lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return "\n".join(lines)
+
+
+# --------------------------------------------------------------------------------------------
+# JSON Schema (gebt config schema): editor completion and check-jsonschema.
+
+_NUMBER_TEXT = r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$"  # YAML 1.1 reads 1e4 as a string
+
+
+def _spec_schema(spec):
+    if isinstance(spec, Int) or isinstance(spec, Float):
+        num = {"type": "integer" if isinstance(spec, Int) else "number"}
+        if isinstance(spec, Int):
+            num = {"type": ["integer", "number"], "multipleOf": 1}
+        if spec.lo is not None:
+            num["exclusiveMinimum" if getattr(spec, "lo_open", False) else "minimum"] = spec.lo
+        if spec.hi is not None:
+            num["maximum"] = spec.hi
+        return {"anyOf": [num, {"type": "string", "pattern": _NUMBER_TEXT}]}
+    if isinstance(spec, Bool):
+        return {"type": "boolean"}
+    if isinstance(spec, Choice):
+        return {"enum": list(spec.choices)}
+    if isinstance(spec, Str):
+        return {"type": "string", "minLength": 1}
+    if isinstance(spec, Optional):
+        return {"anyOf": [_spec_schema(spec.inner), {"type": "null"}]}
+    if isinstance(spec, Pair):
+        one = _spec_schema(spec.inner)
+        pair = {"type": "array", "items": one, "minItems": 2, "maxItems": 2}
+        return {"anyOf": [pair, one]} if spec.scalar_ok else pair
+    if isinstance(spec, WeightRange):
+        one = _spec_schema(Float(0, lo_open=True))
+        return {"anyOf": [one, {"type": "array", "items": one, "minItems": 2, "maxItems": 2}]}
+    if isinstance(spec, Records):
+        return {"type": "array", "items": _class_schema(spec.cls, spec.cls())}
+    if isinstance(spec, Sweep):
+        return {"anyOf": [{"type": "object"}, {"type": "array", "items": {"type": "object"}}, {"type": "null"}],
+                "description": spec.describe()}
+    return {}
+
+
+def _json_default(v):
+    if isinstance(v, tuple):
+        return [_json_default(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _json_default(x) for k, x in v.items()}
+    return v
+
+
+def _class_schema(cls, instance):
+    props = {}
+    for f in dataclasses.fields(cls):
+        spec = f.metadata.get("spec")
+        value = getattr(instance, f.name)
+        if spec is None:
+            props[f.name] = _class_schema(SECTIONS[f.name], value)
+            continue
+        entry = dict(_spec_schema(spec))
+        entry["description"] = f.metadata["doc"] + (f" ({spec.describe()})" if not isinstance(spec, Sweep) else "")
+        if not isinstance(spec, (Records, Sweep)):
+            entry["default"] = _json_default(value)
+        props[f.name] = entry
+    return {"type": "object", "additionalProperties": False, "properties": props}
+
+
+def json_schema():
+    """A JSON Schema (draft 2020-12) of the config file, from the same specs that validate it:
+    every key, its type, range, default and doc string. The schema checks types and ranges;
+    the loader's cross-key checks (docs/CONFIG.md) are not in it."""
+    schema = _class_schema(Config, Config())
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": "https://gebt.invalid/config.schema.json",
+            "title": "gebt config", "description": "A gebt experiment config (docs/CONFIG.md).", **schema}
