@@ -164,7 +164,7 @@ def _progress(total, desc):
     return tqdm(total=total, desc=desc, unit="run", disable=not sys.stderr.isatty(), file=sys.stderr)
 
 
-def _child(job, slot=None, log=None):
+def run_child(job, slot=None, log=None):
     if log:
         # A crash inside Taichi's C++ (a signal) leaves the Python stacks here, not nothing.
         import faulthandler
@@ -187,7 +187,7 @@ def crash_log(job, attempt):
     return out.parent / f"{out.name}.crash-{attempt}.log"
 
 
-def run_local(jobs, workers, retries=1, target=_child):
+def run_local(jobs, workers, retries=1, target=run_child):
     """Jobs on up to ``workers`` spawned processes, a fresh one per job (Taichi hangs in a
     process forked after ti.init; a fresh process also gives each run a fresh Taichi).
 
@@ -238,8 +238,64 @@ def run_local(jobs, workers, retries=1, target=_child):
     return results
 
 
-def run_dask(jobs, workers, address):
-    """Jobs on Dask.distributed: a LocalCluster of ``workers`` processes, or a scheduler."""
+class JobCrashed(RuntimeError):
+    """A job's process died of a signal or ran past its time (Dask retries such a job)."""
+
+
+def _die_with_parent():
+    # The job's process must not outlive a killed Dask worker: it would go on writing a run
+    # folder that the retry on another worker starts afresh.
+    import ctypes
+    import signal
+
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+def run_job_process(job, timeout=None):
+    """Run one job in a fresh Python process (``python -m gebt.experiments.job``), as the local
+    path does, and wait at most ``timeout`` seconds. Returns the job's result; raises
+    :class:`JobCrashed` if the process died of a signal or timed out (a Dask task that raises
+    is retried). One run folder is written by one process at a time (a lock beside it)."""
+    import fcntl
+    import pickle
+    import subprocess
+    import tempfile
+
+    run = pathlib.Path(job.out)
+    run.parent.mkdir(parents=True, exist_ok=True)
+    with open(run.parent / f"{run.name}.lock", "a+") as lock:
+        fcntl.flock(lock.fileno(), fcntl.LOCK_EX)  # waits for a killed worker's job to die
+        if is_done(run):
+            return {"out": job.out, "point": job.point, "seed": job.seed, "skipped": True, "ok": True}
+        with tempfile.NamedTemporaryFile(suffix=".job", delete=False) as fh:
+            pickle.dump(job, fh)
+        try:
+            proc = subprocess.Popen([sys.executable, "-m", "gebt.experiments.job", fh.name, str(fault_log(job))],
+                                    preexec_fn=_die_with_parent)
+            try:
+                code = proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+                raise JobCrashed(f"run {job.out} ran past its {timeout:g} s time limit") from None
+        finally:
+            os.unlink(fh.name)
+        if code < 0:
+            raise JobCrashed(f"run {job.out} died (signal {-code}; stacks in {fault_log(job)})")
+        return {"out": job.out, "point": job.point, "seed": job.seed, "skipped": False,
+                "ok": code == 0 and is_done(run), "exitcode": code}
+
+
+def run_dask(jobs, workers, address, retries=1, timeout=None):
+    """Jobs on Dask.distributed: a LocalCluster of ``workers`` processes, or a scheduler.
+
+    Each job runs in its own fresh process on a worker (:func:`run_job_process`), is retried
+    up to ``retries`` times when that process crashes or runs past ``timeout`` seconds (and by
+    Dask when a worker is lost), and a job that still fails is reported while the others go
+    on."""
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -255,10 +311,21 @@ def run_dask(jobs, workers, address):
             raise GebtError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
     results = []
     try:
-        futures = client.map(execute, jobs, pure=False)
+        futures = {client.submit(run_job_process, job, timeout, retries=retries, pure=False,
+                                 key=f"gebt-run-{i}-{job.point[:60]}-seed{job.seed}"): job
+                   for i, job in enumerate(jobs)}
         with _progress(len(jobs), "batch (dask)") as bar:
-            for f in as_completed(futures):
-                results.append(f.result())
+            for f in as_completed(list(futures)):
+                job = futures[f]
+                try:
+                    r = f.result()
+                except Exception as exc:  # the job's own failure, after its retries: report it, go on
+                    r = {"out": job.out, "point": job.point, "seed": job.seed, "skipped": False, "ok": False,
+                         "error": f"{type(exc).__name__}: {exc}"}
+                if not r.get("ok", True):
+                    why = r.get("error") or f"exit code {r.get('exitcode')}"
+                    print(f"gebt batch: run {job.out} failed ({why}); rerun the batch to retry it", file=sys.stderr)
+                results.append(r)
                 bar.update(1)
     finally:
         client.close()
@@ -404,7 +471,8 @@ def write_runs_table(out):
     write_csv(pathlib.Path(out) / RUNS_CSV, rows, fields)
 
 
-def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, overrides=(), rerun_changed=False):
+def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, overrides=(), rerun_changed=False,
+              retries=1, job_timeout=None):
     """Run (or finish) a batch into ``out``; returns the results of the jobs it ran.
 
     A resume checks every finished run's config against the one it would run now: a change
@@ -423,7 +491,7 @@ def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, over
             return []
         try:
             if dask:
-                return run_dask(todo, workers, dask)
-            return run_local(todo, max(1, workers))
+                return run_dask(todo, workers, dask, retries, job_timeout)
+            return run_local(todo, max(1, workers), retries)
         finally:
             write_runs_table(out)

@@ -22,6 +22,11 @@ def add_arguments(parser):
     parser.add_argument("--rerun-changed", action="store_true",
                         help="run again the finished runs whose config changed (otherwise a resume with a "
                              "changed config stops before running anything)")
+    parser.add_argument("--retries", type=int, default=1, metavar="R",
+                        help="start a run whose process crashed (or, on Dask, ran past --job-timeout) up to R "
+                             "more times (default 1)")
+    parser.add_argument("--job-timeout", type=float, metavar="S",
+                        help="on Dask: a run's process is killed after S seconds and retried (default: no limit)")
     parser.add_argument("--list", action="store_true", help="print the batch's jobs, one a line with its index, and exit")
     parser.add_argument("--job-index", type=int, metavar="I",
                         help="run exactly job I (see --list) into the batch folder: one task of a SLURM array "
@@ -43,6 +48,8 @@ def run(args):
     workers = args.workers if args.workers is not None else (os.cpu_count() or 1)
     if runs < 1 or workers < 1:
         raise GebtError("--runs and --workers must be at least 1")
+    if args.retries < 0 or (args.job_timeout is not None and not args.job_timeout > 0):
+        raise GebtError("--retries must be at least 0 and --job-timeout above 0")
     out = pathlib.Path(args.out or f"results/{pathlib.Path(args.config).stem}")
     if args.list:
         from gebt.experiments.batch import batch_jobs
@@ -61,7 +68,8 @@ def run(args):
         print(f"job {args.job_index}: {state}")
         return 1 if failed else 0
     results = run_batch(raw, cfg.sweep, runs, out, workers=workers, dask=args.dask, threads=args.threads,
-                        overrides=args.set, rerun_changed=args.rerun_changed)
+                        overrides=args.set, rerun_changed=args.rerun_changed,
+                        retries=args.retries, job_timeout=args.job_timeout)
     done = sum(1 for r in results if not r.get("skipped") and r.get("ok", True))
     failed = [r for r in results if r.get("ok") is False]
     print(f"batch folder: {out}: {done} run(s) done now, the others were finished before")
