@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from gebt.errors import GebtError
+from gebt.errors import GebtError, InternalError
 
 DEFAULT_FPS = 20
 FRAME_PX = 640  # frames are FRAME_PX x FRAME_PX pixels (a multiple of 16, as H.264 wants)
@@ -63,7 +63,7 @@ class Painter:
         from matplotlib.patches import Circle, Rectangle
 
         if colour not in ("carry", "tree"):
-            raise GebtError(f"unknown colouring {colour!r} (carry or tree)")
+            raise InternalError(f"unknown colouring {colour!r} (carry or tree)")
         self.r = replay
         self.colour = colour
         self.trails = max(0, int(trails))

@@ -27,7 +27,7 @@ def read_csv(path):
         return list(csv.DictReader(fh))
 
 
-def test_scores(run_dir, arenas=False):
+def read_test_scores(run_dir, arenas=False):
     """{team: (steps [T], scores [runs, T])} from a run's test_scores.csv (a row per
     (arena, run): every evolution arena's test runs are runs of the team). With ``arenas``
     the tuples carry a third item, the arena of every row (-1 where the team has none)."""
@@ -64,8 +64,8 @@ def load_run(run_dir):
         "meta": json.loads((d / "meta.json").read_text()),
         "summary": json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {},
         "history": read_csv(d / "history.csv") if (d / "history.csv").exists() else [],
-        "test": test_scores(d) if (d / "test_scores.csv").exists() else {},
-        "test_arenas": {t: v[2] for t, v in test_scores(d, arenas=True).items()} if (d / "test_scores.csv").exists() else {},
+        "test": read_test_scores(d) if (d / "test_scores.csv").exists() else {},
+        "test_arenas": {t: v[2] for t, v in read_test_scores(d, arenas=True).items()} if (d / "test_scores.csv").exists() else {},
         "sampled": [json.loads(p.read_text()) for p in sorted((d / "sampled").glob("*.json"))]
         if (d / "sampled").exists() else [],
     }

@@ -468,11 +468,11 @@ class Config:
     compat: CompatConfig = field(default_factory=CompatConfig, metadata=_meta(None, "the 2019 code's semantics, switch by switch"))
     sweep: dict = _f({}, Sweep(), "batch sweeps: dotted key -> list of values, or a mapping of point labels to values (full cartesian product); or a list of groups {name, title, set, vary, runs} (the union of their products)")
 
-    def test_agents(self):
+    def agents_in_test(self):
         """Agents per tile in the test phase."""
         return self.test.agents if self.test.agents is not None else self.agents.count
 
-    def test_start(self):
+    def start_in_test(self):
         return self.test.start if self.test.start is not None else self.agents.start
 
     def evolution_agents(self):

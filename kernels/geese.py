@@ -43,7 +43,11 @@ NO_GENOME = -1
 
 
 @ti.data_oriented
-class Geese:
+class GenomeExchange:
+    """The device half of GEESE: every agent's genome id, A_prev and repository, the exchange
+    fused into the step's launch (:meth:`loops`), fitness (Eq. 1) and the list of agents due to
+    breed; the host half is :class:`gebt.evolution.geese.Evolution`."""
+
     def __init__(self, state, field, fitness, repo_size, exchange_range=0, storage_slots=0):
         N = max(state.dims.n_agents, 1)
         # Compile-time: the 2019 storage (storage_slots > 0), E counted minus one (details_2019),

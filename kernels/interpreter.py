@@ -48,11 +48,13 @@ _KIND_MASK = bc.KIND_MASK
 _LINK_MASK = bc.LINK_MASK
 _END = bc.TARGET_FAILURE  # pc values >= this end the tick (TARGET_FAILURE, TARGET_SUCCESS)
 _BLOCK_DIM = 256  # agents per scheduling unit of the CPU parallel loop
-# Below this many agents a CPU tick runs serially (see Interpreter._tick_serial). Measured on
+# Below this many agents a standalone CPU tick (Interpreter.tick, one launch per tick; the
+# world's step has its own threshold, world_state.SERIAL_STEP_BELOW) runs serially (see
+# Interpreter._tick_serial). Measured on
 # the project's 2-core machine (random 30-node trees, cheap leaves): serial 1.7e7 / 3.3e7
 # agent-ticks/s at 1e3 / 1e4 agents against 0.7e7 / 2.8e7 in parallel, about even at 3e4,
 # parallel 2x ahead at 1e5. Pass serial_below to the Interpreter to override.
-SERIAL_BELOW = 16384
+SERIAL_TICK_BELOW = 16384
 
 
 def _on_cpu():
@@ -193,14 +195,14 @@ class Interpreter:
         leaves: a ``@ti.data_oriented`` object with ``@ti.func leaf(agent, behaviour, obj,
             ordinal, step) -> ti.i32`` (see the module docstring)
         serial_below: tick fewer agents than this in a serial kernel (default
-            :data:`SERIAL_BELOW` on the CPU, 0 elsewhere); both kernels compile on first use
+            :data:`SERIAL_TICK_BELOW` on the CPU, 0 elsewhere); both kernels compile on first use
     """
 
     def __init__(self, programs, leaves, serial_below=None):
         self.programs = programs
         self.leaves = leaves
         if serial_below is None:
-            serial_below = SERIAL_BELOW if _on_cpu() else 0
+            serial_below = SERIAL_TICK_BELOW if _on_cpu() else 0
         self.serial_below = int(serial_below)
 
     def tick(self, step, n_active=None):

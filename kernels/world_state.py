@@ -48,7 +48,9 @@ T_FOOD = 0
 T_DEBRIS = 1
 N_ITEM_TYPES = 2
 
-SERIAL_BELOW = 25_000  # worlds with fewer agents run their step loops serially (measured)
+# Worlds with fewer agents run the loops of their step's launch serially (measured). Not
+# the interpreter's SERIAL_TICK_BELOW, which is for standalone Interpreter.tick launches.
+SERIAL_STEP_BELOW = 25_000
 
 # agent_flags bits: what the resolve loops have to do for an agent this step.
 F_CLAIM = 1  # pick-up claims were made (agent_claims)
@@ -112,7 +114,7 @@ class Dims:
         self.heavy_possible = bool(heavy_possible)
         # Small worlds step faster on one thread: a parallel loop costs a thread-pool hand-off
         # (tens of microseconds) that a few thousand agents do not repay. Same results.
-        self.serial = self.n_agents < SERIAL_BELOW if serial is None else bool(serial)
+        self.serial = self.n_agents < SERIAL_STEP_BELOW if serial is None else bool(serial)
         # Exploration bitset: one bit per cell of the arena, or a hashed 2048-bit set (256
         # bytes an agent) for arenas with more cells than that: distinct cells are then counted
         # approximately (about 2.5 % low for 100 cells in a generation, 5 % for 200).

@@ -7,7 +7,7 @@ import pytest
 from gebt.bt import compiler
 from gebt.bt.compiler import compile_forest, compile_many, compile_tree, decompile, disassemble
 from gebt.bt.tree import Action, Condition, Forest, Selector, Sequence, Tree, from_json, random_forest
-from gebt.errors import GebtError
+from gebt.errors import GebtError, InternalError
 from gebt.kernels import bytecode as bc
 from test_tree import FORAGING, vector_trees
 
@@ -187,15 +187,15 @@ def test_too_many_nodes():
 
 
 def test_decompile_rejects_garbage():
-    with pytest.raises(GebtError):
+    with pytest.raises(InternalError):
         decompile(np.array([1, 2, 3], np.int32))
     bad = compile_tree(FORAGING).copy()
     bad[1] = 99  # root end past the program
-    with pytest.raises(GebtError):
+    with pytest.raises(InternalError):
         decompile(bad)
     bad = compile_tree(FORAGING).copy()
     bad[5] = int(bc.pack_links(5, 9))  # a leaf link to a wrong leaf
-    with pytest.raises(GebtError, match="not the compiler's"):
+    with pytest.raises(InternalError, match="not the compiler's"):
         decompile(bad)
 
 

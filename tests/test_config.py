@@ -46,8 +46,8 @@ def test_task_defaults_follow_the_spec_table():
     assert m.world.items[0].type == "debris" and m.world.items[0].spread == 10.0
     assert (f.evolution.steps, t.evolution.steps, m.evolution.steps) == (12000, 8000, 8000)
     assert (f.test.steps, t.test.steps, m.test.steps) == (5000, 5000, 2000)
-    assert f.evolution_start() == "uniform" and m.evolution_start() == "hub" and f.test_start() == "hub"
-    assert f.test.runs == 50 and f.test_agents() == 100 and f.world.boundary == 40.0
+    assert f.evolution_start() == "uniform" and m.evolution_start() == "hub" and f.start_in_test() == "hub"
+    assert f.test.runs == 50 and f.agents_in_test() == 100 and f.world.boundary == 40.0
 
 
 def test_presets_set_defaults_that_explicit_keys_override():
@@ -56,7 +56,7 @@ def test_presets_set_defaults_that_explicit_keys_override():
     g = default_config("foraging", "geese2019")
     assert (g.ge.mutation_p, g.ge.codon_max, g.ge.trigger, g.ge.grammar) == (0.1, 2000, None, "sf")
     assert (g.fitness.task_weight, g.fitness.prospective_weight, g.fitness.beta) == (8.0, 4.0, 0.0)
-    assert g.evolution_agents() == 50 and g.test_agents() == 100
+    assert g.evolution_agents() == 50 and g.agents_in_test() == 100
     assert default_config("transport", "geese2019").ge.grammar == "ct"
     assert default_config("maintenance", "geese2019").evolution_agents() == 100
     c = config_from_dict({"preset": "geese2019", "ge": {"mutation_p": 0.05}})
@@ -88,7 +88,7 @@ OVERRIDES = [
     ("evolution.start=hub", lambda c: c.evolution_start(), "hub"),
     ("ge.grammar=nm", lambda c: c.ge.grammar, "nm"),
     ("ge.trigger=null", lambda c: c.ge.trigger, None),
-    ("test.agents=7", lambda c: c.test_agents(), 7),
+    ("test.agents=7", lambda c: c.agents_in_test(), 7),
     ("world.size=[120, 80]", lambda c: c.world.size, (120.0, 80.0)),
     ("world.size=150", lambda c: c.world.size, (150.0, 150.0)),
     ("world.tiles=[3, 2]", lambda c: c.world.tiles, (3, 2)),

@@ -1,4 +1,5 @@
 import json
+import pathlib
 
 import pytest
 
@@ -39,6 +40,24 @@ def test_scale_points_in_both_modes(tmp_path, capsys):
                  "--json", "--plot", ""]) == 0
     (row,) = json.loads(capsys.readouterr().out)
     assert row["tiles"] == [2, 2] and row["arenas"] == 1 and row["agents"] == 400
+
+
+def test_json_writes_nothing_into_the_cwd(tmp_path, monkeypatch, capsys):
+    # --json prints the JSON and writes no file unless asked (no profile.png, no scale.png).
+    cfg = str(pathlib.Path("configs/foraging.yaml").resolve())
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    assert main(["profile", cfg, "--steps", "5", "--warmup", "1", "--repeats", "1", "--json", *TINY]) == 0
+    assert json.loads(capsys.readouterr().out)["steps"] == 5
+    assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--json", "--set", "world.size=[60,60]"]) == 0
+    assert len(json.loads(capsys.readouterr().out)) == 1
+    assert sorted(p.name for p in cwd.iterdir()) == []
+    # Asked with -o/--out, the plot is drawn where it was asked for.
+    assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--json", "-o", str(tmp_path / "s.png"),
+                 "--set", "world.size=[60,60]"]) == 0
+    capsys.readouterr()
+    assert (tmp_path / "s.png").stat().st_size > 1000 and sorted(cwd.iterdir()) == []
 
 
 def test_selfcheck(capsys):

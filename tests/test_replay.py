@@ -245,12 +245,12 @@ def _final_score(out):
 def test_replay_of_a_run_folder_is_its_test_run(ti_cpu, fake_run, tmp_path, capsys):
     from PIL import Image
 
-    from gebt.experiments.protocol import test_seed
+    from gebt.experiments.protocol import seed_for_tests
     from gebt.sim.simulate import simulate
 
     cfg = load_config(fake_run / "config.yaml")
-    expected = simulate(cfg, None, trees=[handcoded_tree("foraging"), EXPLORE], seed=test_seed(cfg))
-    hand = simulate(cfg, handcoded_tree("foraging"), seed=test_seed(cfg))
+    expected = simulate(cfg, None, trees=[handcoded_tree("foraging"), EXPLORE], seed=seed_for_tests(cfg))
+    hand = simulate(cfg, handcoded_tree("foraging"), seed=seed_for_tests(cfg))
     out = tmp_path / "a0.gif"
     assert main(["replay", str(fake_run), "--run", "1", "--every", "50", "--colour", "tree", "-o", str(out)]) == 0
     text = capsys.readouterr().out

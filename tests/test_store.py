@@ -6,7 +6,7 @@ import pytest
 from gebt.bt.compiler import compile_many, compile_tree
 from gebt.bt.store import SLOT_WORDS, ProgramStore
 from gebt.bt.tree import random_forest
-from gebt.errors import GebtError
+from gebt.errors import InternalError
 from gebt.kernels import bytecode as bc
 
 
@@ -164,13 +164,13 @@ def test_clear_and_errors(ti_cpu):
     store.clear([2, 5])
     assert store.programs.length.to_numpy()[[2, 5]].tolist() == [0, 0]
     assert store.length[[2, 5]].tolist() == [0, 0]
-    with pytest.raises(GebtError, match="twice"):
+    with pytest.raises(InternalError, match="twice"):
         store.set_programs([1, 1], f.take([0, 1]))
-    with pytest.raises(GebtError, match="0..9"):
+    with pytest.raises(InternalError, match="0..9"):
         store.set_programs([10], f.take([0]))
-    with pytest.raises(GebtError, match="2 programs for 1 agents"):
+    with pytest.raises(InternalError, match="2 programs for 1 agents"):
         store.set_programs([3], f.take([0, 1]))
-    with pytest.raises(GebtError, match="odd"):
+    with pytest.raises(InternalError, match="odd"):
         store.set_programs([3], [np.zeros(3, np.int32)])
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import DATA, require_tool
-from gebt.errors import GebtError
+from gebt.errors import GebtError, InternalError
 from gebt.bt.tree import (Action, Condition, Forest, Selector, Sequence, Tree, from_json,
                        from_phenotype, random_forest)
 from gebt.kernels import bytecode as bc
@@ -112,7 +112,7 @@ def test_forest_round_trip_take_and_concat():
 def test_forest_validation(field, index, value, message):
     f = Forest.from_trees([FORAGING])
     getattr(f, field)[index] = value
-    with pytest.raises(GebtError, match=message):
+    with pytest.raises(InternalError, match=message):
         f.validate()
 
 

@@ -21,7 +21,7 @@ bit. Leaves are numbered 0, 1, 2 ... in preorder (the ordinal scripted leaves us
 import numpy as np
 
 from gebt.bt.tree import Forest
-from gebt.errors import GebtError
+from gebt.errors import GebtError, InternalError
 from gebt.kernels import bytecode as bc
 
 
@@ -143,12 +143,12 @@ def decompile(code):
     """The :class:`~gebt.bt.tree.Tree` of one program (inverse of :func:`compile_tree`).
 
     Rebuilds the tree from the node kinds and subtree ends, then checks that every word is
-    what the compiler makes of that tree (GebtError otherwise): a validator for programs
+    what the compiler makes of that tree (InternalError otherwise): a validator for programs
     read back from the device.
     """
     code = np.asarray(code, np.int64)
     if code.ndim != 1 or len(code) % 2 or len(code) == 0:
-        raise GebtError("a program is a non-empty flat array of 2 words per node")
+        raise InternalError("a program is a non-empty flat array of 2 words per node")
     kind, inv, beh, obj, _ = bc.unpack_node(code[0::2])
     end, _ = bc.unpack_links(code[1::2])
     n = len(kind)
@@ -160,13 +160,13 @@ def decompile(code):
         depth[i] = len(open_ends)
         if kind[i] < bc.KIND_CONDITION:
             if not i < end[i] <= (open_ends[-1] if open_ends else n):
-                raise GebtError(f"node {i}: subtree end {int(end[i])} out of range")
+                raise InternalError(f"node {i}: subtree end {int(end[i])} out of range")
             open_ends.append(int(end[i]))
     if depth[1:].min(initial=1) == 0:
-        raise GebtError("a program holds more than one tree")
+        raise InternalError("a program holds more than one tree")
     tree = Forest(kind, inv, beh, obj, depth, [0, n]).validate().tree(0)
     if not np.array_equal(compile_tree(tree), code.astype(np.uint32).view(np.int32)):
-        raise GebtError("a program whose links, ordinals or chains are not the compiler's")
+        raise InternalError("a program whose links, ordinals or chains are not the compiler's")
     return tree
 
 

@@ -25,7 +25,7 @@ field (see :mod:`gebt.kernels.interpreter`); nothing else ever recompiles.
 
 import numpy as np
 
-from gebt.errors import GebtError
+from gebt.errors import GebtError, InternalError
 from gebt.kernels import bytecode as bc
 
 SLOT_WORDS = 16  # slot granularity: 16 int32 words = 64 bytes = one cache line
@@ -54,17 +54,17 @@ def _as_programs(programs, k):
             if programs and all(isinstance(p, np.ndarray) for p in programs):
                 lengths = np.array([len(p) for p in programs], np.int64)
                 if np.any(lengths % bc.WORDS_PER_NODE):
-                    raise GebtError("a compiled program has an odd number of words")
+                    raise InternalError("a compiled program has an odd number of words")
                 offsets = np.concatenate([[0], np.cumsum(lengths)[:-1]]).astype(np.int64)
                 code = np.concatenate(programs).astype(bc.WORD_DTYPE, copy=False)
                 lengths //= bc.WORDS_PER_NODE
             else:
                 code, offsets, lengths = compile_many(programs)
     if len(offsets) != k or len(lengths) != k:
-        raise GebtError(f"{len(lengths)} programs for {k} agents")
+        raise InternalError(f"{len(lengths)} programs for {k} agents")
     if k and (np.any(lengths < 0) or np.any(offsets < 0)
               or np.any(offsets + bc.WORDS_PER_NODE * lengths > len(code))):
-        raise GebtError("program offsets/lengths fall outside the code array")
+        raise InternalError("program offsets/lengths fall outside the code array")
     return code, offsets, lengths
 
 
@@ -140,11 +140,11 @@ class ProgramStore:
         if not k:
             return
         if agents.min() < 0 or agents.max() >= self.n_agents:
-            raise GebtError(f"agent ids must be in 0..{self.n_agents - 1}")
+            raise InternalError(f"agent ids must be in 0..{self.n_agents - 1}")
         if len(np.unique(agents)) != k:
-            raise GebtError("an agent appears twice in one set_programs call")
+            raise InternalError("an agent appears twice in one set_programs call")
         if lengths.max() > bc.MAX_NODES:
-            raise GebtError(f"a program has more than {bc.MAX_NODES} nodes")
+            raise InternalError(f"a program has more than {bc.MAX_NODES} nodes")
         need = bc.WORDS_PER_NODE * lengths
         moves = need > self.slot[agents]
         new_words = int(_round_slot(need[moves]).sum())

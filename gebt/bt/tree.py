@@ -27,7 +27,7 @@ from xml.sax.saxutils import escape, quoteattr
 
 import numpy as np
 
-from gebt.errors import GebtError
+from gebt.errors import GebtError, InternalError
 from gebt.kernels import bytecode as bc
 
 CONTROL_TYPES = ("sequence", "selector")
@@ -94,23 +94,23 @@ class Selector(Composite):
 class Leaf(Node):
     """An execution node: a behaviour name and an optional object type."""
 
-    __slots__ = ("behavior", "object", "invert")
+    __slots__ = ("behaviour", "object", "invert")
     names = ()
 
-    def __init__(self, behavior, object=None, invert=False):
-        if behavior not in self.names:
+    def __init__(self, behaviour, object=None, invert=False):
+        if behaviour not in self.names:
             raise GebtError(
-                f"unknown {self.kind} {behavior!r} (known: {', '.join(self.names)})"
+                f"unknown {self.kind} {behaviour!r} (known: {', '.join(self.names)})"
             )
         if object is not None and object not in OBJECT_NAMES:
             raise GebtError(
-                f"unknown object {object!r} for {behavior} (known: {', '.join(OBJECT_NAMES)}, or null)"
+                f"unknown object {object!r} for {behaviour} (known: {', '.join(OBJECT_NAMES)}, or null)"
             )
         if not isinstance(invert, (bool, np.bool_)):
-            raise GebtError(f"invert of {behavior} must be true or false, not {invert!r}")
+            raise GebtError(f"invert of {behaviour} must be true or false, not {invert!r}")
         if invert and self.kind != "condition":
-            raise GebtError(f"only conditions can be inverted, not the action {behavior}")
-        _set(self, "behavior", behavior)
+            raise GebtError(f"only conditions can be inverted, not the action {behaviour}")
+        _set(self, "behaviour", behaviour)
         _set(self, "object", object)
         _set(self, "invert", bool(invert))
 
@@ -119,7 +119,7 @@ class Leaf(Node):
 
     @property
     def behaviour_id(self):
-        return bc.BEHAVIOUR_ID[self.behavior]
+        return bc.BEHAVIOUR_ID[self.behaviour]
 
     @property
     def object_id(self):
@@ -128,24 +128,24 @@ class Leaf(Node):
     @property
     def label(self):
         """``"IsCarrying Food"``, with ``"NOT "`` in front when inverted."""
-        text = self.behavior if self.object is None else f"{self.behavior} {self.object}"
+        text = self.behaviour if self.object is None else f"{self.behaviour} {self.object}"
         return f"NOT {text}" if self.invert else text
 
     def __eq__(self, other):
         return (
             type(self) is type(other)
-            and self.behavior == other.behavior
+            and self.behaviour == other.behaviour
             and self.object == other.object
             and self.invert == other.invert
         )
 
     def __hash__(self):
-        return hash((self.kind, self.behavior, self.object, self.invert))
+        return hash((self.kind, self.behaviour, self.object, self.invert))
 
     def __repr__(self):
         extra = f", {self.object!r}" if self.object is not None else ""
         extra += ", invert=True" if self.invert else ""
-        return f"{type(self).__name__}({self.behavior!r}{extra})"
+        return f"{type(self).__name__}({self.behaviour!r}{extra})"
 
 
 def _set(obj, name, value):
@@ -214,7 +214,7 @@ def node_to_json(node):
     """The canonical JSON dict of a node (and its subtree)."""
     if isinstance(node, Composite):
         return {"type": node.kind, "children": [node_to_json(c) for c in node.children]}
-    return {"type": node.kind, "behavior": node.behavior, "object": node.object, "invert": node.invert}
+    return {"type": node.kind, "behavior": node.behaviour, "object": node.object, "invert": node.invert}
 
 
 def from_json(data):
@@ -306,7 +306,7 @@ class Tree:
 
     def behaviours(self):
         """The distinct behaviour names among the leaves (for diversity fitness)."""
-        return sorted({leaf.behavior for leaf in self.leaves()}, key=bc.BEHAVIOUR_ID.get)
+        return sorted({leaf.behaviour for leaf in self.leaves()}, key=bc.BEHAVIOUR_ID.get)
 
     # -- JSON -------------------------------------------------------------------------------
 
@@ -404,7 +404,7 @@ class Tree:
             else:
                 obj = node.object if node.object is not None else bc.OBJECTS[bc.OBJ_NONE]
                 tag = "Condition" if node.kind == "condition" else "Action"
-                leaf = f"<{tag} ID={quoteattr(node.behavior)} object={quoteattr(obj)}/>"
+                leaf = f"<{tag} ID={quoteattr(node.behaviour)} object={quoteattr(obj)}/>"
                 if node.invert:
                     out.append(f"{pad}<Inverter>")
                     out.append(f"{pad}  {leaf}")
@@ -561,41 +561,42 @@ class Forest:
         return self.n_trees
 
     def validate(self):
-        """Check that the arrays describe well-formed trees (GebtError otherwise)."""
+        """Check that the arrays describe well-formed trees (InternalError otherwise: a
+        Forest is built by gebt, from trees or derivations, never read from a user's file)."""
         n = len(self.depth)
         for name in ("kind", "invert", "behaviour", "obj"):
             if len(getattr(self, name)) != n:
-                raise GebtError(f"forest: {name} has {len(getattr(self, name))} entries, depth has {n}")
+                raise InternalError(f"forest: {name} has {len(getattr(self, name))} entries, depth has {n}")
         s = self.starts
         if s[0] != 0 or s[-1] != n or np.any(np.diff(s) <= 0):
-            raise GebtError("forest: starts must rise strictly from 0 to the number of nodes")
+            raise InternalError("forest: starts must rise strictly from 0 to the number of nodes")
         is_root = np.zeros(n, bool)
         is_root[s[:-1]] = True
         d = self.depth
         if np.any((d == 0) != is_root):
-            raise GebtError("forest: depth 0 exactly at each tree's first node")
+            raise InternalError("forest: depth 0 exactly at each tree's first node")
         nxt = np.append(d[1:], 0)  # depth of the next node (0: a new tree or the end)
         if np.any(nxt > d + 1):
-            raise GebtError("forest: a node's depth can exceed the previous node's by one at most")
+            raise InternalError("forest: a node's depth can exceed the previous node's by one at most")
         k = self.kind
         leaf = k >= bc.KIND_CONDITION
         if np.any((k < 0) | (k > bc.KIND_ACTION)):
-            raise GebtError("forest: unknown node kind")
+            raise InternalError("forest: unknown node kind")
         if np.any(~leaf & (nxt != d + 1)):
-            raise GebtError("forest: a control node without children")
+            raise InternalError("forest: a control node without children")
         if np.any(leaf & (nxt > d)):
-            raise GebtError("forest: a leaf with children")
+            raise InternalError("forest: a leaf with children")
         b = self.behaviour
         cond = k == bc.KIND_CONDITION
         act = k == bc.KIND_ACTION
         if np.any(cond & ((b < 0) | (b >= len(bc.CONDITIONS)))) or np.any(
             act & ((b < len(bc.CONDITIONS)) | (b >= len(bc.BEHAVIOURS)))
         ):
-            raise GebtError("forest: a leaf's behaviour id does not match its kind")
+            raise InternalError("forest: a leaf's behaviour id does not match its kind")
         if np.any((self.obj < 0) | (self.obj >= len(bc.OBJECTS))):
-            raise GebtError("forest: unknown object id")
+            raise InternalError("forest: unknown object id")
         if np.any((self.invert != 0) & ~cond):
-            raise GebtError("forest: only conditions can be inverted")
+            raise InternalError("forest: only conditions can be inverted")
         return self
 
     @classmethod

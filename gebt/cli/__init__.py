@@ -1,5 +1,9 @@
 """The ``gebt`` command line: parse, call, print. Thin on purpose; the work lives elsewhere.
 
+Errors follow :mod:`gebt.errors`: a :class:`~gebt.errors.GebtError` (the user's input) is one
+line on stderr and exit status 2; an :class:`~gebt.errors.InternalError` or any other
+unexpected exception (a bug in gebt) is its traceback and exit status 1.
+
 One module per subcommand in :mod:`gebt.cli.commands`, one per benchmark target in
 :mod:`gebt.cli.benchmarks`.
 """
@@ -58,6 +62,13 @@ def main(argv=None):
     except BrokenPipeError:
         # Output piped into head and the like: not an error worth a traceback.
         return 0
+    except Exception:  # noqa: BLE001 - InternalError or anything unexpected: a bug in gebt
+        import traceback
+
+        traceback.print_exc()
+        print(f"gebt {args.command}: internal error: this is a bug in gebt, not in your input; "
+              "please report it with the traceback above", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

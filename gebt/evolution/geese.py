@@ -89,7 +89,7 @@ class Evolution:
         # gebt.sim.world before the kernels: it sets Taichi's environment before taichi is imported.
         from gebt.bt.store import ProgramStore  # noqa: I001
         from gebt.sim.world import World, init_taichi
-        from gebt.kernels.geese import Geese
+        from gebt.kernels.geese import GenomeExchange
 
         init_taichi(cfg.arch, cfg.threads)
         self.cfg = cfg
@@ -123,8 +123,8 @@ class Evolution:
         self.storage_slots = self.agents_per_arena + 16 if cfg.compat.exchange_2019 else 0
         if cfg.compat.exchange_2019 and not self.rule_2019:
             raise GebtError("compat.exchange_2019 needs ge.trigger_rule: geese2019 (the 2019 triggers)")
-        self.geese = Geese(self.world.state, self.world.field, self.world.fitness, repo_size=self.trigger,
-                           exchange_range=cfg.world.exchange_range, storage_slots=self.storage_slots)
+        self.geese = GenomeExchange(self.world.state, self.world.field, self.world.fitness, repo_size=self.trigger,
+                                    exchange_range=cfg.world.exchange_range, storage_slots=self.storage_slots)
         f = cfg.fitness
         self.geese.configure(f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, self.trigger,
                              self.seed, rule_2019=self.rule_2019, stall_steps=ge.stall_steps,

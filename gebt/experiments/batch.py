@@ -47,7 +47,7 @@ def job_cost(cfg):
     batch does not end with one long run on one worker while the others sit idle."""
     tiles = cfg.world.tiles[0] * cfg.world.tiles[1]
     evolve = cfg.arenas * tiles * cfg.evolution_agents() * cfg.evolution.steps
-    test = cfg.arenas * cfg.test.runs * tiles * cfg.test_agents() * cfg.test.steps * 2  # evolved and hand-coded
+    test = cfg.arenas * cfg.test.runs * tiles * cfg.agents_in_test() * cfg.test.steps * 2  # evolved and hand-coded
     return float(evolve + test / 10)
 
 

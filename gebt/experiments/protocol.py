@@ -20,7 +20,7 @@ from gebt.tasks import handcoded_tree
 TEST_SEED_RUN = 1 << 24  # the "run" index the test seed is derived from (no arena has it)
 
 
-def test_seed(cfg):
+def seed_for_tests(cfg):
     return int(derive_seed(cfg.seed, TEST_SEED_RUN))
 
 
@@ -40,13 +40,13 @@ def evolve(cfg, steps=None, arenas=None, progress=False):
     return evo
 
 
-def test_phase(cfg, sampled):
+def run_test_phase(cfg, sampled):
     """Test runs of every arena's sampled trees and of the hand-coded tree, in the same worlds.
 
     Returns ``{"evolved": {...}, "handcoded": {...}}``, each shaped as ``gebt simulate --json``
     prints it; evolved runs carry the ``arena`` they were sampled from.
     """
-    seed = test_seed(cfg)
+    seed = seed_for_tests(cfg)
     evolved = {"runs": [], "steps_per_s": 0.0}
     rates = []
     for k, s in enumerate(sampled):
@@ -80,7 +80,7 @@ def run_all(cfg, steps=None, arenas=None, progress=False):
     evo = evolve(cfg, steps, arenas, progress)
     t1 = time.perf_counter()
     sampled = evo.sample()
-    test = test_phase(cfg, sampled)
+    test = run_test_phase(cfg, sampled)
     t2 = time.perf_counter()
     return {
         "history": evo.history,
@@ -137,7 +137,7 @@ def _threads(cfg):
     return int(args.get("cpu_max_num_threads") or cfg.threads or os.cpu_count() or 1)
 
 
-def test_rows(test, every):
+def score_rows(test, every):
     """The test scores in long form: team, arena, run, step, score."""
     return [{"team": team, "arena": r.get("arena", ""), "run": r["run"], "step": (k + 1) * every, "score": v}
             for team, res in test.items() for r in res["runs"] for k, v in enumerate(r["scores"])]
@@ -159,7 +159,7 @@ def run_protocol(cfg, out, progress=False):
     hist_fields = ["step", "task_score", "mean_fitness", "best_fitness", "genetic_steps", "exchanges",
                    "distinct_phenotypes", "mean_tree_size"]
     write_csv(out / "history.csv", result["history"], hist_fields)
-    write_csv(out / "test_scores.csv", test_rows(result["test"], cfg.record_every),
+    write_csv(out / "test_scores.csv", score_rows(result["test"], cfg.record_every),
               ["team", "arena", "run", "step", "score"])
     from gebt.bt.tree import from_json
 

@@ -46,7 +46,7 @@ def _point(config, overrides, n, mode, phase, threads):
     from gebt.sim.world import init_taichi
 
     base = load_config(config, overrides) if config else config_from_dict({"task": "foraging"}, overrides)
-    per = base.evolution_agents() if phase == "evolve" else base.test_agents()
+    per = base.evolution_agents() if phase == "evolve" else base.agents_in_test()
     shape = _shape(per, n, mode)
     extra = [f"arenas={shape['arenas']}"] + ([f"world.tiles={shape['tiles']}"] if shape["tiles"] else [])
     cfg = load_config(config, list(overrides) + extra) if config else config_from_dict({"task": "foraging"},

@@ -25,9 +25,9 @@ class PhenotypeError(GebtError):
     """A phenotype string that is not a behaviour tree."""
 
 
-def leaf(kind, behavior, obj=None, invert=False):
+def leaf(kind, behaviour, obj=None, invert=False):
     """A canonical leaf dict."""
-    return {"type": kind, "behavior": behavior, "object": obj, "invert": bool(invert)}
+    return {"type": kind, "behavior": behaviour, "object": obj, "invert": bool(invert)}
 
 
 def parse_phenotype(text):

@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from gebt.errors import GebtError
+from gebt.errors import GebtError, InternalError
 
 DEFAULT_EVERY = 25  # steps per frame: 201 frames (10 s at 20 fps) for a 5000-step test run
 MAX_BUFFER_VALUES = 1 << 21  # device frame buffer size bound (frames x (agents + items))
@@ -119,7 +119,7 @@ class Recorder:
 
     def __init__(self, world, *, arena=0, every=DEFAULT_EVERY, capacity=None, agent_tree=None, n_trees=1, buffer=None):
         if not 0 <= int(arena) < world.n_arenas:
-            raise GebtError(f"arena {arena} is not in this world (it has {world.n_arenas})")
+            raise InternalError(f"arena {arena} is not in this world (it has {world.n_arenas})")
         if int(every) < 1:
             raise GebtError("the frame interval (--every) must be at least 1 step")
         self.world = world

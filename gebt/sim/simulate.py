@@ -73,7 +73,7 @@ def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, 
     if runs < 1 or steps < 1 or every < 1:
         raise GebtError("runs, steps and record_every must be at least 1")
     trees = [tree] if trees is None else list(trees)
-    agents_per_run = cfg.test_agents() * cfg.world.tiles[0] * cfg.world.tiles[1]
+    agents_per_run = cfg.agents_in_test() * cfg.world.tiles[0] * cfg.world.tiles[1]
     per_batch = max(1, min(runs, MAX_AGENTS_PER_WORLD // max(agents_per_run, 1)))
     n_batches = math.ceil(runs / per_batch)
     per_batch = math.ceil(runs / n_batches)  # equal batches: one compile for all of them

@@ -48,7 +48,7 @@ os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 
 import numpy as np  # noqa: E402
 
-from gebt.errors import GebtError  # noqa: E402
+from gebt.errors import GebtError, InternalError  # noqa: E402
 from gebt.kernels import bytecode as bc  # noqa: E402
 from gebt.kernels import rng  # noqa: E402
 from gebt.kernels.world_state import MEM_HUB, MEM_OBSTACLES, MEM_SITES, WEIGHT_SCALE  # noqa: E402
@@ -183,7 +183,7 @@ class World:
         extra: an object whose ``@ti.func loops(step)`` runs at the end of every step's
             launch (see :meth:`set_extra`)
         serial: run the step's loops on one thread (default: for worlds of fewer than
-            ``gebt.kernels.world_state.SERIAL_BELOW`` agents, where it is faster); results are the
+            ``gebt.kernels.world_state.SERIAL_STEP_BELOW`` agents, where it is faster); results are the
             same either way
 
     Taichi must be initialised (:func:`init_taichi`) before a World is built.
@@ -199,17 +199,17 @@ class World:
         from gebt.kernels.world_state import WORLD_COMPAT, Dims, WorldState
 
         if phase not in ("test", "evolution"):
-            raise GebtError(f"unknown phase {phase!r}")
+            raise InternalError(f"unknown phase {phase!r}")
         self.cfg = cfg
         self.phase = phase
         self.runs = np.asarray(list(range(cfg.arenas)) if runs is None else list(runs), np.int64)
         if self.runs.size == 0:
-            raise GebtError("a world needs at least one run (arena)")
+            raise InternalError("a world needs at least one run (arena)")
         self.seed = cfg.seed if seed is None else int(seed)
         if agents is None:
-            agents = cfg.test_agents() if phase == "test" else cfg.evolution_agents()
+            agents = cfg.agents_in_test() if phase == "test" else cfg.evolution_agents()
         self.agents_per_tile = int(agents)
-        self.start = start or (cfg.test_start() if phase == "test" else cfg.evolution_start())
+        self.start = start or (cfg.start_in_test() if phase == "test" else cfg.evolution_start())
         self.debug = cfg.debug if debug is None else bool(debug)
         self.layout = L = Layout(cfg)
         self.item_counts = [g.count if g.count is not None else self.agents_per_tile for g in L.items]
@@ -239,7 +239,7 @@ class World:
         )
         self.state = WorldState(self.dims)
         if binning not in (None, "arena", "atomic"):
-            raise GebtError(f"unknown binning {binning!r}")
+            raise InternalError(f"unknown binning {binning!r}")
         self.field = Field(self.state, per_arena=None if binning is None else binning == "arena")
         self.fitness = Fitness(self.state, self.field)
         self.behaviours = Behaviours(self.state, self.field, self.fitness)
@@ -292,7 +292,7 @@ class World:
         indices (and master seed), then :meth:`place`."""
         runs = np.asarray(list(runs), np.int64)
         if runs.shape != (self.n_arenas,):
-            raise GebtError(f"reseed needs {self.n_arenas} run indices, got {runs.size}")
+            raise InternalError(f"reseed needs {self.n_arenas} run indices, got {runs.size}")
         self.runs = runs
         if seed is not None:
             self.seed = int(seed)
@@ -399,7 +399,7 @@ class World:
                           flat(home, i32))
         heavy = np.flatnonzero(flat(w_fx, np.int64) >= d.capacity_fx).astype(i32) if M else np.zeros(0, i32)
         if heavy.size and not d.heavy_possible:  # pragma: no cover - Dims were built from the same weights
-            raise GebtError("internal: heavy items in a world built without heavy-item support")
+            raise InternalError("internal: heavy items in a world built without heavy-item support")
         if M:
             s.load_items(flat(np.tile(it_type, K), i32), flat(it_w, f32), flat(w_fx, i32), flat(it_x, f32),
                          flat(it_y, f32), flat(item_home, i32), np.ascontiguousarray(heavy) if heavy.size else np.zeros(1, i32),
@@ -459,7 +459,7 @@ class World:
             assignment = np.arange(A) % len(lengths)
         assignment = np.asarray(assignment, np.int64)
         if assignment.shape != (A,) or assignment.min(initial=0) < 0 or assignment.max(initial=0) >= len(lengths):
-            raise GebtError(f"tree assignment must give one of {len(lengths)} trees to each of {A} agents")
+            raise InternalError(f"tree assignment must give one of {len(lengths)} trees to each of {A} agents")
         p = self.programs
         if p.capacity_words < len(code):
             p.grow(len(code), keep_words=0)

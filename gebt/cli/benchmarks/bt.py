@@ -28,7 +28,7 @@ import time
 import numpy as np
 
 from gebt.cli.commands import add_agents_argument, agents_of
-from gebt.errors import GebtError
+from gebt.errors import GebtError, InternalError
 
 HELP = "behaviour-tree interpreter: agent-ticks/s at 1e4-1e6 agents, and py_trees on the same trees"
 
@@ -165,7 +165,7 @@ def run(args):
         status = np.array([to_status[r.status] for r in roots])
         if not (np.array_equal(status, programs.status.to_numpy()[:sample])
                 and np.array_equal(counts, programs.visited.to_numpy()[:sample] - before)):
-            raise GebtError("py_trees and the interpreter disagree on the benchmark trees")
+            raise InternalError("py_trees and the interpreter disagree on the benchmark trees")
 
     def py_trees_run(first_step):
         """py_trees ticks per second on one Python thread (the sample, --py-trees-ticks each)."""

@@ -35,7 +35,7 @@ def measure(task="foraging", sizes=DEFAULT_SIZES, steps=100, warmup=20, repeats=
 
     ti = init_taichi("cpu", threads)
     cfg = default_config(task)
-    per_arena = cfg.test_agents()
+    per_arena = cfg.agents_in_test()
     out = []
     for n in sizes:
         if n < per_arena or n % per_arena:

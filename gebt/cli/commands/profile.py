@@ -15,7 +15,9 @@ def add_arguments(parser):
     parser.add_argument("--repeats", type=int, default=2, metavar="R",
                         help="plain and profiled runs, alternating (medians; default 2)")
     add_set_argument(parser)
-    parser.add_argument("--plot", default="profile.png", metavar="FILE", help="stacked-bar plot (default profile.png)")
+    parser.add_argument("-o", "--out", "--plot", dest="plot", metavar="FILE",
+                        help="write the stacked-bar plot to FILE (default profile.png; with --json none "
+                             "unless asked; '' for none)")
     parser.add_argument("--json", action="store_true", help="print one JSON object: kernels, host, overhead")
 
 
@@ -28,6 +30,8 @@ def run(args):
     if args.steps < 1 or args.warmup < 0:
         raise GebtError("--steps must be >= 1 and --warmup >= 0")
     res = profile(args.config, args.set, args.steps, args.warmup, args.threads, args.repeats)
+    if args.plot is None and not args.json:
+        args.plot = "profile.png"  # --json writes nothing but standard output unless asked
     if args.plot:
         plot(res, args.plot)
     if args.json:

@@ -2,7 +2,7 @@
 
 From a run folder (``gebt run``) it replays one test run of the trees sampled from evolution
 arena ``--arena``, dealt out to the agents in turn exactly as the test phase did (the run's
-resolved config, the test seed of ``gebt.experiments.protocol.test_seed``, run index ``--run``), so the
+resolved config, the test seed of ``gebt.experiments.protocol.seed_for_tests``, run index ``--run``), so the
 animation ends on the score that ``test_scores.csv`` holds for that run. ``--bt`` replays
 another tree in the same world instead (``handcoded``: the hand-coded team of the run).
 From a config it replays run ``--run`` of ``gebt simulate CONFIG --bt ...``.
@@ -74,10 +74,10 @@ def _setup(args):
     if src.is_dir():
         if not (src / "config.yaml").exists():
             raise GebtError(f"{src} is not a run folder (no config.yaml; make one with gebt run)")
-        from gebt.experiments.protocol import test_seed
+        from gebt.experiments.protocol import seed_for_tests
 
         cfg = load_config(src / "config.yaml", overrides)
-        seed = test_seed(cfg)
+        seed = seed_for_tests(cfg)
         if args.bt:
             trees = [load_tree(args.bt, cfg.task)]
             what = "hand-coded tree" if args.bt == "handcoded" else f"tree {pathlib.Path(args.bt).name}"

@@ -15,7 +15,9 @@ def add_arguments(parser):
     parser.add_argument("--phase", choices=("both", "evolve", "test"), default="both")
     add_threads_argument(parser)
     add_set_argument(parser)
-    parser.add_argument("--plot", default="scale.png", metavar="FILE", help="log-log plot (default scale.png)")
+    parser.add_argument("-o", "--out", "--plot", dest="plot", metavar="FILE",
+                        help="write the log-log plot to FILE (default scale.png; with --json none unless asked; "
+                             "'' for none)")
     parser.add_argument("--json", action="store_true", help="print one JSON list of points")
 
 
@@ -37,6 +39,8 @@ def run(args):
         print(f"{'phase':>7} {'agents':>11} {'steps/s':>10} {'agent-steps/s':>14} {'peak GiB':>9} "
               f"{'B/agent':>9} {'compile':>8} {'x memcpy':>9}")
     rows = scale(args.config, args.set, sizes, args.mode, phases, args.threads, progress=show)
+    if args.plot is None and not args.json:
+        args.plot = "scale.png"  # --json writes nothing but standard output unless asked
     if args.plot:
         plot(rows, args.plot)
     if args.json:

@@ -40,7 +40,7 @@ def run(args):
         print_json(result)
         return 0
     every = cfg.record_every
-    print(f"{cfg.task}: {len(result['runs'])} runs x {cfg.test.steps} steps, {cfg.test_agents()} agents per tile, tree {args.bt}")
+    print(f"{cfg.task}: {len(result['runs'])} runs x {cfg.test.steps} steps, {cfg.agents_in_test()} agents per tile, tree {args.bt}")
     for i, r in enumerate(result["runs"]):
         tail = ", ".join(f"{v:.0f}" for v in r["scores"][-5:])
         print(f"  run {i:3d}: final {r['final_score']:6.2f} %   (last records, every {every} steps: {tail})")

@@ -19,7 +19,8 @@ def add_arguments(p):
     p.add_argument("--max-depth", type=int, default=None, help="derivation depth limit (default: the mapper's, 10)")
     p.add_argument("--max-wraps", type=int, default=None, help="genome wraps allowed (default: the mapper's, 0)")
     p.add_argument("--format", "-f", choices=FORMATS, default="ascii", help="output format (default ascii)")
-    p.add_argument("-o", "--output", metavar="FILE", help="write to FILE instead of standard output")
+    p.add_argument("-o", "--out", "--output", dest="output", metavar="FILE",
+                   help="write to FILE instead of standard output")
 
 
 def _read_json(path):
