@@ -37,7 +37,15 @@ def load_tree(bt, task):
 
     if bt == "handcoded":
         return from_json(handcoded_tree(task))
-    text = read_text(bt, "tree file", missing=f"tree file not found: {bt} (give a canonical JSON tree file or 'handcoded')")
+    text = read_text(bt, "tree file", missing=f"tree file not found: {bt} (give a canonical JSON tree file, "
+                                               "a BehaviorTree.CPP XML file or 'handcoded')")
+    if str(bt).lower().endswith(".xml"):
+        from gebt.bt.btcpp import from_btcpp_xml
+
+        try:
+            return from_btcpp_xml(text)
+        except GebtError as exc:
+            raise GebtError(f"{bt}: {exc}") from None
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:

@@ -12,8 +12,9 @@ FORMATS = ("ascii", "json", "dot", "svg", "png", "btcpp")
 
 
 def add_arguments(p):
-    p.add_argument("file", nargs="?", metavar="FILE.json",
-                   help="a canonical JSON tree (or a mapper result with a \"tree\"); - for stdin")
+    p.add_argument("file", nargs="?", metavar="FILE.json|FILE.xml",
+                   help="a canonical JSON tree (or a mapper result with a \"tree\"), or BehaviorTree.CPP v4 XML "
+                        "(.xml, as exported or saved by Groot2); - for stdin (JSON)")
     p.add_argument("--grammar", metavar="NAME_OR_PATH", help="with --genome: bt, sf, ct, nm or a BNF file")
     p.add_argument("--genome", metavar="CSV", help="with --grammar: a genome, e.g. 3,14,15")
     p.add_argument("--max-depth", type=int, default=None, help="derivation depth limit (default: the mapper's, 10)")
@@ -45,13 +46,21 @@ def load_tree(args):
     if args.file is not None:
         if args.grammar or args.genome:
             raise GebtError("give either FILE.json or --grammar and --genome, not both")
+        if args.file.lower().endswith(".xml"):
+            from gebt.bt.btcpp import from_btcpp_xml
+
+            text = read_text(args.file, "tree file", missing=f"cannot read {args.file}: no such file")
+            try:
+                return from_btcpp_xml(text)
+            except GebtError as exc:
+                raise GebtError(f"{args.file}: {exc}") from None
         data = _read_json(args.file)
         try:
             return from_json(data)
         except GebtError as exc:
             raise GebtError(f"{'<stdin>' if args.file == '-' else args.file}: {exc}") from None
     if not (args.grammar and args.genome):
-        raise GebtError("give FILE.json, or both --grammar and --genome")
+        raise GebtError("give FILE.json (or a BehaviorTree.CPP FILE.xml), or both --grammar and --genome")
     from gebt.ge.genome_io import parse_genome
     from gebt.ge.grammar import load_grammar
     from gebt.ge.mapper import DEFAULT_MAX_DEPTH, DEFAULT_MAX_WRAPS, map_genome
