@@ -79,3 +79,19 @@ def provenance(cfg=None, arch=None):
     if cfg is not None:
         block["overrides"] = overrides(cfg)
     return block
+
+
+def result_meta(config_path, overrides_given, arch="cpu", **extra):
+    """meta.json of a ``gebt scale`` / ``gebt profile`` result folder."""
+    import datetime
+
+    import numpy
+    import taichi
+
+    import gebt
+
+    return {"config": str(config_path), "set": list(overrides_given), "command": command_line(),
+            "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+            "versions": {"gebt": gebt.__version__, "taichi": ".".join(map(str, taichi.__version__)),
+                         "numpy": numpy.__version__, "python": platform.python_version()},
+            "machine": machine(arch), **extra}

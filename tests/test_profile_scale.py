@@ -53,11 +53,27 @@ def test_json_writes_nothing_into_the_cwd(tmp_path, monkeypatch, capsys):
     assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--json", "--set", "world.size=[60,60]"]) == 0
     assert len(json.loads(capsys.readouterr().out)) == 1
     assert sorted(p.name for p in cwd.iterdir()) == []
-    # Asked with -o/--out, the plot is drawn where it was asked for.
-    assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--json", "-o", str(tmp_path / "s.png"),
+    # Without --json too, nothing is written unless asked.
+    assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--set", "world.size=[60,60]"]) == 0
+    assert "wrote" not in capsys.readouterr().out and sorted(cwd.iterdir()) == []
+    # Asked with -o/--out DIR: a result folder.
+    out = tmp_path / "scale"
+    assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--json", "-o", str(out),
                  "--set", "world.size=[60,60]"]) == 0
-    capsys.readouterr()
-    assert (tmp_path / "s.png").stat().st_size > 1000 and sorted(cwd.iterdir()) == []
+    (row,) = json.loads(capsys.readouterr().out)
+    assert sorted(p.name for p in out.iterdir()) == ["meta.json", "scale.csv", "scale.png"]
+    lines = (out / "scale.csv").read_text().splitlines()
+    assert len(lines) == 2 and lines[0].split(",")[:2] == list(row)[:2]
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["set"] == ["world.size=[60,60]"] and meta["machine"]["cores"] >= 1 and meta["versions"]["taichi"]
+    out = tmp_path / "profile"
+    assert main(["profile", cfg, "--steps", "5", "--warmup", "1", "--repeats", "1", "-o", str(out), *TINY]) == 0
+    assert f"wrote {out / 'profile.csv'}" in capsys.readouterr().out
+    assert sorted(p.name for p in out.iterdir()) == ["meta.json", "profile.csv", "profile.json", "profile.png"]
+    res = json.loads((out / "profile.json").read_text())
+    kinds = [ln.split(",")[0] for ln in (out / "profile.csv").read_text().splitlines()[1:]]
+    assert kinds.count("host") == len(res["host"]) and kinds.count("kernels") == len(res["kernels"])
+    assert sorted(cwd.iterdir()) == []
 
 
 def test_selfcheck(capsys):

@@ -15,9 +15,10 @@ def add_arguments(parser):
     parser.add_argument("--repeats", type=int, default=2, metavar="R",
                         help="plain and profiled runs, alternating (medians; default 2)")
     add_set_argument(parser)
-    parser.add_argument("-o", "--out", "--plot", dest="plot", metavar="FILE",
-                        help="write the stacked-bar plot to FILE (default profile.png; with --json none "
-                             "unless asked; '' for none)")
+    parser.add_argument("-o", "--out", metavar="DIR",
+                        help="write a result folder: profile.csv (kernels, tasks, host phases), profile.json, "
+                             "meta.json (command, machine, versions) and profile.png (default: only print)")
+    parser.add_argument("--plot", metavar="FILE", help="also draw the stacked-bar plot to FILE")
     parser.add_argument("--json", action="store_true", help="print one JSON object: kernels, host, overhead")
 
 
@@ -30,10 +31,25 @@ def run(args):
     if args.steps < 1 or args.warmup < 0:
         raise GebtError("--steps must be >= 1 and --warmup >= 0")
     res = profile(args.config, args.set, args.steps, args.warmup, args.threads, args.repeats)
-    if args.plot is None and not args.json:
-        args.plot = "profile.png"  # --json writes nothing but standard output unless asked
+    written = []
+    if args.out:
+        import pathlib
+
+        from gebt.provenance import result_meta
+        from gebt.runfolder import write_csv, write_json
+
+        out = pathlib.Path(args.out)
+        rows = [{"kind": kind, "name": r["name"], "seconds_per_step": r["seconds_per_step"]}
+                for kind in ("kernels", "tasks", "host") for r in res[kind]]
+        write_csv(out / "profile.csv", rows, ["kind", "name", "seconds_per_step"])
+        write_json(out / "profile.json", res)
+        write_json(out / "meta.json", result_meta(args.config, args.set, steps=args.steps, warmup=args.warmup,
+                                                  repeats=args.repeats))
+        plot(res, out / "profile.png")
+        written += [out / "profile.csv", out / "profile.json", out / "meta.json", out / "profile.png"]
     if args.plot:
         plot(res, args.plot)
+        written.append(args.plot)
     if args.json:
         print_json(res)
         return 0
@@ -50,6 +66,6 @@ def run(args):
     print(f"{'host phase':<44}{'ms/step':>10}")
     for r in res["host"]:
         print(f"  {r['name']:<42}{r['seconds_per_step'] * ms:>10.3f}")
-    if args.plot:
-        print(f"plot: {args.plot}")
+    for path in written:
+        print(f"wrote {path}")
     return 0

@@ -15,9 +15,10 @@ def add_arguments(parser):
     parser.add_argument("--phase", choices=("both", "evolve", "test"), default="both")
     add_threads_argument(parser)
     add_set_argument(parser)
-    parser.add_argument("-o", "--out", "--plot", dest="plot", metavar="FILE",
-                        help="write the log-log plot to FILE (default scale.png; with --json none unless asked; "
-                             "'' for none)")
+    parser.add_argument("-o", "--out", metavar="DIR",
+                        help="write a result folder: scale.csv, meta.json (command, machine, versions) and "
+                             "scale.png (default: write nothing, only print)")
+    parser.add_argument("--plot", metavar="FILE", help="also draw the log-log plot to FILE")
     parser.add_argument("--json", action="store_true", help="print one JSON list of points")
 
 
@@ -39,10 +40,21 @@ def run(args):
         print(f"{'phase':>7} {'agents':>11} {'steps/s':>10} {'agent-steps/s':>14} {'peak GiB':>9} "
               f"{'B/agent':>9} {'compile':>8} {'x memcpy':>9}")
     rows = scale(args.config, args.set, sizes, args.mode, phases, args.threads, progress=show)
-    if args.plot is None and not args.json:
-        args.plot = "scale.png"  # --json writes nothing but standard output unless asked
+    written = []
+    if args.out:
+        import pathlib
+
+        from gebt.provenance import result_meta
+        from gebt.runfolder import write_csv, write_json
+
+        out = pathlib.Path(args.out)
+        write_csv(out / "scale.csv", rows, list(dict.fromkeys(k for r in rows for k in r)))
+        write_json(out / "meta.json", result_meta(args.config, args.set, mode=args.mode, phases=list(phases)))
+        plot(rows, out / "scale.png")
+        written += [out / "scale.csv", out / "meta.json", out / "scale.png"]
     if args.plot:
         plot(rows, args.plot)
+        written.append(args.plot)
     if args.json:
         print_json(rows)
         return 0
@@ -50,6 +62,6 @@ def run(args):
         s = fitted_slope(rows, phase)
         if s is not None:
             print(f"{phase}: fitted log-log slope of time per step, 1e4 to 1e6 agents: {s:.3f} (target <= 1.1)")
-    if args.plot:
-        print(f"plot: {args.plot}")
+    for path in written:
+        print(f"wrote {path}")
     return 0
