@@ -19,10 +19,12 @@ class NotARunFolder(ValueError):
 
 
 def is_run(path):
+    """True if ``path`` is a finished run folder (it holds ``DONE``)."""
     return (pathlib.Path(path) / "DONE").exists()
 
 
 def read_csv(path):
+    """The rows of a CSV file as dicts of strings (``to_frame`` gives typed tables)."""
     with open(path, newline="") as fh:
         return list(csv.DictReader(fh))
 

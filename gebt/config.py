@@ -50,9 +50,11 @@ class _Spec:
     """How one key is checked; ``describe()`` is its type in docs/CONFIG.md."""
 
     def check(self, value, where):
+        """The checked (and normalised) value; a GebtError naming ``where`` if it is not valid."""
         raise NotImplementedError
 
     def describe(self):
+        """The key's type as docs/CONFIG.md shows it, e.g. ``int >= 1``."""
         raise NotImplementedError
 
 
@@ -442,6 +444,7 @@ class CompatConfig:
     handcoded_world_2019: bool = _f(False, Bool(), "9: the hand-coded baseline is tested in the 2019 hand-coded script's world (foraging: four sites, food at the first)")
 
     def any(self):
+        """True if any 2019 compatibility switch is on."""
         return any(dataclasses.astuple(self))
 
 
@@ -473,12 +476,15 @@ class Config:
         return self.test.agents if self.test.agents is not None else self.agents.count
 
     def start_in_test(self):
+        """Where agents start in the test phase (``test.start``, else ``agents.start``)."""
         return self.test.start if self.test.start is not None else self.agents.start
 
     def evolution_agents(self):
+        """Agents per tile in evolution (``evolution.agents``, else ``agents.count``)."""
         return self.evolution.agents if self.evolution.agents is not None else self.agents.count
 
     def evolution_start(self):
+        """Where agents start in evolution (``evolution.start``, else ``agents.start``)."""
         return self.evolution.start if self.evolution.start is not None else self.agents.start
 
 
@@ -742,6 +748,7 @@ def config_from_dict(data, overrides=(), source="config"):
 
 
 def default_config(task="foraging", preset="paper"):
+    """The config of ``task`` and ``preset`` with every other key at its default."""
     return _resolve({"task": task, "preset": preset})
 
 

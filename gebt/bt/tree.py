@@ -46,6 +46,7 @@ class Node:
 
     @property
     def is_leaf(self):
+        """True for conditions and actions, False for control nodes."""
         return self.kind in LEAF_TYPES
 
 
@@ -119,10 +120,12 @@ class Leaf(Node):
 
     @property
     def behaviour_id(self):
+        """The behaviour's index in the bytecode's behaviour table."""
         return bc.BEHAVIOUR_ID[self.behaviour]
 
     @property
     def object_id(self):
+        """The object's index in the bytecode's object table (``None`` has its own)."""
         return bc.OBJ_NONE if self.object is None else bc.OBJECT_ID[self.object]
 
     @property
@@ -315,6 +318,7 @@ class Tree:
         return node_to_json(self.root)
 
     def to_json_str(self, indent=None):
+        """The canonical JSON of the tree as text."""
         return json.dumps(self.to_json(), indent=indent)
 
     # -- names used by DOT and BT.CPP -------------------------------------------------------
@@ -547,14 +551,17 @@ class Forest:
 
     @property
     def n_trees(self):
+        """How many trees the forest holds."""
         return len(self.starts) - 1
 
     @property
     def n_nodes(self):
+        """How many nodes all its trees hold together."""
         return int(self.starts[-1])
 
     @property
     def sizes(self):
+        """The node count of every tree."""
         return np.diff(self.starts)
 
     def __len__(self):
@@ -657,6 +664,7 @@ class Forest:
         return Tree(stack[0][0])
 
     def trees(self):
+        """Every tree as a :class:`Tree`."""
         return [self.tree(t) for t in range(self.n_trees)]
 
 

@@ -165,6 +165,7 @@ def _progress(total, desc):
 
 
 def run_child(job, slot=None, log=None):
+    """A batch job in this (fresh, spawned) process; with ``log``, Python stacks go there on a crash."""
     if log:
         # A crash inside Taichi's C++ (a signal) leaves the Python stacks here, not nothing.
         import faulthandler

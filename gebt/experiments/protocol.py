@@ -21,6 +21,7 @@ TEST_SEED_RUN = 1 << 24  # the "run" index the test seed is derived from (no are
 
 
 def seed_for_tests(cfg):
+    """The seed of the test phase's worlds, derived from the run's seed (none used in evolution)."""
     return int(derive_seed(cfg.seed, TEST_SEED_RUN))
 
 

@@ -54,6 +54,7 @@ class MapResult:
     tree_error: object = None
 
     def to_json(self):
+        """The result as the JSON object ``gebt map --json`` prints."""
         return {
             "invalid": self.invalid,
             "used_codons": self.used_codons,
@@ -234,9 +235,11 @@ class BatchResult:
         return len(self.invalid)
 
     def derivation(self, i):
+        """The production choices of genome ``i``'s derivation, one per used codon."""
         return tuple(int(p) for p in self.derivations[i, : self.used_codons[i]])
 
     def phenotype(self, i):
+        """The phenotype string of genome ``i`` (None when it is invalid)."""
         return None if self.invalid[i] else render(self.grammar, self.derivation(i))
 
     def result(self, i):
@@ -247,6 +250,7 @@ class BatchResult:
         return _complete(self.grammar, self.phenotype(i), used, depth, nodes, self.derivation(i))
 
     def results(self):
+        """Every genome's result as a :class:`MapResult`."""
         return [self.result(i) for i in range(len(self))]
 
     def diversity(self):
@@ -417,6 +421,7 @@ class Mapper:
         self._single = {}
 
     def map(self, genome):
+        """Map one genome (a sequence of codons) to a :class:`MapResult`."""
         key = tuple(int(c) for c in genome)
         hit = self._single.get(key)
         if hit is None:
@@ -428,6 +433,7 @@ class Mapper:
         return hit
 
     def map_batch(self, genomes, lengths=None):
+        """Map many genomes at once, vectorised with numpy, to a :class:`BatchResult`."""
         codons, lens = as_batch(genomes, lengths, self.grammar)
         if self.cache is None or len(codons) > self.cache.capacity // 2:
             # Larger than the table could hold: hashing would cost without a chance to hit.

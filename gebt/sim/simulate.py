@@ -63,8 +63,10 @@ def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, 
         cfg: the config (task world, ``test.*`` keys, ``record_every``, ``seed``)
         tree: the tree every agent runs (ignored when ``trees`` is given)
         trees: optional list of trees dealt out to each run's agents in turn (sampled BTs)
-        runs, steps, seed, record_every: override ``test.runs``, ``test.steps``, ``seed``,
-            ``record_every``
+        runs: overrides ``test.runs``
+        steps: overrides ``test.steps``
+        seed: overrides ``seed``
+        record_every: overrides ``record_every``
 
     Returns:
         ``{"runs": [{"final_score": s, "scores": [...]}, ...], "steps_per_s": v}``: per run, the
