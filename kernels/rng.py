@@ -16,33 +16,35 @@ Keys as this project uses them:
              draw several times per tick (two Explore leaves get different draws)
 
 The numpy mirror (``hash5_np``, ``uniform_np``, ``normal_np``) computes bit-identical values on
-the host, vectorised; world placement uses it and tests check the two against each other.
+the host, vectorised; it lives in :mod:`gebt.kernels.rng_host` (pure numpy, no Taichi: world
+placement uses it without Taichi), re-exported here, and tests check the two against each other.
 """
 
-import math
-
-import numpy as np
 import taichi as ti
 
 from gebt.kernels import fastmath
-
-# Purposes (keep distinct; leaf-dependent purposes add the leaf ordinal times PURPOSE_STRIDE).
-PURPOSE_PRIORITY = 1  # the per-step claim priority rotation
-PURPOSE_CHOICE = 2  # which of several free items a carrier picks
-PURPOSE_PLACE_X = 3  # host placement
-PURPOSE_PLACE_Y = 4
-PURPOSE_HEADING = 5
-PURPOSE_WEIGHT = 6
-PURPOSE_SPREAD_X = 8
-PURPOSE_SPREAD_Y = 9
-PURPOSE_EXPLORE = 16  # + ordinal * PURPOSE_STRIDE
-PURPOSE_STRIDE = 1
-STEP_SETUP = 0x7FFFFFFF  # the "step" of draws made while building a world
-
-_GOLDEN = 0x9E3779B9
-_M1 = 0x7FEB352D
-_M2 = 0x846CA68B
-_MASK = 0xFFFFFFFF
+from gebt.kernels.rng_host import (  # noqa: F401 - the purposes and the numpy mirror, re-exported
+    GOLDEN,
+    M1,
+    M2,
+    PURPOSE_CHOICE,
+    PURPOSE_EXPLORE,
+    PURPOSE_HEADING,
+    PURPOSE_PLACE_X,
+    PURPOSE_PLACE_Y,
+    PURPOSE_PRIORITY,
+    PURPOSE_SPREAD_X,
+    PURPOSE_SPREAD_Y,
+    PURPOSE_STRIDE,
+    PURPOSE_WEIGHT,
+    STEP_SETUP,
+    derive_seed,
+    hash5_np,
+    mix32_np,
+    normal16_np,
+    normal_np,
+    uniform_np,
+)
 
 
 @ti.func
@@ -50,9 +52,9 @@ def mix32(x):
     """lowbias32: a 32-bit avalanche finaliser."""
     h = ti.cast(x, ti.u32)
     h ^= h >> ti.u32(16)
-    h *= ti.u32(_M1)
+    h *= ti.u32(M1)
     h ^= h >> ti.u32(15)
-    h *= ti.u32(_M2)
+    h *= ti.u32(M2)
     h ^= h >> ti.u32(16)
     return h
 
@@ -60,7 +62,7 @@ def mix32(x):
 @ti.func
 def hash5(seed, arena, step, agent, purpose):
     """A 32-bit hash of the five key words (each taken modulo 2**32)."""
-    h = mix32(ti.cast(seed, ti.u32) ^ ti.u32(_GOLDEN))
+    h = mix32(ti.cast(seed, ti.u32) ^ ti.u32(GOLDEN))
     h = mix32(h ^ ti.cast(arena, ti.u32))
     h = mix32(h ^ ti.cast(step, ti.u32))
     h = mix32(h ^ ti.cast(agent, ti.u32))
@@ -71,7 +73,7 @@ def hash5(seed, arena, step, agent, purpose):
 @ti.func
 def hash_prefix(seed, arena, step):
     """The first three rounds of :func:`hash5` (shared by every agent of an arena in a step)."""
-    h = mix32(ti.cast(seed, ti.u32) ^ ti.u32(_GOLDEN))
+    h = mix32(ti.cast(seed, ti.u32) ^ ti.u32(GOLDEN))
     h = mix32(h ^ ti.cast(arena, ti.u32))
     return mix32(h ^ ti.cast(step, ti.u32))
 
@@ -87,7 +89,7 @@ def hash_suffix(prefix, agent, purpose):
 def normal_from(h1):
     """Standard normal by Box-Muller from a hash and one more round of it (polynomial log and
     cos, see ``gebt.kernels.fastmath``); |z| <= 5.8 since the uniforms have 24 bits."""
-    h2 = mix32(h1 + ti.u32(_GOLDEN))
+    h2 = mix32(h1 + ti.u32(GOLDEN))
     u1 = 1.0 - to_unit(h1)  # (0, 1]: log is finite
     _s, c = fastmath.sincos(fastmath.TWO_PI * to_unit(h2))
     return ti.sqrt(-2.0 * fastmath.log(u1)) * c
@@ -119,62 +121,3 @@ def uniform(seed, arena, step, agent, purpose):
 def normal(seed, arena, step, agent, purpose):
     """Standard normal keyed like :func:`uniform` (see :func:`normal_from`)."""
     return normal_from(hash5(seed, arena, step, agent, purpose))
-
-
-# ---- numpy mirror ---------------------------------------------------------------------------
-
-
-def _mix32_np(h):
-    h = h ^ (h >> np.uint32(16))
-    h = h * np.uint32(_M1)
-    h = h ^ (h >> np.uint32(15))
-    h = h * np.uint32(_M2)
-    h = h ^ (h >> np.uint32(16))
-    return h
-
-
-def _u32(x):
-    return (np.asarray(x, dtype=np.int64) & _MASK).astype(np.uint32)
-
-
-def hash5_np(seed, arena, step, agent, purpose):
-    """The same hash as :func:`hash5`, elementwise over broadcast numpy arrays."""
-    with np.errstate(over="ignore"):
-        h = _mix32_np(_u32(seed) ^ np.uint32(_GOLDEN))
-        h = _mix32_np(h ^ _u32(arena))
-        h = _mix32_np(h ^ _u32(step))
-        h = _mix32_np(h ^ _u32(agent))
-        h = _mix32_np(h ^ _u32(purpose))
-    return h
-
-
-def uniform_np(seed, arena, step, agent, purpose):
-    """Uniform on [0, 1) as float32, bit-identical to :func:`uniform`."""
-    h = hash5_np(seed, arena, step, agent, purpose)
-    return (h >> np.uint32(8)).astype(np.float32) * np.float32(1.0 / 16777216.0)
-
-
-def normal_np(seed, arena, step, agent, purpose):
-    """Standard normal from the same two uniforms as :func:`normal` (float64 arithmetic, so
-    close to, not bit-identical with, the device's value)."""
-    h1 = hash5_np(seed, arena, step, agent, purpose)
-    with np.errstate(over="ignore"):
-        h2 = _mix32_np(h1 + np.uint32(_GOLDEN))
-    u1 = 1.0 - (h1 >> np.uint32(8)).astype(np.float64) / 16777216.0
-    u2 = (h2 >> np.uint32(8)).astype(np.float64) / 16777216.0
-    return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * math.pi * u2)
-
-
-def normal16_np(h):
-    """The numpy mirror of :func:`normal16` (float64 arithmetic)."""
-    h = np.asarray(h, np.uint32)
-    u1 = ((h >> np.uint32(16)).astype(np.float64) + 1.0) / 65536.0
-    u2 = (h & np.uint32(0xFFFF)).astype(np.float64) / 65536.0
-    return np.sqrt(-2.0 * np.log(u1)) * np.cos(2.0 * math.pi * u2)
-
-
-def derive_seed(seed, run):
-    """The seed of run ``run`` under master seed ``seed``: an int in [0, 2**31) (an int64
-    array for an array of runs)."""
-    h = hash5_np(seed, run, 0x5EED, 0, 0).astype(np.int64) & 0x7FFFFFFF
-    return int(h) if np.ndim(h) == 0 else h

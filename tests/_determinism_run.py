@@ -13,7 +13,8 @@ import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 
-from gebt.sim.world import World, init_taichi  # noqa: E402
+from gebt.sim.runtime import init_taichi  # noqa: E402
+from gebt.sim.world import World
 
 init_taichi("cpu", int(sys.argv[1]))
 

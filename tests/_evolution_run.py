@@ -11,7 +11,7 @@ import sys
 
 from gebt.config import config_from_dict
 from gebt.evolution.geese import Evolution
-from gebt.sim.world import init_taichi
+from gebt.sim.runtime import init_taichi
 
 init_taichi("cpu", int(sys.argv[1]))
 cfg = config_from_dict({"task": "foraging"}, ["preset=geese2019", "arenas=3", "evolution.agents=30", "record_every=50",

@@ -34,9 +34,9 @@ def test_debris_goal_is_measured_from_its_home_hub(ti_cpu):
 
 
 def _mix(bit, bits):
-    from gebt.kernels.rng import _mix32_np
+    from gebt.kernels.rng import mix32_np
 
-    return int(_mix32_np(np.asarray([bit], np.uint32))[0] % np.uint32(bits))
+    return int(mix32_np(np.asarray([bit], np.uint32))[0] % np.uint32(bits))
 
 
 def test_large_arenas_count_exploration_in_a_hashed_set(ti_cpu):

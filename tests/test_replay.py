@@ -318,7 +318,8 @@ from gebt.analysis.replay import live
 from gebt.sim.replay import Recorder
 from gebt.config import load_config
 from gebt.tasks import handcoded_tree
-from gebt.sim.world import World, init_taichi
+from gebt.sim.runtime import init_taichi
+from gebt.sim.world import World
 init_taichi("cpu", 2)
 cfg = load_config(sys.argv[1], sys.argv[3:])
 w = World(cfg, runs=[0], phase="test")

@@ -108,7 +108,7 @@ def test_handcoded_maintenance_clears_the_hub(ti_cpu):
 
 def test_task_configs_scale_by_tiles():
     cfg = load_config(ROOT / "configs" / "foraging.yaml", ["world.tiles=[3, 2]"])
-    from gebt.sim.world import Layout
+    from gebt.sim.placement import Layout
 
     lay = Layout(cfg)
     assert (lay.nx, lay.ny, lay.n_tiles, lay.n_static) == (30, 20, 6, 12)

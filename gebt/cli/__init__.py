@@ -10,15 +10,14 @@ One module per subcommand in :mod:`gebt.cli.commands`, one per benchmark target 
 
 import argparse
 import importlib
-import os
 import pkgutil
 import sys
 
 from gebt.errors import GebtError
+from gebt.sim.runtime import quiet_environment
 
-os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 # Taichi prints a banner on import to stdout, which would corrupt --json output.
-os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
+quiet_environment()
 
 
 def _command_modules():

@@ -2,12 +2,16 @@
 
 One simulation step is one kernel launch on the device (tick, resolve, account, bin and the
 genome exchange of :mod:`gebt.kernels.geese`, fused by ``World.set_extra``), then, only when some
-agents are listed, one genetic step on the host for all of them at once:
+agents are listed, one genetic step on the host for all of them at once, in three parts
+(``Evolution._genetic_step`` only times them):
 
-    gather their repositories (one kernel) -> truncation, crossover, mutation, batched mapping
-    with its cache, selection by diversity (gebt.evolution.breed) -> new genomes into the pool ->
-    the adopted genomes' derivations -> one Forest -> compile -> one upload to the program store
-    -> adopt (one kernel: A_prev := A, repository cleared) -> reset O/E/P (one kernel)
+    gather  device -> arrays: their repositories (one kernel) and genomes from the pool
+    plan    arrays -> arrays, pure (:func:`gebt.evolution.plan.plan_genetic_step`): truncation,
+            crossover, mutation, batched mapping with its cache, selection by diversity
+            (gebt.evolution.breed) -> which genome each agent adopts
+    commit  arrays -> device: new genomes into the pool -> the adopted genomes' derivations ->
+            one Forest -> compile -> one upload to the program store -> adopt (one kernel:
+            A_prev := A, repository cleared) -> reset O/E/P (one kernel)
 
 No Python loop runs over agents. Genomes live in a host pool and agents hold ids
 (:class:`gebt.evolution.pool.GenomePool`); unreferenced genomes are reclaimed by a sweep over the ids
@@ -31,13 +35,13 @@ import time
 import numpy as np
 
 from gebt.errors import GebtError
-from gebt.evolution.breed import BreedParams, breed
-from gebt.evolution.breed2019 import behaviour_counts, breed_2019, diversity25, names_2019
+from gebt.evolution.breed import BreedParams
+from gebt.evolution.breed2019 import names_2019
+from gebt.evolution.plan import Gathered, PlanSettings, plan_genetic_step, random_genomes
 from gebt.evolution.pool import GenomePool, row_hash
 from gebt.ge.derivation import forest_from_batch
 from gebt.ge.grammar import load_grammar
-from gebt.ge.mapper import BatchResult, Mapper
-from gebt.ge.operators import uniform_tree
+from gebt.ge.mapper import Mapper
 
 HOST_PHASES = ("exchange_bookkeeping", "ge_operators", "mapping", "compiling", "uploading")
 
@@ -58,6 +62,15 @@ class _Clock:
             yield
         finally:
             self.seconds[phase] += time.perf_counter() - t0
+
+    @contextlib.contextmanager
+    def net(self, phase, less):
+        """Time a block as ``phase``, less what phase ``less`` gained inside it (nested)."""
+        t0, before = time.perf_counter(), self.seconds[less]
+        try:
+            yield
+        finally:
+            self.seconds[phase] += time.perf_counter() - t0 - (self.seconds[less] - before)
 
 
 class _TimedMapper:
@@ -86,9 +99,10 @@ class Evolution:
     """
 
     def __init__(self, cfg, arenas=None, seed=None, binning=None):
-        # gebt.sim.world before the kernels: it sets Taichi's environment before taichi is imported.
+        # gebt.sim before the kernels: it sets Taichi's environment before taichi is imported.
         from gebt.bt.store import ProgramStore  # noqa: I001
-        from gebt.sim.world import World, init_taichi
+        from gebt.sim.runtime import init_taichi
+        from gebt.sim.world import World
         from gebt.kernels.geese import GenomeExchange
 
         init_taichi(cfg.arch, cfg.threads)
@@ -138,6 +152,12 @@ class Evolution:
         # shipped grammars never exceed 45 codons, so it is the cap itself that goes).
         width = max(ge.max_genome_length, 64) if cfg.compat.details_2019 else ge.max_genome_length
         self.pool = GenomePool(max(1024, self.n_agents + self.n_agents // 4), max_length=width, codon_dtype=dtype)
+        self.plan_settings = PlanSettings(
+            grammar=self.grammar, mapper=self.mapper, child_mapper=self.child_mapper, params=self.params,
+            max_depth=ge.max_depth, codon_max=ge.codon_max,
+            random_max_length=self.pool.max_length if cfg.compat.details_2019 else ge.max_genome_length,
+            stall_genomes=ge.stall_genomes, rule_2019=self.rule_2019, adoption_2019=cfg.compat.adoption_2019,
+            names_2019=self.names_2019)
         self.genetic_steps = 0
         self.history = []
         self.host_seconds = 0.0
@@ -147,9 +167,7 @@ class Evolution:
     # -- the population ----------------------------------------------------------------------
 
     def _random_genomes(self, n):
-        ge = self.cfg.ge
-        cap = self.pool.max_length if self.compat.details_2019 else ge.max_genome_length
-        return uniform_tree(self.rng, self.grammar, n, max_depth=ge.max_depth, codon_max=ge.codon_max, max_length=cap)
+        return random_genomes(self.rng, self.plan_settings, n)
 
     def _seed_population(self):
         codons, lengths, _ = self._random_genomes(self.n_agents)
@@ -223,64 +241,55 @@ class Evolution:
         return self.history
 
     def _genetic_step(self, n):
+        """Gather (device -> arrays), plan (a pure function of the arrays and the Generator),
+        commit (arrays -> device); this wrapper only times them."""
         clock = self.clock
-        g = self.geese
-        step = self.world.step_index
         with clock("exchange_bookkeeping"):
-            ids = np.empty(n, np.int32)
-            kind = np.empty(n, np.int32)
-            g.flagged_list(ids, kind, n)
-            order = np.argsort(ids, kind="stable")
-            ids, kind = ids[order], kind[order]
-            cand_id, fitness, count, valid = self._gather(ids)
-            codons, lengths, used, mask = self.pool.get(np.where(valid, cand_id, 0))
-            stalled = np.flatnonzero(kind == 2)
-            if self.rule_2019 and stalled.size:
-                codons, lengths, used, mask, fitness, count, valid = self._add_random(
-                    stalled, codons, lengths, used, mask, fitness, count, valid)
-        mapping_before = clock.seconds["mapping"]
-        t0 = time.perf_counter()
-        if self.compat.adoption_2019:
-            res = breed_2019(self.rng, codons, lengths, used, fitness, count, valid, self.child_mapper, self.params,
-                             self.names_2019)
-        else:
-            res = breed(self.rng, codons, lengths, used, fitness, valid, mask, self.child_mapper, self.params)
-        clock.seconds["ge_operators"] += time.perf_counter() - t0 - (clock.seconds["mapping"] - mapping_before)
-        rows = np.arange(n)
-        stored = cand_id.shape[1]  # candidate columns from the pool; those beyond are stall genomes
-        pick = np.clip(res.candidate, 0, codons.shape[1] - 1)
-        adopted = np.where(res.from_child, -1, cand_id[rows, np.minimum(pick, stored - 1)]).astype(np.int64)
-        # New genomes: the children adopted, and a stalled agent's random genome if it won.
-        fresh = res.from_child | (res.candidate >= stored)
+            gathered = self._gather_step(n)
+        with clock.net("ge_operators", less="mapping"):  # the mappers time themselves
+            plan = plan_genetic_step(gathered, self.rng, self.plan_settings)
+        ids, forest, adopted = self._store_plan(gathered.ids, plan)  # compiling: timed inside
+        self._upload(ids, forest, adopted)  # compiling and uploading: timed inside
+        with clock("exchange_bookkeeping"):
+            self._adopt(ids, adopted)
+
+    def _gather_step(self, n):
+        """The listed agents, sorted, and their candidates from the device and the pool."""
+        ids = np.empty(n, np.int32)
+        kind = np.empty(n, np.int32)
+        self.geese.flagged_list(ids, kind, n)
+        order = np.argsort(ids, kind="stable")
+        ids, kind = ids[order], kind[order]
+        cand_id, fitness, count, valid = self._gather(ids)
+        codons, lengths, used, mask = self.pool.get(np.where(valid, cand_id, 0))
+        return Gathered(ids=ids, kind=kind, cand_id=cand_id, fitness=fitness, count=count, valid=valid,
+                        codons=codons, lengths=lengths, used=used, mask=mask)
+
+    def _store_plan(self, ids, plan):
+        """The plan's new genomes into the pool; returns ``(ids, forest, adopted)``: the agents,
+        the adopted genomes' trees (one Forest, row for row) and their pool ids."""
+        adopted = plan.adopted.copy()
         forests, order = [], []
-        if fresh.any():
-            child_rows = np.flatnonzero(res.from_child)
-            rand_rows = np.flatnonzero(fresh & ~res.from_child)
-            new_rows = np.concatenate([child_rows, rand_rows])
-            w = codons.shape[2]
-            cod = np.concatenate([_pad(res.child_codons[child_rows], w), codons[rand_rows, pick[rand_rows]]])
-            ln = np.concatenate([res.child_lengths[child_rows], lengths[rand_rows, pick[rand_rows]]])
-            mapped = res.mapped.take(child_rows)  # breed mapped the children already
-            if rand_rows.size:
-                mapped = BatchResult.concat([mapped, self.mapper.map_batch(cod[child_rows.size:], ln[child_rows.size:])])
-            new_ids, forest = self._store_genomes(cod, ln, mapped)
-            adopted[new_rows] = new_ids
+        if plan.new_rows.size:
+            new_ids, forest = self._store_genomes(plan.new_codons, plan.new_lengths, plan.new_mapped)
+            adopted[plan.new_rows] = new_ids
             forests.append(forest)
-            order.append(new_rows)
-        old_rows = np.flatnonzero(~fresh)
-        if old_rows.size:
-            forests.append(self._trees_of(adopted[old_rows]))
-            order.append(old_rows)
+            order.append(plan.new_rows)
+        if plan.old_rows.size:
+            forests.append(self._trees_of(adopted[plan.old_rows]))
+            order.append(plan.old_rows)
         from gebt.bt.tree import Forest
 
         forest = Forest.concat(forests).take(np.argsort(np.concatenate(order), kind="stable"))
-        self._upload(ids, forest, adopted)
-        with clock("exchange_bookkeeping"):
-            g.adopt(ids, adopted.astype(np.int32), n, step)
-            self.world.fitness.reset(ids)
-            if self.storage_slots and self.world.state.STAMPS:
-                self._share_writers()
-        self.genetic_steps += n
+        return ids, forest, adopted
+
+    def _adopt(self, ids, adopted):
+        """Agents ``ids`` adopt genomes ``adopted``: A_prev := A, repository cleared, O/E/P reset."""
+        self.geese.adopt(ids, adopted.astype(np.int32), len(ids), self.world.step_index)
+        self.world.fitness.reset(ids)
+        if self.storage_slots and self.world.state.STAMPS:
+            self._share_writers()
+        self.genetic_steps += len(ids)
 
     def _gather(self, ids):
         """The breeding agents' candidates: (genome ids, fitness, multiplicity, filled) [n, M].
@@ -336,32 +345,6 @@ class Evolution:
         held = self.genomes().astype(np.int64)
         gid, writer = self._writers(held)
         self.world.state.agent_writer.from_numpy(writer[np.searchsorted(gid, held)].astype(np.int32))
-
-    def _add_random(self, rows, codons, lengths, used, mask, fitness, count, valid):
-        """A stalled agent's ``stall_genomes`` random genomes as extra candidates (2019: scored
-        by their diversity x 25 under adoption_2019, sf/agent.py step; else fitness 0)."""
-        s = self.cfg.ge.stall_genomes
-        n, m, w = codons.shape
-        rc, rl, ru = self._random_genomes(rows.size * s)
-        rmapped = self.mapper.map_batch(rc, rl)
-        if self.compat.adoption_2019:
-            rfit = diversity25(behaviour_counts(rmapped), self.names_2019)
-        else:
-            rfit = np.zeros(rows.size * s)
-        w2 = max(w, rc.shape[1])
-        out = np.zeros((n, m + s, w2), np.int64)
-        out[:, :m, :w] = codons
-        out[rows, m:, : rc.shape[1]] = rc.reshape(rows.size, s, -1)
-
-        def widen(a, fill, new):
-            b = np.full((n, m + s), fill, a.dtype)
-            b[:, :m] = a
-            b[rows, m:] = new.reshape(rows.size, s)
-            return b
-
-        return (out, widen(lengths, 0, rl), widen(used, 0, ru), widen(mask, 0, rmapped.behaviour_mask),
-                widen(fitness, 0.0, rfit), widen(count, 0, np.ones(rows.size * s, count.dtype)),
-                widen(valid, False, np.ones(rows.size * s, bool)))
 
     # -- records ---------------------------------------------------------------------------------
 
@@ -435,12 +418,6 @@ class Evolution:
     def bytes_per_agent(self):
         """All arrays of the evolution (device fields and host arrays) per agent."""
         return memory_bytes(self) / self.n_agents
-
-
-def _pad(a, width):
-    if a.shape[1] >= width:
-        return a[:, :width]
-    return np.pad(a, ((0, 0), (0, width - a.shape[1])))
 
 
 def memory_bytes(evo):

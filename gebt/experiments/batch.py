@@ -142,7 +142,7 @@ def execute(job, slot=None):
     """
     from gebt.config import config_from_dict
     from gebt.experiments.protocol import run_protocol
-    from gebt.sim.world import init_taichi
+    from gebt.sim.runtime import init_taichi, set_offline_cache
 
     out = pathlib.Path(job.out)
     if is_done(out):
@@ -152,7 +152,7 @@ def execute(job, slot=None):
     cfg = config_from_dict(job.config, overrides=list(job.overrides) + [f"seed={job.seed}", f"threads={job.threads}"])
     if job.cache_root:
         name = f"slot{slot}" if slot is not None else f"pid{os.getpid()}"
-        os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = str(pathlib.Path(job.cache_root) / name)
+        set_offline_cache(pathlib.Path(job.cache_root) / name)
     init_taichi(cfg.arch, cfg.threads, reinit=True)  # a fresh runtime per job, also on Dask
     summary = run_protocol(cfg, out, progress=False)
     return {"out": str(out), "skipped": False, "point": job.point, "seed": job.seed, "summary": summary}

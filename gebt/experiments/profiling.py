@@ -28,13 +28,9 @@ def _records():
 
 
 def _worker(config, overrides, steps, warmup, profiler, threads):
-    import os
-
-    os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-    os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
     from gebt.config import config_from_dict, load_config
     from gebt.evolution.geese import HOST_PHASES, Evolution
-    from gebt.sim.world import init_taichi
+    from gebt.sim.runtime import init_taichi
 
     cfg = load_config(config, overrides) if config else config_from_dict({"task": "foraging"}, overrides)
     init_taichi(cfg.arch, threads or cfg.threads, profiler=profiler)
@@ -67,7 +63,7 @@ def profile(config=None, overrides=(), steps=100, warmup=20, threads=None, repea
     """
     import statistics
 
-    from gebt.sim.world import in_fresh_process
+    from gebt.sim.runtime import in_fresh_process
 
     plains, profs = [], []
     for _ in range(max(1, repeats)):

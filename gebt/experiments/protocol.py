@@ -132,7 +132,7 @@ def _git_revision():
 def _threads(cfg):
     import os
 
-    from gebt.sim.world import taichi_init_args
+    from gebt.sim.runtime import taichi_init_args
 
     args = taichi_init_args()
     return int(args.get("cpu_max_num_threads") or cfg.threads or os.cpu_count() or 1)

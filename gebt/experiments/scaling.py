@@ -37,13 +37,10 @@ def _memcopy_seconds(nbytes, repeats=5):
 
 
 def _point(config, overrides, n, mode, phase, threads):
-    import os
     import resource
 
-    os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-    os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
     from gebt.config import config_from_dict, load_config
-    from gebt.sim.world import init_taichi
+    from gebt.sim.runtime import init_taichi
 
     base = load_config(config, overrides) if config else config_from_dict({"task": "foraging"}, overrides)
     per = base.evolution_agents() if phase == "evolve" else base.agents_in_test()
@@ -125,7 +122,7 @@ class _WorldHolder:
 
 
 def run_point(config, overrides, n, mode, phase, threads=None):
-    from gebt.sim.world import in_fresh_process
+    from gebt.sim.runtime import in_fresh_process
 
     return in_fresh_process(_point, config, list(overrides), n, mode, phase, threads)
 

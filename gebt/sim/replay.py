@@ -83,7 +83,7 @@ def attach_buffer(world, capacity=None):
     return buf
 
 
-_WORLDS = None  # a gebt.sim.world.WorldCache of worlds with a frame buffer, made on first use
+_WORLDS = None  # a gebt.sim.runtime.WorldCache of worlds with a frame buffer, made on first use
 _KEEP_WORLDS = 2
 
 
@@ -93,7 +93,7 @@ def replay_world(cfg, runs, seed=None):
     same shape from an earlier call in this process is reseeded and reused (no compilation)."""
     global _WORLDS
     if _WORLDS is None:
-        from gebt.sim.world import WorldCache
+        from gebt.sim.runtime import WorldCache
 
         _WORLDS = WorldCache(_KEEP_WORLDS, attach=attach_buffer)
     return _WORLDS.get(cfg, runs, seed)
@@ -255,8 +255,8 @@ def measure_overhead(cfg, tree, *, every=(DEFAULT_EVERY,), steps=5000, repeats=5
     of ``steps`` steps (both worlds compiled beforehand). Returns one dict per interval:
     ``{"every", "plain_us_per_step", "recorded_us_per_step", "overhead" (a fraction),
     "frames", "copies", "agents", "items"}``."""
+    from gebt.sim.runtime import init_taichi
     from gebt.sim.simulate import world_for_runs
-    from gebt.sim.world import init_taichi
 
     ti = init_taichi(cfg.arch, threads or cfg.threads)
     plain = world_for_runs(cfg, [0])

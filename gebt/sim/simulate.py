@@ -16,7 +16,7 @@ from gebt.errors import GebtError, read_text
 from gebt.tasks import handcoded_tree
 
 MAX_AGENTS_PER_WORLD = 2_000_000
-_WORLDS = None  # a gebt.sim.world.WorldCache, made on first use (gebt.sim.world imports Taichi)
+_WORLDS = None  # a gebt.sim.runtime.WorldCache, made on first use (its worlds import Taichi)
 _KEEP_WORLDS = 4
 
 
@@ -25,7 +25,7 @@ def world_for_runs(cfg, runs, seed=None):
     kept from an earlier call with the same shape (reseeded: no recompilation) or a new one."""
     global _WORLDS
     if _WORLDS is None:
-        from gebt.sim.world import WorldCache
+        from gebt.sim.runtime import WorldCache
 
         _WORLDS = WorldCache(_KEEP_WORLDS)
     return _WORLDS.get(cfg, runs, seed)[0]
@@ -74,7 +74,7 @@ def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, 
         ``steps_per_s`` is simulation steps per second of wall time while stepping (every step
         advances all runs of a batch).
     """
-    from gebt.sim.world import init_taichi
+    from gebt.sim.runtime import init_taichi
 
     init_taichi(cfg.arch, cfg.threads)
     runs = cfg.test.runs if runs is None else int(runs)

@@ -35,7 +35,7 @@ def main():
     import shutil
     import tempfile
 
-    from gebt.sim.world import init_taichi
+    from gebt.sim.runtime import init_taichi
 
     init_taichi("cpu", 2)
     for name in CASES:

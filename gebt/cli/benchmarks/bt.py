@@ -123,7 +123,7 @@ def _count_ticked(root):
 
 
 def run(args):
-    from gebt.sim.world import init_taichi  # first: it keeps Taichi's banner off stdout (--json)
+    from gebt.sim.runtime import init_taichi  # first: it keeps Taichi's banner off stdout (--json)
 
     try:
         import py_trees

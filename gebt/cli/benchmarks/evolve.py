@@ -64,7 +64,7 @@ def measure(n, blocks=3, config=None, overrides=()):
 
 def run(args):
     from gebt.cli.commands import print_json
-    from gebt.sim.world import init_taichi
+    from gebt.sim.runtime import init_taichi
 
     init_taichi("cpu", 0)
     sizes = agents_of(args)

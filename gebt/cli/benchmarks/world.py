@@ -30,7 +30,8 @@ def measure(task="foraging", sizes=DEFAULT_SIZES, steps=100, warmup=20, repeats=
     """``[{"agents": N, "agent_steps_per_s": v}, ...]`` (medians over ``repeats``)."""
     from gebt.config import default_config
     from gebt.errors import GebtError
-    from gebt.sim.world import World, init_taichi
+    from gebt.sim.runtime import init_taichi
+    from gebt.sim.world import World
     from gebt.tasks import handcoded_tree
 
     ti = init_taichi("cpu", threads)

@@ -132,7 +132,7 @@ def run(args):
     import numpy as np
 
     from gebt.sim.replay import Recorder, replay_world
-    from gebt.sim.world import init_taichi
+    from gebt.sim.runtime import init_taichi
 
     init_taichi(cfg.arch, cfg.threads)
     world, buffer = replay_world(cfg, [args.run], seed)

@@ -8,10 +8,10 @@ with all of them (a check that runs anywhere).
 """
 
 import hashlib
-import multiprocessing
 import time
 
 from gebt.cli.commands import add_agents_argument, agents_of, print_json
+from gebt.sim.runtime import in_fresh_process, probe_arch
 
 NAME = "selfcheck"
 HELP = "check a Taichi backend against the CPU (same seed, integer state) and measure its throughput"
@@ -27,32 +27,10 @@ def add_arguments(parser):
     parser.add_argument("--json", action="store_true")
 
 
-def _probe(arch):
-    """Whether Taichi really runs on ``arch`` here (it falls back to the CPU otherwise)."""
-    import os
-
-    os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-    os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)  # Taichi's start-up lines: the verdict is the caller's one line
-    os.dup2(devnull, 2)
-    import taichi as ti
-    from taichi.lang import impl
-
-    try:
-        ti.init(arch=getattr(ti, arch), log_level=ti.ERROR)
-    except Exception as exc:  # noqa: BLE001 - any failure means: not available
-        return False, str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-    got = impl.current_cfg().arch
-    return got == getattr(ti, arch), str(got)
-
-
 def _state(arch, threads, steps, arenas):
-    import os
-
-    os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
     from gebt.config import config_from_dict
-    from gebt.sim.world import World, init_taichi
+    from gebt.sim.runtime import init_taichi
+    from gebt.sim.world import World
     from gebt.tasks import handcoded_tree
 
     init_taichi(arch, threads)
@@ -67,16 +45,12 @@ def _state(arch, threads, steps, arenas):
 
 
 def _throughput(arch, n, steps=20):
-    import os
-
-    os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
-    import taichi as ti
-
     from gebt.config import config_from_dict
-    from gebt.sim.world import World, init_taichi
+    from gebt.sim.runtime import init_taichi
+    from gebt.sim.world import World
     from gebt.tasks import handcoded_tree
 
-    init_taichi(arch, 0)
+    ti = init_taichi(arch, 0)
     cfg = config_from_dict({"task": "foraging"}, [f"arenas={max(1, n // 100)}"])
     w = World(cfg, phase="test")
     w.set_trees([handcoded_tree("foraging")])
@@ -88,25 +62,20 @@ def _throughput(arch, n, steps=20):
     return {"agents": w.n_agents, "agent_steps_per_s": w.n_agents * steps / (time.perf_counter() - t)}
 
 
-def _spawn(fn, *args):
-    with multiprocessing.get_context("spawn").Pool(1) as pool:
-        return pool.apply(fn, args)
-
-
 def run(args):
     from gebt.errors import GebtError
 
     if args.arch != "cpu":
-        ok, what = _spawn(_probe, args.arch)
+        ok, what = in_fresh_process(probe_arch, args.arch)
         if not ok:
             raise GebtError(f"no {args.arch} device here (Taichi reports: {what}); nothing to check")
     t0 = time.perf_counter()
     arenas = 20
-    reference = _spawn(_state, "cpu", 1, args.steps, arenas)
-    other = _spawn(_state, args.arch, 0, args.steps, arenas)
+    reference = in_fresh_process(_state, "cpu", 1, args.steps, arenas)
+    other = in_fresh_process(_state, args.arch, 0, args.steps, arenas)
     same = reference == other
     sizes = agents_of(args)
-    speed = [_spawn(_throughput, args.arch, n) for n in sizes]
+    speed = [in_fresh_process(_throughput, args.arch, n) for n in sizes]
     result = {"arch": args.arch, "steps": args.steps, "agents_compared": arenas * 100, "identical": same,
               "mismatched": sorted(k for k in reference if reference[k] != other.get(k)), "throughput": speed,
               "seconds": time.perf_counter() - t0}
