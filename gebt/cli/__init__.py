@@ -44,6 +44,12 @@ def _one_line_warnings(message, category, filename, lineno, file=None, line=None
     return f"gebt: warning: {message}\n"
 
 
+def one_line(text):
+    """An error message on one line: control characters from the user's input (a newline or
+    carriage return inside a key, a value, a file's text) are shown escaped."""
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def main(argv=None):
     import warnings
 
@@ -53,7 +59,7 @@ def main(argv=None):
     try:
         return args._run(args) or 0
     except GebtError as exc:
-        print(f"gebt {args.command}: error: {exc}", file=sys.stderr)
+        print(f"gebt {args.command}: error: {one_line(str(exc))}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"gebt {args.command}: interrupted", file=sys.stderr)

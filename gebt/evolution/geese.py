@@ -219,6 +219,8 @@ class Evolution:
     # -- stepping ----------------------------------------------------------------------------
 
     def step(self):
+        """One evolution step: the world's step (sensing, ticks, moves, the exchange fused in),
+        then the genetic step of every agent it flagged."""
         t0 = time.perf_counter()
         self.world.step()
         n = self.geese.n_flagged[None]
@@ -229,6 +231,7 @@ class Evolution:
             self.host_seconds += time.perf_counter() - t1
 
     def run(self, steps, record_every=None, progress=None):
+        """Run ``steps`` evolution steps, recording every ``record_every``; returns the history rows."""
         every = int(record_every or self.cfg.record_every)
         if not self.history:
             self.record()
@@ -349,14 +352,18 @@ class Evolution:
     # -- records ---------------------------------------------------------------------------------
 
     def fitness(self):
+        """Every agent's fitness A now (numpy, one value per agent)."""
         out = np.empty(self.n_agents, np.float32)
         self.geese.fitness_all(out)
         return out
 
     def genomes(self):
+        """The pool id of the genome every agent runs now (numpy, one per agent)."""
         return self.geese.genome.to_numpy()[: self.n_agents]
 
     def record(self):
+        """Append one history row (step, task score, mean and best fitness, genetic steps,
+        exchanges, distinct phenotypes, mean tree size) and return it."""
         fit = self.fitness()
         ids = self.genomes()
         scores = self.world.scores()

@@ -146,14 +146,17 @@ class World:
 
     @property
     def n_arenas(self):
+        """How many arenas (independent worlds) the world steps together."""
         return self.dims.n_arenas
 
     @property
     def n_agents(self):
+        """Agents in all arenas together."""
         return self.dims.n_agents
 
     @property
     def n_items(self):
+        """Items in all arenas together."""
         return self.dims.n_items
 
     # ---- placement ---------------------------------------------------------------------------
@@ -312,6 +315,7 @@ class World:
         return f.task.to_numpy(), f.explore.to_numpy(), f.prospective.to_numpy()
 
     def agents_numpy(self):
+        """The agents' state as numpy arrays (a dict by field name)."""
         s = self.state
         return {
             "arena": s.agent_arena.to_numpy(), "x": s.agent_x.to_numpy(), "y": s.agent_y.to_numpy(),
@@ -322,6 +326,7 @@ class World:
         }
 
     def items_numpy(self):
+        """The items' state as numpy arrays (a dict by field name)."""
         s = self.state
         s.sync_carried()
         return {
