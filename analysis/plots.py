@@ -15,8 +15,20 @@ import numpy as np
 
 from gebt.analysis.figures import draw_tree, score_boxes
 from gebt.analysis.results import load_run
-from gebt.analysis.tables import (batch_groups, batch_table, evolution_markdown, evolution_rows, finals, flat, group_tasks,
-                             pairwise_markdown, pairwise_rows, run_comparison, summary_markdown, team_label)
+from gebt.analysis.tables import (
+    batch_groups,
+    batch_table,
+    evolution_markdown,
+    evolution_rows,
+    finals,
+    flat,
+    group_tasks,
+    pairwise_markdown,
+    pairwise_rows,
+    run_comparison,
+    summary_markdown,
+    team_label,
+)
 
 TASK_TITLES = {"foraging": "Foraging", "transport": "Cooperative transport", "maintenance": "Nest maintenance"}
 

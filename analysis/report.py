@@ -279,7 +279,7 @@ def _batch_html(page, root):
     if batch:
         out.append(f"<details><summary>batch.json</summary><pre class=meta>{esc(json.dumps(batch, indent=1))}</pre></details>")
     out.append("<h2>Runs</h2>")
-    for point, runs in sorted(points.items()):
+    for _point, runs in sorted(points.items()):
         for run in runs:
             rel = run["path"].relative_to(root) if run["path"].is_relative_to(root) else run["path"]
             out.append(f"<section class=run><h3>{esc(rel)}</h3>")

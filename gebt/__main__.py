@@ -1,4 +1,5 @@
-from gebt.cli import main
 import sys
+
+from gebt.cli import main
 
 sys.exit(main())

@@ -69,8 +69,17 @@ import taichi as ti
 
 from gebt.kernels import bytecode as bc
 from gebt.kernels import rng
-from gebt.kernels.world_state import (F_CLAIM, F_CUE, F_SIGNAL, MEM_HUB, MEM_OBSTACLES, N_ITEM_TYPES, N_MEM, NO_ID,
-                                 WEIGHT_SCALE)
+from gebt.kernels.world_state import (
+    F_CLAIM,
+    F_CUE,
+    F_SIGNAL,
+    MEM_HUB,
+    MEM_OBSTACLES,
+    N_ITEM_TYPES,
+    N_MEM,
+    NO_ID,
+    WEIGHT_SCALE,
+)
 
 EXPLORE_SIGMA = 0.1
 BIG = 3.0e38

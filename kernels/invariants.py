@@ -25,7 +25,6 @@ import taichi as ti
 
 from gebt.kernels.world_state import NO_ID
 
-
 CHECKS = (
     "arena",
     "agent_outside",

@@ -8,11 +8,27 @@ import math
 
 import numpy as np
 import pytest
-
 from _worlds import (
-    AGENT_PARK, ARENA1, DEBRIS, FOOD, HEAVY, HUB, ITEM_PARK, ITEMS1, OBSTACLE, SITE, F, S,
-    fresh_lab, probe, put_agent, put_item, resolve, settle,
+    AGENT_PARK,
+    ARENA1,
+    DEBRIS,
+    FOOD,
+    HEAVY,
+    HUB,
+    ITEM_PARK,
+    ITEMS1,
+    OBSTACLE,
+    SITE,
+    F,
+    S,
+    fresh_lab,
+    probe,
+    put_agent,
+    put_item,
+    resolve,
+    settle,
 )
+
 from gebt.kernels.world_state import MEM_HUB, MEM_OBSTACLES, MEM_SITES
 
 

@@ -74,7 +74,9 @@ def test_same_seed_same_step():
 
 def test_selection_scores():
     rng = np.random.default_rng(0)
-    bits = lambda *names: sum(1 << BEHAVIOUR_ID[n] for n in names)
+    def bits(*names):
+        return sum(1 << BEHAVIOUR_ID[n] for n in names)
+
     m = np.array([bits("Explore"), bits("Explore", "CompositeDrop", "IsCarrying"), bits("CompositeSingleCarry", "CompositeDrop", "Explore"), 0])
     assert selection_score(rng, m, 16, "simplified").tolist() == [0.33, 0.67, 1.0, 0.0]
     assert selection_score(rng, m, 16, "diversity").tolist() == [1 / 16, 3 / 16, 3 / 16, 0.0]

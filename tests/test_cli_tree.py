@@ -5,10 +5,10 @@ import shutil
 import xml.etree.ElementTree as ET
 
 import pytest
-
 from conftest import DATA
-from gebt.cli import main
 from test_tree import FORAGING
+
+from gebt.cli import main
 
 
 @pytest.fixture

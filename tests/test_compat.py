@@ -12,8 +12,8 @@ import sys
 
 import numpy as np
 import pytest
-
 from _worlds import FOOD, OBSTACLE, SITE, F, S, lab_config, probe, put_agent, put_item, resolve, settle
+
 from gebt.kernels.world_state import MEM_OBSTACLES, MEM_SITES
 
 HERE = pathlib.Path(__file__).parent

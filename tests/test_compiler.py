@@ -3,13 +3,13 @@ meaning checked against an independent recursive evaluation."""
 
 import numpy as np
 import pytest
+from test_tree import FORAGING, vector_trees
 
 from gebt.bt import compiler
 from gebt.bt.compiler import compile_forest, compile_many, compile_tree, decompile, disassemble
 from gebt.bt.tree import Action, Condition, Forest, Selector, Sequence, Tree, from_json, random_forest
 from gebt.errors import GebtError, InternalError
 from gebt.kernels import bytecode as bc
-from test_tree import FORAGING, vector_trees
 
 TS, TF = bc.TARGET_SUCCESS, bc.TARGET_FAILURE
 

@@ -38,9 +38,10 @@ def test_the_schema_rejects_what_the_loader_rejects():
                 {"evolution": {"step": 10}}, {"world": {"size": [1, 2, 3]}}, {"compat": {"truncate_positions": 1}},
                 {"sampling": {"fraction": 0}}, {"ge": {"children": 2.5}}):
         assert _errors(bad), bad
-        with pytest.raises(Exception):
-            from gebt.config import config_from_dict
+        from gebt.config import config_from_dict
+        from gebt.errors import GebtError
 
+        with pytest.raises(GebtError):
             config_from_dict(bad)
 
 

@@ -135,6 +135,7 @@ def test_a_batch_starts_its_longest_runs_first(tmp_path):
 
 def test_a_run_that_dies_of_a_signal_is_started_once_more(tmp_path):
     import _crashing_jobs
+
     from gebt.experiments.batch import Job, run_local
 
     jobs = [Job({}, (), s, str(tmp_path / "runs" / "p" / f"seed-{s}"), "p") for s in (0, 1)]

@@ -17,7 +17,9 @@ def test_footprints_follow_the_spec():
     ys = np.array([0.0, 0.0, -40.0, 0.0])
     rs = np.array([10.0, 20.0, 20.0, 15.0])
     cover, ax, ay = static_cover(kinds, xs, ys, rs, nx=20, ny=20, cell_size=10.0, x_min=-100.0, y_min=-100.0)
-    cells = lambda slot, sid: {(c % 20, c // 20) for c in np.flatnonzero(cover[:, slot] == sid)}
+    def cells(slot, sid):
+        return {(c % 20, c // 20) for c in np.flatnonzero(cover[:, slot] == sid)}
+
     assert cells(0, 0) == {(10, 10)}  # r <= cell: the centre's cell, [0, 10) x [0, 10)
     # r 20: k = 2, a 5 x 5 block around (20, 10), clipped to the world: columns 18, 19.
     assert cells(2, 1) == {(x, y) for x in (18, 19) for y in range(8, 13)}

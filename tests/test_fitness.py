@@ -3,7 +3,6 @@ origin, the hashed exploration set of large arenas, the prospective share of a h
 arenas without items."""
 
 import numpy as np
-import pytest
 
 from gebt.config import config_from_dict
 

@@ -9,14 +9,13 @@ made here from the rules (SPEC section 5), not from the code under test.
 
 import numpy as np
 import pytest
-
-from gebt.evolution.breed import BreedParams, breed
-from gebt.config import default_config
-from gebt.ge.mapper import Mapper
-
-from _marked import G, K, M, STEP, WIDTH, marked_population
+from _marked import STEP, WIDTH, G, K, M, marked_population
 from _marked import diversity as _diversity
 from _marked import marks as _marks
+
+from gebt.config import default_config
+from gebt.evolution.breed import BreedParams, breed
+from gebt.ge.mapper import Mapper
 
 
 def _params(**kw):

@@ -2,8 +2,22 @@
 
 import numpy as np
 import pytest
+from _worlds import (
+    DEBRIS,
+    FOOD,
+    HEAVY,
+    F,
+    S,
+    fresh_lab,
+    lab_world,
+    probe,
+    put_agent,
+    put_item,
+    resolve,
+    settle,
+    stress_trees,
+)
 
-from _worlds import DEBRIS, FOOD, HEAVY, F, S, fresh_lab, lab_world, probe, put_agent, put_item, resolve, settle, stress_trees
 from gebt.sim.world import InvariantError
 
 

@@ -5,10 +5,10 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import DATA
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import DATA
 from gebt.ge.grammar import load_grammar, parse_grammar
 from gebt.ge.mapper import Mapper, map_batch, map_genome, render
 

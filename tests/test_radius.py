@@ -14,11 +14,32 @@ import math
 
 import numpy as np
 import pytest
-
 from _worlds import (
-    ARENA1, DEBRIS, FOOD, HEAVY, HUB, ITEMS1, RANGE_AGENT_PARK, RANGE_CELLS, RANGE_OBSTACLE, RANGE_STATICS, SITE_A,
-    SITE_B, F, S, cell_of, chebyshev, fresh_range_lab, in_cell, probe, put_agent, put_item, resolve, settle,
+    ARENA1,
+    DEBRIS,
+    FOOD,
+    HEAVY,
+    HUB,
+    ITEMS1,
+    RANGE_AGENT_PARK,
+    RANGE_CELLS,
+    RANGE_OBSTACLE,
+    RANGE_STATICS,
+    SITE_A,
+    SITE_B,
+    F,
+    S,
+    cell_of,
+    chebyshev,
+    fresh_range_lab,
+    in_cell,
+    probe,
+    put_agent,
+    put_item,
+    resolve,
+    settle,
 )
+
 from gebt.kernels import rng
 from gebt.kernels.world_state import MEM_HUB, MEM_OBSTACLES, MEM_SITES
 
@@ -286,7 +307,7 @@ def test_pick_cue_takes_the_nearest_cue_in_range(w, R):
     assert probe(w, [5, 6], "CompositeDropCue", "Sites") == [S, S]
     assert probe(w, [7], "CompositeDropCue", "Hub") == [S]
     resolve(w)
-    for name, ((x, y), _obj, sid) in cues.items():
+    for (x, y), _obj, sid in cues.values():
         cx, cy = cell_of(x, y)
         assert int(w.field.cell_cue[cy * RANGE_CELLS + cx]) == sid
     for a in droppers.values():

@@ -16,8 +16,8 @@ import sys
 
 import numpy as np
 import pytest
-
 from conftest import require_tool
+
 from gebt.cli import main
 from gebt.config import dump_yaml, load_config
 from gebt.tasks import handcoded_tree
@@ -144,8 +144,15 @@ def _pixel(painter, rgb, x, y):
 
 
 def test_frames_show_layout_agents_items_and_score():
-    from gebt.analysis.replay import (AGENT_COLOURS, BOUNDARY_COLOUR, HUB_COLOURS, ITEM_COLOURS, OBSTACLE_COLOURS,
-                                      SITE_COLOURS, Painter)
+    from gebt.analysis.replay import (
+        AGENT_COLOURS,
+        BOUNDARY_COLOUR,
+        HUB_COLOURS,
+        ITEM_COLOURS,
+        OBSTACLE_COLOURS,
+        SITE_COLOURS,
+        Painter,
+    )
 
     r = _hand_replay()
     p = Painter(r, colour="carry")

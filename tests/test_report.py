@@ -18,7 +18,6 @@ import subprocess
 import time
 
 import pytest
-
 from conftest import require_tool
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent

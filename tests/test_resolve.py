@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 import pytest
-
 from _worlds import ARENA1, DEBRIS, FOOD, HEAVY, ITEMS1, F, S, fresh_lab, probe, put_agent, put_item, resolve, settle
+
 from gebt.kernels import rng
 
 

@@ -6,11 +6,10 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-
 from conftest import DATA, require_tool
+
+from gebt.bt.tree import Action, Condition, Forest, Selector, Sequence, Tree, from_json, from_phenotype, random_forest
 from gebt.errors import GebtError, InternalError
-from gebt.bt.tree import (Action, Condition, Forest, Selector, Sequence, Tree, from_json,
-                       from_phenotype, random_forest)
 from gebt.kernels import bytecode as bc
 
 

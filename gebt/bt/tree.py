@@ -336,7 +336,7 @@ class Tree:
     def _edges(self):
         """(parent index, child index) pairs in preorder."""
         edges, open_ = [], []  # open_: indices of the ancestors of the current node, by depth
-        for i, (node, depth) in enumerate(self.walk()):
+        for i, (_node, depth) in enumerate(self.walk()):
             del open_[depth:]
             if open_:
                 edges.append((open_[-1], i))

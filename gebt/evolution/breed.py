@@ -66,9 +66,9 @@ class BreedResult:
     # Every candidate of the choice, per agent: the children ([k, children, width] codons and
     # their lengths), then the elite; ``scores`` holds their selection scores (-inf: not
     # eligible), so ``score`` is the row maximum.
-    children: np.ndarray = None
-    children_lengths: np.ndarray = None
-    scores: np.ndarray = None
+    children: np.ndarray | None = None
+    children_lengths: np.ndarray | None = None
+    scores: np.ndarray | None = None
 
 
 def selection_score(rng, mask, n_behaviours, selection):

@@ -35,7 +35,7 @@ def measure(repeats=5, length=50, seed=0):
     rows = []
     for n in (10_000, 100_000):
         codons, lengths = random_genomes(rng, n, length)
-        rate = _median_rate(lambda: map_batch(grammar, codons, lengths), n, repeats)
+        rate = _median_rate(lambda codons=codons, lengths=lengths: map_batch(grammar, codons, lengths), n, repeats)
         valid = float(np.mean(~map_batch(grammar, codons, lengths).invalid))
         rows.append({"genomes": n, "kind": "random", "genomes_per_s": rate, "valid_fraction": valid})
     # Genomes that map to trees (PonyGE2 uniform_tree initialisation, as evolution starts).
