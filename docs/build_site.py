@@ -22,7 +22,7 @@ ROOT = DOCS.parent
 NAV = [
     {"Home": "index.md"},
     {"Using gebt": [{"From Python": "PYTHON.md"}, {"Configuration": "CONFIG.md"}, {"Clusters": "CLUSTER.md"}]},
-    {"Model": [{"World": "WORLD.md"}, {"Architecture": "ARCHITECTURE.md"}]},
+    {"Model": [{"The model": "MODEL.md"}, {"World": "WORLD.md"}, {"Architecture": "ARCHITECTURE.md"}]},
     {"Results": [{"Results": "RESULTS.md"}, {"Performance": "PERFORMANCE.md"}, {"Testing": "TESTING.md"}]},
     {"API reference": [{"Overview": "api/index.md"}, {"Configs": "api/config.md"}, {"Trees": "api/trees.md"},
                        {"Grammatical evolution": "api/ge.md"}, {"Simulation": "api/sim.md"},

@@ -5,7 +5,7 @@ overriding the one before:
 
 1. the schema defaults below;
 2. the task's defaults (``gebt.tasks.TASK_DEFAULTS[task]``: world layout, steps, starts);
-3. the preset's defaults (``preset: paper`` or ``geese2019``, SPEC section 2 table);
+3. the preset's defaults (``preset: paper`` or ``geese2019``, docs/MODEL.md §2 table);
 4. the keys in the file;
 5. ``--set dotted.key=value`` overrides (values parsed with ``yaml.safe_load``).
 

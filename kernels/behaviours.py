@@ -1,4 +1,4 @@
-"""The behaviours of SPEC section 4 as Taichi functions, called by the bytecode interpreter.
+"""The behaviours of docs/MODEL.md §4 as Taichi functions, called by the bytecode interpreter.
 
 ``Behaviours.leaf(agent, behaviour, obj, ordinal, step)`` runs one leaf of one agent's tree and
 returns ``bytecode.SUCCESS`` or ``FAILURE`` (GEESE behaviours never return RUNNING; the

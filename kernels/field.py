@@ -18,9 +18,9 @@ What lies in a cell: every agent whose position is in it; every item that is not
 single agent (items lying on the ground, and heavy items, attached or not); one cue at most;
 and, from ``cover``, the static objects whose footprint covers it (per type, the lowest id).
 A static object of radius r <= cell occupies its centre's cell (clamped into the world), else the
-(2k+1) x (2k+1) block around it, k = floor(r / cell), clipped to the world (SPEC section 3).
+(2k+1) x (2k+1) block around it, k = floor(r / cell), clipped to the world (docs/MODEL.md §3).
 
-API for other kernels (the genome exchange of SPEC section 5 in particular), all ``ti.func``
+API for other kernels (the genome exchange of docs/MODEL.md §5 in particular), all ``ti.func``
 unless marked::
 
     field.cell_xy(x, y)                -> (cx, cy) clamped into the grid

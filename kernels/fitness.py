@@ -1,4 +1,4 @@
-"""Per-agent fitness accounting (SPEC section 5) and per-arena task scores (SPEC section 3).
+"""Per-agent fitness accounting (docs/MODEL.md §5) and per-arena task scores (docs/MODEL.md §3).
 
 Per agent, for the current generation (the GEESE loop resets them with :meth:`reset` when an
 agent adopts a new genome):

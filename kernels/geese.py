@@ -11,7 +11,7 @@ Per agent (struct of arrays):
 ``repo_sender[a, r]``    ... and the senders (a sender enters once per receiver generation)
 ``repo_n[a]``            entries in use
 
-Fitness (SPEC section 5, paper Eq. 1) is computed where it is needed, from the accounting of
+Fitness (docs/MODEL.md §5, paper Eq. 1) is computed where it is needed, from the accounting of
 :mod:`gebt.kernels.fitness`: ``A = beta * A_prev + wO * O + wE * E + wP * P``.
 
 Exchange (one launch a step, after the world's step has binned the agents): every agent whose

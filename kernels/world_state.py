@@ -303,7 +303,7 @@ class WorldState:
 
     @ti.func
     def keep_inside(self, x, y):
-        """(x, y, bounced): a point that left the world is put back 2 units inside (SPEC 3)."""
+        """(x, y, bounced): a point that left the world is put back 2 units inside (docs/MODEL.md §3)."""
         bounced = 0
         if x < self.x_min:
             x = self.x_min + 2.0

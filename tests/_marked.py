@@ -47,7 +47,7 @@ def marked_population(seed=3, n_valid=None, k=K, m=M, n_low=3):
     ``n_valid`` (a sequence, cycled over the agents): how many candidates each agent has;
     the empty slots are the repository's last ones (the own genome is always there).
     Returns codons [k, m, WIDTH], lengths, used, fitness, valid, mask and the parents (bool
-    [k, m]: the best int(n_valid / 2) valid candidates, the truncation rule of SPEC section 5).
+    [k, m]: the best int(n_valid / 2) valid candidates, the truncation rule of docs/MODEL.md §5).
     """
     rng = np.random.default_rng(seed)
     c, blen, _ = ops.uniform_tree(rng, G, 4 * k * m, codon_max=STEP - 1, max_length=30)

@@ -256,7 +256,7 @@ def in_cell(cx, cy, fx=0.5, fy=0.5, origin=RANGE_ORIGIN, cell=RANGE_CELL):
 
 
 def cell_of(x, y, origin=RANGE_ORIGIN, cell=RANGE_CELL):
-    """(cx, cy) of a point inside the grid (SPEC 3: cells are half-open)."""
+    """(cx, cy) of a point inside the grid (docs/MODEL.md §3: cells are half-open)."""
     return int((x - origin) // cell), int((y - origin) // cell)
 
 

@@ -1,4 +1,4 @@
-"""Every behaviour of SPEC section 4: a small world, the leaf's status and its effect.
+"""Every behaviour of docs/MODEL.md §4: a small world, the leaf's status and its effect.
 
 Leaves are run through ``Behaviours.probe`` (one parallel launch over the chosen agents), and
 claims are resolved by ``Resolver.post_step``, as in a real step.

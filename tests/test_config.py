@@ -98,7 +98,7 @@ OVERRIDES = [
     ("world.items.0.count=12", lambda c: c.world.items[0].count, 12),
     ("world.hubs=[{position: [10, 10], radius: 3}]", lambda c: [(d.position, d.radius) for d in c.world.hubs],
      [((10.0, 10.0), 3.0)]),
-    # A preset or task chosen by override brings its defaults (SPEC section 2 and 3 tables).
+    # A preset or task chosen by override brings its defaults (docs/MODEL.md §2 and 3 tables).
     ("preset=geese2019", lambda c: (c.preset, c.ge.mutation_p, c.ge.codon_max, c.ge.grammar, c.evolution_agents()),
      ("geese2019", 0.1, 2000, "sf", 50)),
     ("task=maintenance", lambda c: (c.task, c.world.size, len(c.world.obstacles), c.test.steps, c.world.items[0].type),

@@ -158,7 +158,7 @@ def test_the_exchange_takes_the_senders_of_lowest_hash_priority(ti_cpu):
     genome = e.genomes()
     for a in range(e.n_agents):
         others = [b for b in range(e.n_agents) if b != a]
-        # SPEC section 5 / docs: the lowest hash of (seed, receiver, step, sender), ties to the lower id.
+        # docs/MODEL.md §5 / docs: the lowest hash of (seed, receiver, step, sender), ties to the lower id.
         key = {b: (int(hash5_np(1234, a, step, b, PURPOSE_EXCHANGE)), b) for b in others}
         expect = sorted(others, key=key.get)[:3]
         assert senders[a].tolist() == expect

@@ -4,7 +4,7 @@ Marked genomes (tests/_marked.py): every choice count of the ``bt`` grammar divi
 every codon of a genome leaves its mapping unchanged while each codon now says which candidate
 it came from (``codon // STEP``). With that, a child's codons show its parents and cut points,
 and the tests check truncation, crossover, mutation and the final choice against a computation
-made here from the rules (SPEC section 5), not from the code under test.
+made here from the rules (docs/MODEL.md §5), not from the code under test.
 """
 
 import numpy as np
@@ -204,7 +204,7 @@ def test_params_come_from_the_config_and_are_frozen():
 
 
 def test_with_two_parents_every_pair_is_both_of_them():
-    # Four candidates: int(4 / 2) = 2 parents; each crossover pair takes both (SPEC section 5:
+    # Four candidates: int(4 / 2) = 2 parents; each crossover pair takes both (docs/MODEL.md §5:
     # variable one-point crossover of two parents), never one twice.
     res, (_, _, _, _, valid, _, parents) = _breed(_params(crossover_p=1.0), n_valid=(4,))
     assert (parents.sum(axis=1) == 2).all()

@@ -6,7 +6,7 @@ import pytest
 from gebt.errors import GebtError, GrammarError
 from gebt.ge.grammar import load_grammar, parse_grammar
 
-# SPEC section 2, written out independently of the shipped files: rule -> alternatives.
+# docs/MODEL.md §2, written out independently of the shipped files: rule -> alternatives.
 _BT = {
     "<s>": ["<cf>"],
     "<cf>": ["<sequence>", "<selector>"],

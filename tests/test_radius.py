@@ -3,7 +3,7 @@
 Every other sensing and exchange test runs at radius 0. Here each test runs at radius (or
 exchange range) 1 and 2, in the range lab of ``tests/_worlds.py`` (10 x 10 cells, two sites),
 and compares with an exact expectation computed here: by hand geometry, or by a host-side
-reference written from the rules (SPEC sections 3-5, the docstring of ``kernels/behaviours.py``),
+reference written from the rules (docs/MODEL.md §3-5, the docstring of ``kernels/behaviours.py``),
 not from the kernels: cells within R are those at Chebyshev distance <= R in cells, in the
 agent's arena and on the grid; the nearest static object by anchor; the nearest cue; the
 lowest-id sender; the per-agent pick hash; the exchange's priority hash.
@@ -81,7 +81,7 @@ def far_side(dx, dy):
 
 
 def footprint(centre, radius):
-    """Cells covered by a static object (SPEC 3: its centre's cell when r <= cell, else the
+    """Cells covered by a static object (docs/MODEL.md §3: its centre's cell when r <= cell, else the
     (2k+1)^2 block around it, k = floor(r / cell), clipped to the world)."""
     cx, cy = cell_of(*centre)
     k = int(radius // 10) if radius > 10 else 0

@@ -228,7 +228,7 @@ def _heavy_world(weight):
 
 @pytest.mark.parametrize("weight, moves", [(20, True), (21, False)])
 def test_a_heavy_object_moves_once_joint_capacity_reaches_its_weight(ti_cpu, weight, moves):
-    # SPEC section 4: it moves when the attached agents' capacity (2 x 10) reaches its weight.
+    # docs/MODEL.md §4: it moves when the attached agents' capacity (2 x 10) reaches its weight.
     w = _heavy_world(weight)
     for a in (0, 1):
         put_agent(w, a, -20, -20, hx=1.0, hy=0.0)

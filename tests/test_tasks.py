@@ -1,4 +1,4 @@
-"""The three tasks: hand-coded trees (SPEC section 6), layouts, scoring and task credit."""
+"""The three tasks: hand-coded trees (docs/MODEL.md §6), layouts, scoring and task credit."""
 
 import json
 import pathlib
@@ -21,7 +21,7 @@ def _leaves(node):
 
 
 def _spelled(node):
-    """The tree in the SPEC's notation: Selector[ Sequence[NeighbourObjects Hub, ...], ... ]."""
+    """The tree in the notation of docs/MODEL.md §6: Selector[ Sequence[NeighbourObjects Hub, ...], ... ]."""
     if node["type"] in ("sequence", "selector"):
         return node["type"].capitalize() + "[" + ", ".join(_spelled(c) for c in node["children"]) + "]"
     text = node["behavior"] + (f" {node['object']}" if node["object"] else "")

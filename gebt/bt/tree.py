@@ -2,7 +2,7 @@
 
 A tree is made of two kinds of control node, :class:`Sequence` and :class:`Selector`, and two
 kinds of leaf (execution node), :class:`Condition` and :class:`Action`; a condition may carry
-an ``invert`` flag (an Inverter decorator around it). Its canonical JSON form (SPEC section 1)
+an ``invert`` flag (an Inverter decorator around it). Its canonical JSON form (docs/MODEL.md §1)
 is the exchange format of the whole project::
 
     {"type": "sequence" | "selector", "children": [...]}
@@ -314,7 +314,7 @@ class Tree:
     # -- JSON -------------------------------------------------------------------------------
 
     def to_json(self):
-        """The canonical JSON dict (SPEC section 1)."""
+        """The canonical JSON dict (docs/MODEL.md §1)."""
         return node_to_json(self.root)
 
     def to_json_str(self, indent=None):

@@ -1,4 +1,4 @@
-"""One GEESE genetic step for many agents at once (SPEC section 5), as a pure function.
+"""One GEESE genetic step for many agents at once (docs/MODEL.md §5), as a pure function.
 
 Each agent's candidates are its repository (genomes received, with their senders' fitness)
 plus its own current genome. Per agent: keep the best ``parent_fraction`` as parents

@@ -1,4 +1,4 @@
-"""GEESE evolution: the swarm's decentralised loop of exchange and genetic steps (SPEC section 5).
+"""GEESE evolution: the swarm's decentralised loop of exchange and genetic steps (docs/MODEL.md §5).
 
 One simulation step is one kernel launch on the device (tick, resolve, account, bin and the
 genome exchange of :mod:`gebt.kernels.geese`, fused by ``World.set_extra``), then, only when some
@@ -297,7 +297,7 @@ class Evolution:
     def _gather(self, ids):
         """The breeding agents' candidates: (genome ids, fitness, multiplicity, filled) [n, M].
 
-        Repository (SPEC section 5): the received genomes, then the agent's own genome in the
+        Repository (docs/MODEL.md §5): the received genomes, then the agent's own genome in the
         last column, each once. 2019 storage (exchange_2019): the distinct (sender, genome)
         entries, ordered as the 2019 storage lists them (first stored first; one step's
         newcomers by sender id), with their counts; the own genome only if it was stored."""
@@ -382,7 +382,7 @@ class Evolution:
         self.history.append(rec)
         return rec
 
-    # -- sampling (SPEC section 6) ---------------------------------------------------------------
+    # -- sampling (docs/MODEL.md §6) ---------------------------------------------------------------
 
     def sample(self, method=None, fraction=None):
         """Per arena, the sampled trees (canonical JSON), best first: the single best agent's

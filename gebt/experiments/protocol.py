@@ -1,4 +1,4 @@
-"""The paper's protocol (SPEC section 6): evolve, sample behaviours, test against hand-coded.
+"""The paper's protocol (docs/MODEL.md §6): evolve, sample behaviours, test against hand-coded.
 
 1. Evolution: ``evolution.steps`` steps of GEESE in ``arenas`` independent arenas.
 2. Sampling, per arena: the best agent's tree (``sampling.method: best``) or the trees of the

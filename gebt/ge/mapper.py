@@ -39,7 +39,7 @@ class MapResult:
     ``invalid``: no complete derivation within the limits (then ``phenotype`` and ``tree``
     are None). ``used_codons``: codons read. ``depth``: PonyGE2's derivation depth (start
     symbol at level 1, terminals included). ``nodes``: PonyGE2's node count (informational).
-    ``tree``: the canonical tree (SPEC section 1), or None when the phenotype is not a BT
+    ``tree``: the canonical tree (docs/MODEL.md §1), or None when the phenotype is not a BT
     (``tree_error`` says why). ``behaviours``: the behaviour names among the tree's leaves.
     """
 

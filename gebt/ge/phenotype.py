@@ -1,4 +1,4 @@
-"""The BT phenotype language and its parse into the canonical tree (SPEC section 1).
+"""The BT phenotype language and its parse into the canonical tree (docs/MODEL.md §1).
 
 A phenotype is the string a grammar derives, for example::
 

@@ -1,4 +1,4 @@
-"""Fixed-tree test runs: the test phase of SPEC section 6 without evolution.
+"""Fixed-tree test runs: the test phase of docs/MODEL.md §6 without evolution.
 
 :func:`simulate` runs ``runs`` independent test runs of one config with every agent running the
 same tree (the hand-coded baseline, or any tree from a file). Runs are the arenas of one world,

@@ -17,7 +17,7 @@ every agent's program, resolve claims, move heavy items, account, bin for the ne
 Scores are read back only when asked (:meth:`World.scores`, every ``record_every`` steps in
 :meth:`World.run`).
 
-Public pieces for the GEESE loop (SPEC section 5), all on a built world ``w``:
+Public pieces for the GEESE loop (docs/MODEL.md §5), all on a built world ``w``:
 
 ``w.state``        :class:`gebt.kernels.world_state.WorldState` (agent/item/static/arena fields)
 ``w.field``        :class:`gebt.kernels.field.Field`: cell lists, ``agent_cell``, ``neighbour_cell``

@@ -1,9 +1,9 @@
-"""The three swarm tasks (SPEC section 3): world layout, scoring and hand-coded trees.
+"""The three swarm tasks (docs/MODEL.md §3): world layout, scoring and hand-coded trees.
 
 Each task is a set of config defaults (``TASK_DEFAULTS[task]``, shaped like the config file)
 plus a hand-coded behaviour tree in canonical JSON (``<task>.json`` beside this file).
 The config schema (``gebt.config``) layers these defaults under the user's keys, so
-``task: transport`` alone gives the transport world of the SPEC table and every value
+``task: transport`` alone gives the transport world of the docs/MODEL.md §3 table and every value
 can still be set explicitly.
 
 Scoring is the same formula for every task, driven by item type: the task score of an arena
@@ -26,7 +26,7 @@ def _disc(x, y, r):
     return {"position": [x, y], "radius": r}
 
 
-# Defaults per task, shaped like the config (SPEC section 3 table).
+# Defaults per task, shaped like the config (docs/MODEL.md §3 table).
 TASK_DEFAULTS = {
     "foraging": {
         "world": {
@@ -83,7 +83,7 @@ HANDCODED_WORLD_2019 = {
 
 
 def handcoded_tree(task):
-    """The hand-coded tree of ``task`` (SPEC section 6) as canonical JSON (nested dicts)."""
+    """The hand-coded tree of ``task`` (docs/MODEL.md §6) as canonical JSON (nested dicts)."""
     if task not in TASKS:
         raise GebtError(f"unknown task {task!r}: expected one of {', '.join(TASKS)}")
     text = importlib.resources.files("gebt").joinpath("tasks", f"{task}.json").read_text()

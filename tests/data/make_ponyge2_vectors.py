@@ -7,7 +7,7 @@ and the vectors record which commit produced them. Every genome is mapped by Pon
 ``algorithm.mapper.map_ind_from_genome`` over a ``representation.grammar.Grammar`` read from
 the project's shipped grammar files, with PonyGE2's global ``params`` set for each file.
 ``phenotype`` is PonyGE2's string as it returned it; ``tree`` is that phenotype parsed by the
-project's ``gebt.ge.phenotype.parse_phenotype`` (the canonical form of SPEC section 1), so the
+project's ``gebt.ge.phenotype.parse_phenotype`` (the canonical form of docs/MODEL.md §1), so the
 vectors test the project's mapper against PonyGE2 and its parser on PonyGE2's output.
 
 The genomes of a file that already exists are read back from it, so regenerating changes
