@@ -23,7 +23,7 @@ NAV = [
     {"Home": "index.md"},
     {"Using gebt": [{"From Python": "PYTHON.md"}, {"Configuration": "CONFIG.md"}, {"Clusters": "CLUSTER.md"}]},
     {"Model": [{"The model": "MODEL.md"}, {"World": "WORLD.md"}, {"Architecture": "ARCHITECTURE.md"}]},
-    {"Results": [{"Results": "RESULTS.md"}, {"Performance": "PERFORMANCE.md"}, {"Testing": "TESTING.md"}]},
+    {"Results": [{"Results": "RESULTS.md"}, {"Performance": "PERFORMANCE.md"}, {"Testing": "TESTING.md"}, {"Reliability": "RELIABILITY.md"}]},
     {"API reference": [{"Overview": "api/index.md"}, {"Configs": "api/config.md"}, {"Trees": "api/trees.md"},
                        {"Grammatical evolution": "api/ge.md"}, {"Simulation": "api/sim.md"},
                        {"Evolution": "api/evolution.md"}, {"Experiments": "api/experiments.md"},
