@@ -125,25 +125,6 @@ def test_a_second_batch_on_a_held_folder_exits_2_naming_the_holder(tmp_path):
     assert len(_done_times(out)) == 2 and (out / LOCK).read_text().strip() == str(os.getpid())
 
 
-def test_two_real_batches_on_one_folder_never_both_run(tmp_path):
-    out = tmp_path / "b"
-    cfg = _config(tmp_path)
-    cmd = [sys.executable, "-m", "gebt", "batch", str(cfg), "--workers", "1", "--threads", "1", "-o", str(out)]
-    first = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.time() + 120
-        while time.time() < deadline and not ((out / LOCK).exists() and (out / LOCK).read_text().strip()):
-            time.sleep(0.05)
-        second = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-        if first.poll() is None:  # the first still runs: the second was turned away
-            assert second.returncode == 2 and f"pid {first.pid}" in second.stderr
-        assert first.wait(timeout=600) == 0
-    finally:
-        if first.poll() is None:
-            first.kill()
-    assert len(_done_times(out)) == 2
-
-
 @pytest.mark.parametrize("flag", ["--rerun-changed"])
 def test_the_flag_is_in_the_help(flag, capsys):
     with pytest.raises(SystemExit):

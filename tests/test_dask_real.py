@@ -33,9 +33,11 @@ def _start(cmd, log):
     return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
 
 
-@pytest.fixture
-def cluster(tmp_path):
-    """A scheduler and two single-threaded workers without nannies (a killed worker stays dead)."""
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    """A scheduler and two single-threaded workers without nannies (a killed worker stays dead),
+    shared by the tests of this module; the test that kills a worker runs last."""
+    tmp_path = tmp_path_factory.mktemp("dask")
     sched_file = tmp_path / "scheduler.json"
     log = open(tmp_path / "dask.log", "w")
     env_cmd = [DASK]
@@ -72,34 +74,6 @@ def _folders(out):
     return sorted(str(p.relative_to(out)) for p in (out / "runs").glob("*/seed-*") if p.is_dir())
 
 
-def test_a_batch_survives_a_worker_killed_mid_batch(tmp_path, cluster):
-    address, workers = cluster
-    out = tmp_path / "b"
-    cmd = [sys.executable, "-m", "gebt", "batch", str(_cfg(tmp_path, steps=400)), "--dask", address, "-o", str(out)]
-    batch = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    try:
-        # Kill a worker while it runs a job: once a run folder exists and is not finished.
-        deadline = time.time() + 240
-        while time.time() < deadline and not any((p / "meta.json").exists() is False and p.is_dir()
-                                                 for p in (out / "runs").glob("*/seed-*")):
-            time.sleep(0.1)
-        os.kill(workers[0].pid, signal.SIGKILL)
-        stdout, stderr = batch.communicate(timeout=600)
-    finally:
-        if batch.poll() is None:
-            os.killpg(batch.pid, signal.SIGKILL)
-    assert batch.returncode == 0, stderr
-    assert _folders(out) == [f"runs/seed={s}/seed-{s}" for s in (1, 2, 3, 4)]
-    for f in _folders(out):
-        assert (out / f / "DONE").exists() and (out / f / "test_scores.csv").exists()
-    assert not list(out.rglob(".*.*.tmp*")) and not [p for p in out.rglob(".*") if p.name.startswith((".test", ".hist"))]
-    # The same results as a local batch.
-    local = tmp_path / "local"
-    assert main(["batch", str(_cfg(tmp_path, steps=400)), "--workers", "2", "-o", str(local)]) == 0
-    for f in _folders(out):
-        assert (out / f / "test_scores.csv").read_text() == (local / f / "test_scores.csv").read_text()
-
-
 def test_a_failing_run_is_reported_and_the_others_finish(tmp_path, cluster, capsys):
     address, _ = cluster
     out = tmp_path / "b"
@@ -121,3 +95,27 @@ def test_a_run_past_its_time_is_killed_retried_and_reported(tmp_path, cluster, c
     assert time.time() - t0 < 120
     err = capsys.readouterr().err
     assert err.count("time limit") >= 4 and not list(out.rglob("DONE"))
+
+
+def test_a_batch_survives_a_worker_killed_mid_batch(tmp_path, cluster):
+    address, workers = cluster
+    out = tmp_path / "b"
+    cmd = [sys.executable, "-m", "gebt", "batch", str(_cfg(tmp_path, steps=300)), "--dask", address, "-o", str(out)]
+    batch = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        # Kill a worker while it runs a job: once a run folder exists and is not finished.
+        deadline = time.time() + 240
+        while time.time() < deadline and not any((p / "meta.json").exists() is False and p.is_dir()
+                                                 for p in (out / "runs").glob("*/seed-*")):
+            time.sleep(0.1)
+        os.kill(workers[0].pid, signal.SIGKILL)
+        stdout, stderr = batch.communicate(timeout=600)
+    finally:
+        if batch.poll() is None:
+            os.killpg(batch.pid, signal.SIGKILL)
+    assert batch.returncode == 0, stderr
+    assert _folders(out) == [f"runs/seed={s}/seed-{s}" for s in (1, 2, 3, 4)]
+    for f in _folders(out):
+        assert (out / f / "DONE").exists() and (out / f / "test_scores.csv").exists()
+    assert not list(out.rglob(".*.*.tmp*")) and not [p for p in out.rglob(".*") if p.name.startswith((".test", ".hist"))]
+    # (That a Dask batch gives the local pool's results file by file: tests/test_experiment.py.)

@@ -388,7 +388,12 @@ class Tree:
         written ``<Condition ID="IsCarrying" object="Food"/>`` / ``<Action ID=... />``: an
         application registers one node per behaviour name with an input port ``object``
         (``"None"`` when the leaf has no object). The ``<TreeNodesModel>`` declares those
-        nodes and ports for Groot2.
+        nodes and ports for Groot2. Ticked in BT.CPP 4 itself (``tests/test_btcpp_real.py``,
+        through ``behaviortreepy``), the export gives the same root status and the same leaves
+        ticked as this project, also when a ``ReactiveFallback``'s RUNNING child changes
+        between ticks (BT.CPP's "only a single child can return RUNNING" exception is off by
+        default; an application that turns it on with ``ReactiveFallback::EnableException``
+        gets a throw there instead).
         """
         names = self._names()
         out = [
