@@ -11,18 +11,9 @@ import pytest
 
 from gebt.cli import main
 from gebt.experiments.batch import LOCK, first_difference
+from tests._tiny import tiny
 
-TINY = """task: foraging
-preset: geese2019
-seed: 5
-record_every: 10
-world: {size: [60, 60]}
-evolution: {steps: STEPS, agents: 12}
-test: {steps: 20, runs: 2}
-ge: {stall_steps: 5}
-sweep:
-  ge.genome_selection: [diversity, random]
-"""
+TINY = tiny(steps="STEPS", tail="sweep:\n  ge.genome_selection: [diversity, random]\n")
 
 
 def _config(tmp_path, steps=20):

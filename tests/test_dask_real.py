@@ -13,20 +13,11 @@ import time
 import pytest
 
 from gebt.cli import main
+from tests._tiny import tiny
 
 DASK = shutil.which("dask") or pytest.fail("the dask CLI is part of the dev extra")
 
-TINY = """task: foraging
-preset: geese2019
-seed: 5
-record_every: 10
-world: {size: [60, 60]}
-evolution: {steps: STEPS, agents: 12}
-test: {steps: 20, runs: 2}
-ge: {stall_steps: 5}
-sweep:
-  seed: [1, 2, 3, 4]
-"""
+TINY = tiny(steps="STEPS", tail="sweep:\n  seed: [1, 2, 3, 4]\n")
 
 
 def _start(cmd, log):

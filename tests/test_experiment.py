@@ -10,16 +10,9 @@ import yaml
 
 from gebt.cli import main
 from gebt.runfolder import atomic_write
+from tests._tiny import tiny
 
-TINY = """task: foraging
-preset: geese2019
-seed: 5
-record_every: 10
-world: {size: [60, 60]}
-evolution: {steps: 20, agents: 12}
-test: {steps: 20, runs: 2}
-ge: {stall_steps: 5}
-"""
+TINY = tiny()
 
 
 def _tiny(tmp_path, sweep=""):

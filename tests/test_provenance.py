@@ -7,15 +7,9 @@ import sys
 
 from gebt.config import config_from_dict
 from gebt.provenance import machine, overrides
+from tests._tiny import tiny
 
-TINY = """task: foraging
-preset: geese2019
-seed: 5
-record_every: 10
-world: {size: [60, 60]}
-evolution: {steps: 20, agents: 12}
-test: {steps: 20, runs: 2}
-"""
+TINY = tiny(stall=False)
 
 
 def test_overrides_are_the_keys_away_from_the_task_and_preset_defaults():

@@ -8,22 +8,15 @@ import pytest
 
 from gebt.analysis.results import to_frame
 from gebt.cli import main
+from tests._tiny import tiny
 
-TINY = """task: foraging
-preset: geese2019
-seed: 5
-record_every: 10
-world: {size: [60, 60]}
-evolution: {steps: 20, agents: 12}
-test: {steps: 20, runs: 3}
-ge: {stall_steps: 5}
-sweep:
+TINY = tiny(test_runs=3, tail="""sweep:
   - name: g
     set: {ge.stall_steps: 6}
     vary:
       ge.genome_selection: [diversity, random]
       compat: {clean: {}, trunc: {truncate_positions: true}}
-"""
+""")
 
 
 @pytest.fixture(scope="module")

@@ -47,3 +47,23 @@ def print_json(obj):
     """One JSON object on one line of stdout (what every ``--json`` prints)."""
     json.dump(obj, sys.stdout)
     sys.stdout.write("\n")
+
+
+def write_result_folder(out, name, rows, fields, draw, config, overrides, extra_files=None, **meta):
+    """A ``gebt scale`` / ``gebt profile`` result folder: ``NAME.csv`` of ``rows``,
+    ``meta.json`` (the command, machine, versions, ``meta``), any ``extra_files`` (name ->
+    JSON object) and the plot ``NAME.png`` drawn by ``draw(path)``; returns the paths."""
+    import pathlib
+
+    from gebt.provenance import result_meta
+    from gebt.runfolder import write_csv, write_json
+
+    out = pathlib.Path(out)
+    paths = [out / f"{name}.csv"]
+    write_csv(paths[0], rows, fields)
+    for file, obj in (extra_files or {}).items():
+        write_json(out / file, obj)
+        paths.append(out / file)
+    write_json(out / "meta.json", result_meta(config, overrides, **meta))
+    draw(out / f"{name}.png")
+    return paths + [out / "meta.json", out / f"{name}.png"]

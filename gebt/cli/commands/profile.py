@@ -1,7 +1,7 @@
 """``gebt profile CONFIG``: the cost of every kernel and host phase of an evolution step."""
 
 
-from gebt.cli.commands import add_set_argument, add_threads_argument, print_json
+from gebt.cli.commands import add_set_argument, add_threads_argument, print_json, write_result_folder
 
 NAME = "profile"
 HELP = "profile an evolution step: Taichi kernels and host phases per step, with the profiler's overhead"
@@ -33,20 +33,12 @@ def run(args):
     res = profile(args.config, args.set, args.steps, args.warmup, args.threads, args.repeats)
     written = []
     if args.out:
-        import pathlib
-
-        from gebt.provenance import result_meta
-        from gebt.runfolder import write_csv, write_json
-
-        out = pathlib.Path(args.out)
         rows = [{"kind": kind, "name": r["name"], "seconds_per_step": r["seconds_per_step"]}
                 for kind in ("kernels", "tasks", "host") for r in res[kind]]
-        write_csv(out / "profile.csv", rows, ["kind", "name", "seconds_per_step"])
-        write_json(out / "profile.json", res)
-        write_json(out / "meta.json", result_meta(args.config, args.set, steps=args.steps, warmup=args.warmup,
-                                                  repeats=args.repeats))
-        plot(res, out / "profile.png")
-        written += [out / "profile.csv", out / "profile.json", out / "meta.json", out / "profile.png"]
+        written += write_result_folder(args.out, "profile", rows, ["kind", "name", "seconds_per_step"],
+                                       lambda path: plot(res, path), args.config, args.set,
+                                       extra_files={"profile.json": res}, steps=args.steps, warmup=args.warmup,
+                                       repeats=args.repeats)
     if args.plot:
         plot(res, args.plot)
         written.append(args.plot)

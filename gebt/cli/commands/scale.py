@@ -1,7 +1,14 @@
 """``gebt scale CONFIG --agents 1e3,1e4,...``: cost against swarm size, both phases."""
 
 
-from gebt.cli.commands import add_agents_argument, add_set_argument, add_threads_argument, agents_of, print_json
+from gebt.cli.commands import (
+    add_agents_argument,
+    add_set_argument,
+    add_threads_argument,
+    agents_of,
+    print_json,
+    write_result_folder,
+)
 
 NAME = "scale"
 HELP = "measure how steps/s, memory and compile time grow with the swarm (arenas or one large world)"
@@ -42,16 +49,9 @@ def run(args):
     rows = scale(args.config, args.set, sizes, args.mode, phases, args.threads, progress=show)
     written = []
     if args.out:
-        import pathlib
-
-        from gebt.provenance import result_meta
-        from gebt.runfolder import write_csv, write_json
-
-        out = pathlib.Path(args.out)
-        write_csv(out / "scale.csv", rows, list(dict.fromkeys(k for r in rows for k in r)))
-        write_json(out / "meta.json", result_meta(args.config, args.set, mode=args.mode, phases=list(phases)))
-        plot(rows, out / "scale.png")
-        written += [out / "scale.csv", out / "meta.json", out / "scale.png"]
+        fields = list(dict.fromkeys(k for r in rows for k in r))
+        written += write_result_folder(args.out, "scale", rows, fields, lambda path: plot(rows, path), args.config,
+                                       args.set, mode=args.mode, phases=list(phases))
     if args.plot:
         plot(rows, args.plot)
         written.append(args.plot)
