@@ -32,6 +32,18 @@ def test_debris_goal_is_measured_from_its_home_hub(ti_cpu):
     assert w.scores().tolist() == [50.0]
 
 
+def test_debris_goal_is_strictly_beyond_the_boundary_in_both_axes(ti_cpu):
+    cfg = {**OFF_CENTRE, "world": {**OFF_CENTRE["world"], "hubs": [{"position": [-10, 20], "radius": 10}]}}
+    w = build(cfg)
+    s = w.state
+    # From the hub at (-10, 20), boundary 15: 16 beyond; exactly 15 (not beyond); 10 and 14 inside.
+    xy = np.array([[-10, 36], [-10, 5], [-10, 30], [4, 20]], np.float32)
+    s.item_x.from_numpy(xy[:, 0])
+    s.item_y.from_numpy(xy[:, 1])
+    w.resolver.settle()
+    assert w.scores().tolist() == [25.0]
+
+
 def _mix(bit, bits):
     from gebt.kernels.rng import mix32_np
 
