@@ -143,3 +143,15 @@ def test_unknown_grammar_is_a_user_error(tmp_path):
         load_grammar("no-such-grammar")
     with pytest.raises(GebtError, match="directory"):
         load_grammar(str(tmp_path))
+
+
+def test_a_broken_escape_is_a_grammar_error(tmp_path):
+    # Found by the CLI fuzzer (tests/_fuzz.py): a backslash at the end of a terminal.
+    from gebt.errors import GebtError
+    from gebt.ge.grammar import load_grammar
+
+    path = tmp_path / "bad.bnf"
+    path.write_text("<s> ::= <a>\n<a> ::= x\\\n")
+    with pytest.raises(GebtError) as err:
+        load_grammar(str(path))
+    assert "bad.bnf:2: bad escape" in str(err.value) and "in rule <a>" in str(err.value)

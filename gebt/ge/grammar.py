@@ -323,7 +323,11 @@ def _alternative(pieces, rname, source, line):
                 run = None
             symbols.append(Symbol(value, True))
         else:
-            text = _unescape(value[1:-1]) if kind == "quoted" else _unescape(" ".join(value.split("\n")))
+            raw = value[1:-1] if kind == "quoted" else " ".join(value.split("\n"))
+            try:
+                text = _unescape(raw)
+            except UnicodeDecodeError as exc:  # a lone or broken escape, e.g. a backslash at the end
+                raise GrammarError(f"bad escape {raw!r} in rule {rname} ({exc.reason})", source, line) from None
             run = text if run is None else run + text
     if run is not None:
         symbols.append(Symbol(run, False))
