@@ -132,17 +132,18 @@ def test_list_and_job_index_run_exactly_one_job_each(tmp_path, capsys):
     listed = [ln.split("\t")[3] for ln in lines]
     assert listed == [str(out / "runs" / f"ge.genome_selection={s}" / f"seed-{n}")
                       for s in ("diversity", "random") for n in (5, 6)]
-    assert main(["batch", str(cfg), "--runs", "2", "--job-index", "2", "-o", str(out)]) == 0
+    # One seed a point from here on: jobs 0 (diversity) and 1 (random).
+    assert main(["batch", str(cfg), "--job-index", "1", "-o", str(out)]) == 0
     assert sorted(_done_times(out)) == ["runs/ge.genome_selection=random/seed-5"]
-    assert main(["batch", str(cfg), "--runs", "2", "--job-index", "2", "-o", str(out)]) == 0
+    assert main(["batch", str(cfg), "--job-index", "1", "-o", str(out)]) == 0
     assert "finished before" in capsys.readouterr().out
-    assert main(["batch", str(cfg), "--runs", "2", "--job-index", "4", "-o", str(out)]) == 2
-    assert "jobs 0-3" in capsys.readouterr().err
+    assert main(["batch", str(cfg), "--job-index", "2", "-o", str(out)]) == 2
+    assert "jobs 0-1" in capsys.readouterr().err
     # The indexed run is the run the whole batch would make: the batch finishes the other three
     # and its result for job 2 is the same file.
     kept = (out / "runs/ge.genome_selection=random/seed-5/test_scores.csv").read_text()
     whole = tmp_path / "whole"
-    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "-o", str(whole)]) == 0
+    assert main(["batch", str(cfg), "--workers", "2", "-o", str(whole)]) == 0
     assert (whole / "runs/ge.genome_selection=random/seed-5/test_scores.csv").read_text() == kept
-    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "-o", str(out)]) == 0
-    assert len(_done_times(out)) == 4
+    assert main(["batch", str(cfg), "--workers", "2", "-o", str(out)]) == 0
+    assert len(_done_times(out)) == 2

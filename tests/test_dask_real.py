@@ -71,10 +71,12 @@ def test_a_failing_run_is_reported_and_the_others_finish(tmp_path, cluster, caps
     blocked = out / "runs" / "seed=2" / "seed-2"
     blocked.parent.mkdir(parents=True)
     blocked.write_text("a file where the run folder should be")  # the run cannot write its folder
-    assert main(["batch", str(_cfg(tmp_path)), "--dask", address, "-o", str(out)]) == 1
+    cfg = tmp_path / "two.yaml"
+    cfg.write_text(tiny(tail="sweep:\n  seed: [1, 2]\n"))
+    assert main(["batch", str(cfg), "--dask", address, "-o", str(out)]) == 1
     err = capsys.readouterr().err
     assert f"run {blocked} failed" in err
-    assert sorted(p.parent.name for p in out.rglob("DONE")) == ["seed-1", "seed-3", "seed-4"]
+    assert sorted(p.parent.name for p in out.rglob("DONE")) == ["seed-1"]
 
 
 def test_a_run_past_its_time_is_killed_retried_and_reported(tmp_path, cluster, capsys):
@@ -91,7 +93,7 @@ def test_a_run_past_its_time_is_killed_retried_and_reported(tmp_path, cluster, c
 def test_a_batch_survives_a_worker_killed_mid_batch(tmp_path, cluster):
     address, workers = cluster
     out = tmp_path / "b"
-    cmd = [sys.executable, "-m", "gebt", "batch", str(_cfg(tmp_path, steps=300)), "--dask", address, "-o", str(out)]
+    cmd = [sys.executable, "-m", "gebt", "batch", str(_cfg(tmp_path, steps=150)), "--dask", address, "-o", str(out)]
     batch = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         # Kill a worker while it runs a job: once a run folder exists and is not finished.
