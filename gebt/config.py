@@ -580,7 +580,8 @@ def _index(part):
 
 def _check_dotted_key(key, where):
     """Raise unless ``key`` names a key of the schema (list indices allowed)."""
-    cls, path = Config, []
+    cls: type = Config
+    path: list = []
     parts = key.split(".")
     i = 0
     while i < len(parts):
@@ -862,7 +863,7 @@ _NUMBER_TEXT = r"^[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?$"  # YAML 1.1 reads 1e
 
 def _spec_schema(spec):
     if isinstance(spec, Int) or isinstance(spec, Float):
-        num = {"type": "integer" if isinstance(spec, Int) else "number"}
+        num: dict = {"type": "integer" if isinstance(spec, Int) else "number"}
         if isinstance(spec, Int):
             num = {"type": ["integer", "number"], "multipleOf": 1}
         if spec.lo is not None:

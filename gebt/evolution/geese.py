@@ -367,7 +367,7 @@ class Evolution:
         fit = self.fitness()
         ids = self.genomes()
         scores = self.world.scores()
-        rec = {
+        rec: dict = {
             "step": int(self.world.step_index),
             "task_score": float(np.mean(scores)),
             "mean_fitness": float(fit.mean()),
@@ -416,7 +416,7 @@ class Evolution:
         stamp_f = s.item_stamp_fit.to_numpy()[k * I:(k + 1) * I]
         entries = [(int(g), float(f)) for g, f in zip(stamp_g, stamp_f) if g >= 0]
         entries += [(int(g), float(f)) for g, f in zip(ids[k * A:(k + 1) * A], fit[k * A:(k + 1) * A])]
-        merged = {}
+        merged: dict = {}
         for g, f in entries:
             merged = {int(self.pool.pheno[g]): (g, f), **merged}
         gids = np.array([v[0] for v in merged.values()], np.int64)

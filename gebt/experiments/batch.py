@@ -97,7 +97,10 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
     """
     from gebt.config import config_from_dict, sweep_groups, to_dict
 
-    jobs, groups, seen, used = [], [], {}, set()
+    jobs: list = []
+    groups: list = []
+    seen: dict = {}
+    used: set = set()
     for group in sweep_groups(sweep) or [{"name": "base", "title": "base", "set": {}, "vary": {}, "runs": None}]:
         keys = list(group["vary"])
         names, point_keys = [], {}
@@ -202,7 +205,9 @@ def run_local(jobs, workers, retries=1, target=run_child):
     import multiprocessing
 
     ctx = multiprocessing.get_context("spawn")
-    todo, running, results = [(j, 0) for j in jobs], [], []
+    todo = [(j, 0) for j in jobs]
+    running: list = []
+    results: list = []
     free = list(range(workers))
     with _progress(len(jobs), "batch") as bar:
         while todo or running:

@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from gebt.ge.grammar import Symbol, load_grammar
+from gebt.ge.grammar import Grammar, Symbol, load_grammar
 from gebt.ge.phenotype import PhenotypeError, parse_phenotype
 
 DEFAULT_MAX_DEPTH = 10
@@ -80,7 +80,8 @@ def map_genome(grammar, genome, max_depth=DEFAULT_MAX_DEPTH, max_wraps=DEFAULT_M
     used, deepest, nodes, wraps = 0, 1, 1, -1
     items = [(0, 1)]  # a stack, leftmost symbol last; ints are rule ids, strs terminals
     open_nts = 1
-    output, derivation = [], []
+    output: list = []
+    derivation: list = []
     rule_id = grammar.rule_id
     offset, n_choices = grammar.rule_offset.tolist(), grammar.n_choices.tolist()  # Python ints
     while wraps < max_wraps and items:
@@ -190,7 +191,7 @@ class BatchResult:
     (-1 beyond); ``behaviour_mask`` has bit b set when BEHAVIOURS[b] is among the leaves.
     """
 
-    grammar: object
+    grammar: Grammar
     invalid: np.ndarray
     used_codons: np.ndarray
     depth: np.ndarray
@@ -208,7 +209,8 @@ class BatchResult:
 
     def take(self, rows):
         """The results of rows ``rows`` (an index array), in that order."""
-        return BatchResult(self.grammar, *(getattr(self, k)[rows] for k in self.FIELDS), self.derivations[rows])
+        return BatchResult(self.grammar, **{k: getattr(self, k)[rows] for k in self.FIELDS},
+                           derivations=self.derivations[rows])
 
     def put(self, rows, other):
         """Write ``other``'s results into rows ``rows`` (widening the derivations if needed)."""
@@ -455,7 +457,7 @@ class GenomeCache:
         self.grammar = grammar
         self.capacity = 1 << max(4, int(capacity - 1).bit_length())
         self.width = 0
-        self.key_dtype = np.int32  # widened to int64 when a batch needs it
+        self.key_dtype: type = np.int32  # widened to int64 when a batch needs it
         self.hits = self.misses = 0
         rng = np.random.default_rng(0x6EB7)
         self._weights = rng.integers(1, 2**63, size=4096, dtype=np.uint64) | np.uint64(1)
