@@ -13,7 +13,7 @@ TINY = ["--set", "arenas=2", "--set", "evolution.agents=20", "--set", "preset=ge
 def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, capsys):
     png = tmp_path / "p.png"
     assert main(["profile", "configs/foraging.yaml", "--steps", "30", "--warmup", "5", "--repeats", "1",
-                 "--plot", str(png), "--json", *TINY]) == 0
+                 "--plot", str(png), "--json", "-o", str(tmp_path / "profile"), *TINY]) == 0
     res = json.loads(capsys.readouterr().out)
     names = [k["name"] for k in res["kernels"]]
     assert "step" in names and all(k["seconds_per_step"] >= 0 for k in res["kernels"])
@@ -23,6 +23,13 @@ def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, capsys):
     assert res["overhead"] == pytest.approx(res["seconds_per_step"] / res["seconds_per_step_unprofiled"] - 1, rel=1e-9)
     assert res["repeats"] == 1 and res["steps"] == 30 and res["agents"] == 40
     assert png.stat().st_size > 1000
+    # -o DIR: the same result as a folder.
+    out = tmp_path / "profile"
+    assert sorted(p.name for p in out.iterdir()) == ["meta.json", "profile.csv", "profile.json", "profile.png"]
+    assert json.loads((out / "profile.json").read_text()) == res
+    kinds = [ln.split(",")[0] for ln in (out / "profile.csv").read_text().splitlines()[1:]]
+    assert kinds.count("host") == len(res["host"]) and kinds.count("kernels") == len(res["kernels"])
+    assert json.loads((out / "meta.json").read_text())["steps"] == 30
 
 
 def test_scale_points_in_both_modes(tmp_path, capsys):
@@ -66,13 +73,6 @@ def test_json_writes_nothing_into_the_cwd(tmp_path, monkeypatch, capsys):
     assert len(lines) == 2 and lines[0].split(",")[:2] == list(row)[:2]
     meta = json.loads((out / "meta.json").read_text())
     assert meta["set"] == ["world.size=[60,60]"] and meta["machine"]["cores"] >= 1 and meta["versions"]["taichi"]
-    out = tmp_path / "profile"
-    assert main(["profile", cfg, "--steps", "5", "--warmup", "1", "--repeats", "1", "-o", str(out), *TINY]) == 0
-    assert f"wrote {out / 'profile.csv'}" in capsys.readouterr().out
-    assert sorted(p.name for p in out.iterdir()) == ["meta.json", "profile.csv", "profile.json", "profile.png"]
-    res = json.loads((out / "profile.json").read_text())
-    kinds = [ln.split(",")[0] for ln in (out / "profile.csv").read_text().splitlines()[1:]]
-    assert kinds.count("host") == len(res["host"]) and kinds.count("kernels") == len(res["kernels"])
     assert sorted(cwd.iterdir()) == []
 
 
