@@ -81,17 +81,21 @@ def provenance(cfg=None, arch=None):
     return block
 
 
-def result_meta(config_path, overrides_given, arch="cpu", **extra):
-    """meta.json of a ``gebt scale`` / ``gebt profile`` result folder."""
-    import datetime
-
+def versions():
+    """The versions of gebt, Taichi, numpy and Python."""
     import numpy
     import taichi
 
     import gebt
 
+    return {"gebt": gebt.__version__, "taichi": ".".join(map(str, taichi.__version__)), "numpy": numpy.__version__,
+            "python": platform.python_version()}
+
+
+def result_meta(config_path, overrides_given, arch="cpu", **extra):
+    """meta.json of a ``gebt scale`` / ``gebt profile`` result folder."""
+    import datetime
+
     return {"config": str(config_path), "set": list(overrides_given), "command": command_line(),
             "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-            "versions": {"gebt": gebt.__version__, "taichi": ".".join(map(str, taichi.__version__)),
-                         "numpy": numpy.__version__, "python": platform.python_version()},
-            "machine": machine(arch), **extra}
+            "versions": versions(), "machine": machine(arch), **extra}

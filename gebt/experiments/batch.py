@@ -265,15 +265,14 @@ def run_job_process(job, timeout=None):
     path does, and wait at most ``timeout`` seconds. Returns the job's result; raises
     :class:`JobCrashed` if the process died of a signal or timed out (a Dask task that raises
     is retried). One run folder is written by one process at a time (a lock beside it)."""
-    import fcntl
     import pickle
     import subprocess
     import tempfile
 
     run = pathlib.Path(job.out)
     run.parent.mkdir(parents=True, exist_ok=True)
-    with open(run.parent / f"{run.name}.lock", "a+") as lock:
-        fcntl.flock(lock.fileno(), fcntl.LOCK_EX)  # waits for a killed worker's job to die
+    # Waits (rather than refuses) while a killed worker's job process dies.
+    with folder_lock(run, path=run_lock(run), what="run", wait=True):
         if is_done(run):
             return {"out": job.out, "point": job.point, "seed": job.seed, "skipped": True, "ok": True}
         with tempfile.NamedTemporaryFile(suffix=".job", delete=False) as fh:
@@ -395,16 +394,23 @@ def changed_runs(jobs):
     return changed
 
 
+def run_lock(run):
+    """The lock file of one run folder (beside it): ``--job-index`` tasks and Dask jobs."""
+    run = pathlib.Path(run)
+    return run.parent / f"{run.name}.lock"
+
+
 @contextlib.contextmanager
-def folder_lock(out, path=None, what="batch folder"):
+def folder_lock(out, path=None, what="batch folder", wait=False):
     """Hold an OS lock (flock) on ``out/.lock`` (or ``path``) while a batch runs there. A
     second batch on the same folder gets a GebtError naming the holder's pid at once; the
-    lock dies with its process, so a killed batch never leaves a folder blocked."""
+    lock dies with its process, so a killed batch never leaves a folder blocked. With ``wait``
+    it waits for the holder instead."""
     import fcntl
 
     fh = open(path or pathlib.Path(out) / LOCK, "a+")
     try:
-        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX | (0 if wait else fcntl.LOCK_NB))
     except OSError:
         fh.seek(0)
         pid = fh.read().strip() or "unknown"
@@ -455,7 +461,7 @@ def run_job_index(config, sweep, runs, out, index, threads=None, overrides=(), r
     job = jobs[index]
     run = pathlib.Path(job.out)
     run.parent.mkdir(parents=True, exist_ok=True)
-    with folder_lock(run, path=run.parent / f"{run.name}.lock", what="run"):
+    with folder_lock(run, path=run_lock(run), what="run"):
         _check_changed([job], rerun_changed)
         write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),
                                         "points": sorted({j.point for j in jobs}), "groups": groups})

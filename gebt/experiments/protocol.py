@@ -101,18 +101,6 @@ def run_all(cfg, steps=None, arenas=None, progress=False):
 # -- run folders -------------------------------------------------------------------------------
 
 
-def _versions():
-    import platform
-
-    import numpy
-    import taichi
-
-    import gebt
-
-    return {"gebt": gebt.__version__, "taichi": ".".join(map(str, taichi.__version__)), "numpy": numpy.__version__,
-            "python": platform.python_version()}
-
-
 def _git_revision():
     import pathlib
     import subprocess
@@ -180,10 +168,10 @@ def run_protocol(cfg, out, progress=False):
         "timings": result["timings"],
     }
     write_json(out / "summary.json", summary)
-    from gebt.provenance import provenance
+    from gebt.provenance import provenance, versions
 
     write_json(out / "meta.json", {
-        "seed": cfg.seed, "task": cfg.task, "preset": cfg.preset, "versions": _versions(), "git": _git_revision(),
+        "seed": cfg.seed, "task": cfg.task, "preset": cfg.preset, "versions": versions(), "git": _git_revision(),
         "threads": _threads(cfg), "arch": cfg.arch, "started": t0, "wall_s": time.time() - t0,
         "timings": result["timings"], **provenance(cfg),
     })
