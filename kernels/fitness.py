@@ -49,7 +49,7 @@ class Fitness:
     def in_goal(self, i, x, y):
         """Whether item ``i`` standing at (x, y) is in its goal state (1 or 0)."""
         s = self.s
-        ok = False
+        ok = False  # pragma: no mutate (both branches set it; Taichi wants it defined first)
         if s.item_type[i] == bc.OBJ_DEBRIS:
             h = s.item_home[i]
             dx = x - s.static_x[h]

@@ -48,13 +48,21 @@ from gebt.kernels.rng_host import (  # noqa: F401 - the purposes and the numpy m
 
 
 @ti.func
+def mul32(a, b):
+    """``a * b`` modulo 2**32. The product is formed in 64 bits: the wrap is intended, and
+    Taichi's debug mode, which the bounds-checked tests run in, reports every u32 product that
+    wraps."""
+    return ti.cast((ti.cast(a, ti.u64) * ti.cast(b, ti.u64)) & ti.u64(0xFFFFFFFF), ti.u32)
+
+
+@ti.func
 def mix32(x):
     """lowbias32: a 32-bit avalanche finaliser."""
     h = ti.cast(x, ti.u32)
     h ^= h >> ti.u32(16)
-    h *= ti.u32(M1)
+    h = mul32(h, ti.u32(M1))
     h ^= h >> ti.u32(15)
-    h *= ti.u32(M2)
+    h = mul32(h, ti.u32(M2))
     h ^= h >> ti.u32(16)
     return h
 

@@ -352,8 +352,11 @@ def _run(threads, binning, *overrides):
 
 
 def test_every_switch_on_is_deterministic_on_1_and_2_threads():
+    """... and the one-thread run is bounds-checked (Taichi's debug mode): no kernel of the
+    compat paths (task credit as a state, the 2019 exchange, ...) reads or writes outside a
+    field, which a release build would let through as a neighbour's memory."""
     on = ["preset=geese2019-exact", "world.size=[60,60]"]
-    one = _run(1, "atomic", *on)
+    one = _run("1d", "atomic", *on)
     two = _run(2, "arena", *on)
     assert one["genetic_steps"] > 10
     assert one == two

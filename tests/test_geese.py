@@ -129,7 +129,8 @@ def _run(threads, binning):
 
 
 def test_the_same_seed_repeats_an_evolution_exactly_on_1_and_2_threads():
-    one = _run(1, "atomic")
+    """The one-thread run is bounds-checked (Taichi's debug mode, tests/_evolution_run.py)."""
+    one = _run("1d", "atomic")
     two = _run(2, "atomic")
     again = _run(2, "arena")
     assert one["genetic_steps"] > 10

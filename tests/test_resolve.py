@@ -282,3 +282,19 @@ def test_a_lost_claim_leaves_no_stale_slot(ti_cpu):
     resolve(w, step)
     assert int(s.agent_ncarry[0]) == n_before - 1 and int(s.agent_carry[0, n_before - 1]) == -1
     assert w.invariants.check() == []
+
+
+def test_the_smallest_mean_pull_moves_the_object_at_full_speed_along_it(ti_cpu):
+    # docs/MODEL.md §4: the mean heading gives the direction only; the speed depends on the
+    # number attached. Two opposite pulls cancel exactly in the fixed-point sums (headings x
+    # 65536); one unit more along +y (1/65536 of a heading) leaves a mean pull of length 1.
+    w = _heavy_world(20)
+    put_agent(w, 0, -20, -20, hx=1.0, hy=0.0)
+    put_agent(w, 1, -20, -20, hx=-1.0, hy=0.0)
+    settle(w)
+    probe(w, [0, 1], "CompositeMultipleCarry", "Food")
+    w.state.acc_sin[0] = 1
+    resolve(w)
+    assert float(w.state.item_x[0]) == -20.0
+    assert float(w.state.item_y[0]) == pytest.approx(-20 + 20 / (20 + 10), abs=1e-5)
+    assert int(w.state.acc_sin[0]) == 0 and w.invariants.check() == []

@@ -329,3 +329,17 @@ def test_binomial_interval_and_the_default_group():
         assert binomial_interval(k, n) == pytest.approx((ci.low, ci.high), abs=1e-12)
     assert batch_groups({}, {"x": [], "a": []}) == [{"name": "comparison", "title": "evolved vs hand-coded",
                                                       "points": ["a", "x"]}]
+
+
+def test_the_evolution_table_leaves_out_a_point_without_evolutions_wherever_it_stands():
+    from gebt.analysis.tables import evolution_markdown
+
+    def row(point, n):
+        return {"group": "g", "task": "foraging", "point": point, "evolutions": n, "median": 1.0, "q1": 0.5,
+                "q3": 2.0, "above_0": n, "fraction_above_0": 1.0 if n else None, "fraction_lo": 0.5 if n else None,
+                "fraction_hi": 1.0 if n else None, "against": "a", "mwu_u": None if point == "a" else 3.0,
+                "mwu_p": None if point == "a" else 0.5}
+
+    lines = evolution_markdown([row("a", 2), row("none", 0), row("c", 3)]).splitlines()
+    assert [line.split("|")[3].strip() for line in lines[2:]] == ["a", "c"]
+    assert lines[3] == "| g | foraging | c | 3 | 1.0 [0.5-2.0] | 3/3 = 100 % (50-100 %) | a | 3 | 0.5 |"

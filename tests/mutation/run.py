@@ -1,7 +1,7 @@
 """Mutation testing of the evolution layer and the reported statistics (docs/TESTING.md).
 
     python tests/mutation/run.py [--modules breed,kernels.geese,...] [--workers 2]
-                                 [--out results/mutation] [--count-only]
+                                 [--out results/mutation] [--count-only] [--resume]
 
 For each module it copies the committed tree (``--revision``, default HEAD) into a scratch
 folder, so the checkout is never mutated, and runs cosmic-ray there: ``init``, the
@@ -93,12 +93,18 @@ def _bin(name):
     return str(pathlib.Path(sys.executable).with_name(name))
 
 
-def run_module(name, out, snapshot, count_only=False, timeout=None):
+def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False):
     module, tests = MODULES[name]
     work = out / "work" / name
+    repo = work / "repo"
+    db = work / "session.sqlite"
+    cfg = work / "cosmic-ray.toml"
+    env = dict(os.environ, PYTHONPATH=str(repo), TI_SKIP_VERSION_CHECK="ON",
+               TI_OFFLINE_CACHE_FILE_PATH=str(work / "ticache"))
+    if resume and (work / "done-init").exists():
+        return _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env)
     if work.exists():
         shutil.rmtree(work)
-    repo = work / "repo"
     shutil.copytree(snapshot, repo)
     # Installed, kernels/ and analysis/ are gebt.kernels and gebt.analysis (pyproject.toml's
     # package-dir). The copy is imported through PYTHONPATH, where its gebt/ has neither, and
@@ -106,32 +112,47 @@ def run_module(name, out, snapshot, count_only=False, timeout=None):
     # the mutated copy: link them into the copy's gebt/.
     for sub in ("kernels", "analysis"):
         (repo / "gebt" / sub).symlink_to(pathlib.Path("..") / sub, target_is_directory=True)
-    env = dict(os.environ, PYTHONPATH=str(repo), TI_SKIP_VERSION_CHECK="ON",
-               TI_OFFLINE_CACHE_FILE_PATH=str(work / "ticache"))
     t0 = time.time()
     base = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests], cwd=repo,
                           env=env, capture_output=True, text=True)
     if base.returncode != 0:
         raise SystemExit(f"{name}: the tests fail before any mutation:\n{base.stdout[-3000:]}")
     baseline = time.time() - t0
-    cfg = work / "cosmic-ray.toml"
     cfg.write_text(CONFIG.format(module=module, timeout=timeout or max(120.0, 4 * baseline), python=sys.executable,
                                  tests=" ".join(tests), exclude=EXCLUDE))
-    db = work / "session.sqlite"
-
-    def cr(*args, tool="cosmic-ray"):
-        subprocess.run([_bin(tool), *map(str, args)], cwd=repo, env=env, check=True, capture_output=True)
-
-    cr("init", cfg, db)
-    cr(db, cfg, tool="cr-filter-operators")
-    cr(db, tool="cr-filter-pragma")
-    dump = lambda: [json.loads(line) for line in subprocess.run(  # noqa: E731
-        [_bin("cosmic-ray"), "dump", str(db)], cwd=repo, capture_output=True, text=True, check=True).stdout.splitlines()]
-    pending = sum(1 for item, res in dump() if res is None)
+    _cr(repo, env, "init", cfg, db)
+    _cr(repo, env, db, cfg, tool="cr-filter-operators")
+    _cr(repo, env, db, tool="cr-filter-pragma")
+    (work / "seconds").write_text(str(round(time.time() - t0)))
+    (work / "done-init").write_text(snapshot_revision(snapshot))
     if count_only:
+        pending = sum(1 for item, res in _dump(repo, db) if res is None)
         return {"module": module, "mutants": pending, "baseline_s": round(baseline, 1)}
-    cr("exec", cfg, db)
-    rows = dump()
+    return _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env)
+
+
+def _cr(repo, env, *args, tool="cosmic-ray"):
+    subprocess.run([_bin(tool), *map(str, args)], cwd=repo, env=env, check=True, capture_output=True)
+
+
+def _dump(repo, db):
+    return [json.loads(line) for line in subprocess.run(
+        [_bin("cosmic-ray"), "dump", str(db)], cwd=repo, capture_output=True, text=True, check=True).stdout.splitlines()]
+
+
+def _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env):
+    """Run the mutants still pending (all of them, or those an interrupted run left) and
+    write OUT/<name>.json. The time is summed over the runs that worked on the session."""
+    if (work / "done-init").read_text().strip() != snapshot_revision(snapshot):
+        raise SystemExit(f"{name}: its session mutates {(work / 'done-init').read_text().strip()}, "
+                         f"the snapshot is {snapshot_revision(snapshot)}: run without --resume")
+    t0 = time.time()
+    try:
+        _cr(repo, env, "exec", cfg, db)
+    finally:
+        spent = float((work / "seconds").read_text()) + time.time() - t0
+        (work / "seconds").write_text(str(round(spent)))
+    rows = _dump(repo, db)
     outcome = {}
     survivors = []
     for item, res in rows:
@@ -148,7 +169,7 @@ def run_module(name, out, snapshot, count_only=False, timeout=None):
     total = sum(outcome.values())
     killed = total - outcome.get("survived", 0)
     result = {"module": module, "revision": snapshot_revision(snapshot), "tests": tests, "mutants": total, "killed": killed, "outcomes": outcome,
-              "score": killed / total if total else None, "seconds": round(time.time() - t0),
+              "score": killed / total if total else None, "seconds": round(float((work / "seconds").read_text())),
               "survivors": sorted(survivors, key=lambda s: s["line"])}
     (out / f"{name}.json").write_text(json.dumps(result, indent=1))
     return result
@@ -162,6 +183,8 @@ def main(argv=None):
     ap.add_argument("--timeout", type=float, help="seconds a mutant's tests may take (default 4x the baseline)")
     ap.add_argument("--count-only", action="store_true", help="count the mutants, run nothing")
     ap.add_argument("--revision", default="HEAD", help="the commit whose code is mutated (default HEAD)")
+    ap.add_argument("--resume", action="store_true",
+                    help="go on with the sessions of an earlier, interrupted run in OUT (same snapshot)")
     args = ap.parse_args(argv)
     names = [m for m in args.modules.split(",") if m]
     unknown = [m for m in names if m not in MODULES]
@@ -171,14 +194,18 @@ def main(argv=None):
     out.mkdir(parents=True, exist_ok=True)
     # One snapshot of the tree for every module, taken now: later edits do not leak in.
     snapshot = out / "snapshot"
-    if snapshot.exists():
-        shutil.rmtree(snapshot)
-    snapshot.mkdir()
-    revision = copy_tree(snapshot, args.revision)
-    (snapshot / ".revision").write_text(revision)
-    print(f"snapshot of {revision}", flush=True)
+    if args.resume and (snapshot / ".revision").exists():
+        revision = snapshot_revision(snapshot)
+        print(f"resuming on the snapshot of {revision}", flush=True)
+    else:
+        if snapshot.exists():
+            shutil.rmtree(snapshot)
+        snapshot.mkdir()
+        revision = copy_tree(snapshot, args.revision)
+        (snapshot / ".revision").write_text(revision)
+        print(f"snapshot of {revision}", flush=True)
     with concurrent.futures.ThreadPoolExecutor(args.workers) as pool:
-        futures = {pool.submit(run_module, n, out, snapshot, args.count_only, args.timeout): n for n in names}
+        futures = {pool.submit(run_module, n, out, snapshot, args.count_only, args.timeout, args.resume): n for n in names}
         results = {}
         for f in concurrent.futures.as_completed(futures):
             results[futures[f]] = r = f.result()
