@@ -220,8 +220,12 @@ def run_section(page, run_dir, *, level=2, replay=None, heading=None):
     if c:
         out.append(scores_html(c))
     if summary.get("evolution"):
+        evo = dict(summary["evolution"])
+        arenas = evo.pop("arenas", None)
+        if arenas:  # one learning trial per arena: the evolving swarm's task score above 5 %
+            evo["learning trials succeeded"] = f"{sum(a['learning_success'] for a in arenas)}/{len(arenas)}"
         out.append("<details><summary>end of evolution and timings</summary>"
-                   + _kv_table(summary["evolution"], "evolution (last record)")
+                   + _kv_table(evo, "evolution (last record)")
                    + _kv_table(summary.get("timings", {}), "timing") + "</details>")
     # Figures.
     out.append(f"<{hh}>Figures</{hh}>")

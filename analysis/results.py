@@ -129,6 +129,11 @@ def runs_rows(batch_dir):
                         f"{team}_q3": s.get("q3")})
         mw = finals.get("mann_whitney", {})
         row.update({"mann_whitney_u": mw.get("u"), "p": mw.get("p")})
+        evo = summary.get("evolution", {})
+        trials = evo.get("arenas")
+        row.update({"evolution_task_score": evo.get("task_score"),
+                    "learning_trials": len(trials) if trials is not None else None,
+                    "learning_successes": sum(a["learning_success"] for a in trials) if trials is not None else None})
         t = meta.get("timings", {})
         row.update({"evolution_s": t.get("evolution_s"), "test_s": t.get("test_s"), "wall_s": meta.get("wall_s"),
                     "threads": meta.get("threads")})
@@ -166,7 +171,8 @@ def to_frame(folder, table="runs"):
             part = pd.read_csv(path)
             ids = {k: v for k, v in row.items() if k not in ("path",) and not k.endswith(("_median", "_q1", "_q3", "_n",
                                                                                            "_s", "_version"))
-                   and k not in ("mann_whitney_u", "p", "threads", "git")}
+                   and k not in ("mann_whitney_u", "p", "threads", "git", "evolution_task_score", "learning_trials",
+                                 "learning_successes")}
             for k, v in reversed(list(ids.items())):
                 part.insert(0, k, v)
             parts.append(part)

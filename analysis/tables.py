@@ -60,6 +60,17 @@ def finals_with_arena(scores, arenas):
     return {int(a): last[ok & (arenas == a)] for a in np.unique(arenas[ok])}
 
 
+def learning_trials(runs):
+    """Per learning trial (an arena of a run) of the loaded runs: whether it succeeded, as
+    summary.json's ``evolution.arenas`` says (the evolving swarm's task score above 5 % at the
+    end of evolution). Runs written before that entry existed give none."""
+    out = []
+    for r in runs:
+        for a in r.get("summary", {}).get("evolution", {}).get("arenas", []):
+            out.append(bool(a["learning_success"]))
+    return out
+
+
 def binomial_interval(k, n):
     """The Wilson score interval, 95 %, of a proportion k / n: (low, high); (None, None) for
     n = 0."""
@@ -72,9 +83,9 @@ def binomial_interval(k, n):
 
 
 def evolution_rows(groups, points):
-    """Per group, task and point: the evolutions' test medians (median, IQR), the fraction of
-    evolutions above 0 with its 95 % interval, and the Mann-Whitney U test against the
-    group's first point of that task."""
+    """Per group, task and point: the learning trials' success rate with its 95 % interval,
+    the evolutions' test medians (median, IQR), the fraction of evolutions above 0 with its
+    95 % interval, and the Mann-Whitney U test against the group's first point of that task."""
     rows = []
     for g in groups:
         for task, pts in group_tasks(g, points).items():
@@ -85,7 +96,12 @@ def evolution_rows(groups, points):
                 k = int((med > 0).sum())
                 lo, hi = binomial_interval(k, len(med))
                 mw = compare(med, ref)["mann_whitney"] if p != pts[0] else {"u": None, "p": None}
-                rows.append({"group": g["name"], "task": task, "point": p, "evolutions": len(med),
+                trials = learning_trials(points[p])
+                won = sum(trials)
+                slo, shi = binomial_interval(won, len(trials))
+                rows.append({"group": g["name"], "task": task, "point": p, "learning_trials": len(trials),
+                             "learning_successes": won, "success_rate": won / len(trials) if trials else None,
+                             "success_lo": slo, "success_hi": shi, "evolutions": len(med),
                              "median": s["median"], "q1": s["q1"], "q3": s["q3"], "above_0": k,
                              "fraction_above_0": k / len(med) if len(med) else None, "fraction_lo": lo,
                              "fraction_hi": hi, "against": pts[0], "mwu_u": mw["u"], "mwu_p": mw["p"]})
@@ -93,16 +109,25 @@ def evolution_rows(groups, points):
 
 
 def evolution_markdown(rows):
-    out = ("| group | task | point | evolutions | median [IQR] of their test medians | above 0 (95 % interval) "
-           "| against | Mann-Whitney U | p |\n|---|---|---|---|---|---|---|---|---|\n")
+    out = ("| group | task | point | learning success (95 % interval) | evolutions | median [IQR] of their test "
+           "medians | above 0 (95 % interval) | against | Mann-Whitney U | p |\n"
+           "|---|---|---|---|---|---|---|---|---|---|\n")
     for r in rows:
         if not r["evolutions"]:
             continue
-        frac = f"{r['above_0']}/{r['evolutions']} = {100 * r['fraction_above_0']:.0f} % ({100 * r['fraction_lo']:.0f}-{100 * r['fraction_hi']:.0f} %)"
+        frac = _fraction(r["above_0"], r["evolutions"], r["fraction_lo"], r["fraction_hi"])
+        won = _fraction(r.get("learning_successes"), r.get("learning_trials"), r.get("success_lo"), r.get("success_hi"))
         vs = "-" if r["mwu_u"] is None else r["against"]
-        out += (f"| {r['group']} | {r['task']} | {r['point']} | {r['evolutions']} | {r['median']:.1f} "
+        out += (f"| {r['group']} | {r['task']} | {r['point']} | {won} | {r['evolutions']} | {r['median']:.1f} "
                 f"[{r['q1']:.1f}-{r['q3']:.1f}] | {frac} | {vs} | {_u(r['mwu_u'])} | {format_p(r['mwu_p'])} |\n")
     return out
+
+
+def _fraction(k, n, lo, hi):
+    """``k/n = f % (lo-hi %)``, or ``-`` without trials."""
+    if not n:
+        return "-"
+    return f"{k}/{n} = {100 * k / n:.0f} % ({100 * lo:.0f}-{100 * hi:.0f} %)"
 
 
 def flat(c):

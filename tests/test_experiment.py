@@ -170,3 +170,35 @@ def test_labelled_sweep_values_name_their_points(tmp_path):
 """)
     with pytest.raises(GebtError, match="both named 'x'"):
         expand(yaml.safe_load(TINY), load_config(clash).sweep, 1, tmp_path)
+
+
+def test_learning_success_is_judged_per_arena_at_the_end_of_evolution(tmp_path, ti_cpu):
+    # 25 steps, records every 10: the end of evolution (step 25) is a record of its own.
+    from gebt.config import load_config
+    from gebt.evolution.geese import Evolution
+
+    p = tmp_path / "tiny.yaml"
+    p.write_text(tiny(steps=25, tail="arenas: 2\n"))
+    out = tmp_path / "run"
+    assert main(["run", str(p), "-o", str(out)]) == 0
+    evo = json.loads((out / "summary.json").read_text())["evolution"]
+    rows = (out / "history.csv").read_text().splitlines()
+    assert [r.split(",")[0] for r in rows[1:]] == ["0", "10", "20", "25"]
+    # The same evolution again, in this process: its arenas' task scores after step 25.
+    again = Evolution(load_config(p))
+    again.run(25)
+    scores = [float(s) for s in again.world.scores()]
+    assert [a["arena"] for a in evo["arenas"]] == [0, 1]
+    assert [a["task_score"] for a in evo["arenas"]] == scores
+    assert [a["learning_success"] for a in evo["arenas"]] == [s > 5.0 for s in scores]
+    assert evo["task_score"] == pytest.approx(sum(scores) / 2) and evo["learning_success"] == (evo["task_score"] > 5)
+
+
+def test_a_learning_trial_succeeds_above_five_percent():
+    from gebt.experiments.protocol import learning_summary
+
+    got = learning_summary({"task_score": 5.5, "arena_task_scores": [5.0, 6.0]})
+    assert got == {"task_score": 5.5, "learning_success": True,
+                   "arenas": [{"arena": 0, "task_score": 5.0, "learning_success": False},
+                              {"arena": 1, "task_score": 6.0, "learning_success": True}]}
+    assert learning_summary({"task_score": 5.0})["arenas"] == [{"arena": 0, "task_score": 5.0, "learning_success": False}]

@@ -1,6 +1,7 @@
 """runs.csv and to_frame: a batch's tables, loaded in one line (issue 19, item 1)."""
 
 import csv
+import json
 
 import numpy as np
 import pandas as pd  # in the dev extra
@@ -53,6 +54,9 @@ def test_runs_csv_has_a_row_per_run_with_the_swept_keys_as_columns(batch):
             assert float(r[f"{team}_q1"]) == pytest.approx(q1) and float(r[f"{team}_q3"]) == pytest.approx(q3)
             assert int(r[f"{team}_n"]) == len(f)
         assert float(r["evolution_s"]) > 0 and float(r["test_s"]) > 0
+        evo = json.loads((run / "summary.json").read_text())["evolution"]
+        assert float(r["evolution_task_score"]) == evo["task_score"] and r["learning_trials"] == "1"
+        assert r["learning_successes"] == str(int(evo["arenas"][0]["learning_success"]))
 
 
 def test_to_frame_gives_typed_tables(batch):

@@ -33,10 +33,21 @@ GROUP = ["b", "a", "c", "d", "e"]  # b is the reference of the pairwise tests
 E_FINALS = {0: [0.0, 1.0], 1: [0.0, 0.0], 2: [3.0, 4.0]}
 
 
+# The evolving swarms' task scores at the end of evolution, per point, seed and arena (5.0 is
+# not above 5 %): what summary.json's evolution.arenas reports.
+END_SCORES = (0.0, 2.5, 5.0, 5.5, 40.0)
+TRIALS: dict = {}
+
+
 def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
     d.mkdir(parents=True)
     (d / "config.yaml").write_text(yaml.safe_dump({"task": task, "seed": seed, "preset": "paper"}))
     (d / "meta.json").write_text(json.dumps({"seed": seed}))
+    ends = [END_SCORES[(seed + 2 * a + shift) % len(END_SCORES)] for a in range(arenas)]
+    TRIALS.setdefault(d.parent.name, []).extend(ends)
+    (d / "summary.json").write_text(json.dumps({"evolution": {
+        "task_score": sum(ends) / arenas,
+        "arenas": [{"arena": a, "task_score": s, "learning_success": s > 5} for a, s in enumerate(ends)]}}))
     with open(d / "test_scores.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["team", "arena", "run", "step", "score"])
@@ -308,13 +319,27 @@ def test_plot_evolution_rows_treat_every_arena_as_one_evolution(batch, capsys):
         first = "d" if point == "d" else "b"
         assert r["against"] == first
         frac = f"{k}/{len(med)} = {100 * k / len(med):.0f} % ({100 * ci.low:.0f}-{100 * ci.high:.0f} %)"
+        ends = TRIALS.get(point, [])  # point e's folders predate the entry: no trials
+        won = sum(s > 5.0 for s in ends)
+        assert (int(r["learning_trials"]), int(r["learning_successes"])) == (len(ends), won)
+        if ends:
+            sci = binomtest(won, len(ends)).proportion_ci(method="wilson")
+            assert float(r["success_rate"]) == pytest.approx(won / len(ends))
+            assert (float(r["success_lo"]), float(r["success_hi"])) == pytest.approx((sci.low, sci.high), abs=1e-12)
+            success = f"{won}/{len(ends)} = {100 * won / len(ends):.0f} % ({100 * sci.low:.0f}-{100 * sci.high:.0f} %)"
+        else:
+            assert r["success_rate"] == "" and point == "e"
+            success = "-"
+        assert md[point][3] == success
         if point != first:  # against the group's first point of the task
             u, p = _mwu(med, ref)
             assert float(r["mwu_u"]) == u and float(r["mwu_p"]) == pytest.approx(p, rel=1e-9)
-            assert md[point][3:] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac, first, f"{u:.0f}", _p(p)]
+            assert md[point][4:] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac, first, f"{u:.0f}", _p(p)]
         else:
-            assert r["mwu_u"] == "" and md[point][6:] == ["-", "-", "-"]
-            assert md[point][3:6] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac]
+            assert r["mwu_u"] == "" and md[point][7:] == ["-", "-", "-"]
+            assert md[point][4:7] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac]
+    assert TRIALS["a"] and 0 < sum(s > 5.0 for s in TRIALS["a"]) < len(TRIALS["a"])
+    assert 5.0 in [s for v in TRIALS.values() for s in v]
     assert rows["e"]["above_0"] == "2"
 
 
@@ -342,4 +367,4 @@ def test_the_evolution_table_leaves_out_a_point_without_evolutions_wherever_it_s
 
     lines = evolution_markdown([row("a", 2), row("none", 0), row("c", 3)]).splitlines()
     assert [line.split("|")[3].strip() for line in lines[2:]] == ["a", "c"]
-    assert lines[3] == "| g | foraging | c | 3 | 1.0 [0.5-2.0] | 3/3 = 100 % (50-100 %) | a | 3 | 0.5 |"
+    assert lines[3] == "| g | foraging | c | - | 3 | 1.0 [0.5-2.0] | 3/3 = 100 % (50-100 %) | a | 3 | 0.5 |"

@@ -18,6 +18,21 @@ from gebt.sim.simulate import simulate
 from gebt.tasks import handcoded_tree
 
 TEST_SEED_RUN = 1 << 24  # the "run" index the test seed is derived from (no arena has it)
+# A learning trial (one arena's evolution) succeeds when the evolving swarm's task score at the
+# end of evolution is above 5 % (the BeTr-GEESE authors' criterion, ../shared/BETR.md).
+LEARNING_SUCCESS_PERCENT = 5.0
+
+
+def learning_summary(record):
+    """The ``evolution`` entries of summary.json judged from the history row at the end of
+    evolution: ``task_score`` (percent, the mean over arenas), ``learning_success`` (that
+    mean above 5 %) and, per arena, ``arenas``: ``[{arena, task_score, learning_success}]``;
+    each arena is one learning trial."""
+    mean = float(record["task_score"])
+    scores = [float(s) for s in record.get("arena_task_scores", [mean])]
+    return {"task_score": mean, "learning_success": mean > LEARNING_SUCCESS_PERCENT,
+            "arenas": [{"arena": k, "task_score": s, "learning_success": s > LEARNING_SUCCESS_PERCENT}
+                       for k, s in enumerate(scores)]}
 
 
 def seed_for_tests(cfg):
@@ -38,6 +53,8 @@ def evolve(cfg, steps=None, arenas=None, progress=False):
     evo = Evolution(cfg, arenas=arenas)
     with _progress(steps, f"evolve {cfg.task}", progress) as bar:
         evo.run(steps, progress=bar)
+    if evo.history[-1]["step"] != evo.world.step_index:
+        evo.record()  # the end of evolution is always a row: learning success is judged there
     return evo
 
 
@@ -164,7 +181,8 @@ def run_protocol(cfg, out, progress=False):
         "preset": cfg.preset,
         "seed": cfg.seed,
         "final_scores": compare(finals["evolved"], finals["handcoded"]),
-        "evolution": {k: result["history"][-1][k] for k in hist_fields},
+        "evolution": {**{k: result["history"][-1][k] for k in hist_fields},
+                      **learning_summary(result["history"][-1])},
         "timings": result["timings"],
     }
     write_json(out / "summary.json", summary)
