@@ -8,10 +8,12 @@ A program is the preorder list of a tree's nodes, two ``int32`` words per node:
 ``word0`` (the node)::
 
     bits  0-1   kind          KIND_SEQUENCE | KIND_SELECTOR | KIND_CONDITION | KIND_ACTION
-    bit   2     invert        condition leaves only (an Inverter decorator)
+    bit   2     invert        condition leaves: an Inverter decorator; on a control node of
+                              kind bits KIND_SEQUENCE it marks a Parallel (KIND_PARALLEL)
     bits  3-7   behaviour     BEHAVIOURS index (leaves), 0 for control nodes
     bits  8-10  object        OBJECTS index (leaves), OBJ_NONE when absent
-    bits 11-26  leaf ordinal  0, 1, 2 ... in preorder (leaves); used by scripted leaves
+    bits 11-26  leaf ordinal  0, 1, 2 ... in preorder (leaves); used by scripted leaves;
+                              a Parallel's number of children
     bits 27-31  chain         leaves: the control nodes just before this leaf in preorder
                               (the ancestors it is the first leaf of), 0 for control nodes
 
@@ -38,6 +40,16 @@ with no RUNNING behind it therefore visits leaves only, with no branch on the no
 a tick that follows a RUNNING one walks the control nodes from ``leaf - chain`` to honour
 Sequence memory.
 
+A Parallel (py_trees' ``Parallel`` with the ``SuccessOnAll`` policy, synchronised) may only
+be a program's root, node 0: its children are sub-roots, compiled as if each were a tree of
+its own (their links end the child's tick with TARGET_SUCCESS / TARGET_FAILURE, their
+leaves' chains count from the child's first node). A tick of it ticks every child in order
+(a child that succeeded while the Parallel kept RUNNING is not ticked again), then returns
+FAILURE if any child failed, SUCCESS if all succeeded, RUNNING otherwise. Each child keeps
+its own running leaf and last status (``ProgramBuffer``'s ``child_leaf`` / ``child_status``,
+``parallel_slots`` children per agent). Nothing the grammar derives holds one: it is how a
+static test gives an agent several sampled trees at once (BeTr-GEESE).
+
 Per agent the interpreter keeps one running-leaf index (NO_LEAF when the previous tick did
 not end RUNNING) and the last root status (INVALID until the first tick after a program is
 loaded). Selectors restarting and Sequences resuming through that one index reproduce
@@ -51,7 +63,9 @@ KIND_SEQUENCE = 0
 KIND_SELECTOR = 1
 KIND_CONDITION = 2
 KIND_ACTION = 3
-KIND_NAMES = ("sequence", "selector", "condition", "action")
+# A Parallel: only at a program's root, stored as a KIND_SEQUENCE node with PARALLEL_FLAG set.
+KIND_PARALLEL = 4
+KIND_NAMES = ("sequence", "selector", "condition", "action", "parallel")
 
 # Tick statuses (what leaves return and what a tick ends with).
 SUCCESS = 0
@@ -140,6 +154,8 @@ MAX_CHAIN = CHAIN_MASK  # at most this many control nodes in a row without a lea
 LINK_MASK = 0xFFFF
 FAILURE_SHIFT = 16
 FIRST_LEAF_SHIFT = 16  # control nodes' word1
+PARALLEL_FLAG = 1 << INVERT_SHIFT  # on a control node: a Parallel
+MAX_PARALLEL_CHILDREN = ORDINAL_MASK
 
 
 def _as_word(value):
@@ -148,10 +164,13 @@ def _as_word(value):
 
 
 def pack_node(kind, invert=0, behaviour=0, obj=OBJ_NONE, ordinal=0, chain=0):
-    """word0 of a node (works elementwise on numpy arrays)."""
+    """word0 of a node (works elementwise on numpy arrays). A KIND_PARALLEL node is written as
+    KIND_SEQUENCE with PARALLEL_FLAG; its ``ordinal`` is its number of children."""
+    kind = np.asarray(kind, np.int64)
+    par = kind == KIND_PARALLEL
     return _as_word(
-        (np.asarray(kind, np.int64) & KIND_MASK)
-        | ((np.asarray(invert, np.int64) & 1) << INVERT_SHIFT)
+        (np.where(par, KIND_SEQUENCE, kind) & KIND_MASK)
+        | ((np.where(par, 1, np.asarray(invert, np.int64)) & 1) << INVERT_SHIFT)
         | ((np.asarray(behaviour, np.int64) & BEHAVIOUR_MASK) << BEHAVIOUR_SHIFT)
         | ((np.asarray(obj, np.int64) & OBJECT_MASK) << OBJECT_SHIFT)
         | ((np.asarray(ordinal, np.int64) & ORDINAL_MASK) << ORDINAL_SHIFT)
@@ -168,11 +187,15 @@ def pack_links(on_success, on_failure=0):
 
 
 def unpack_node(word0):
-    """(kind, invert, behaviour, object, ordinal) of a word0 value or array."""
+    """(kind, invert, behaviour, object, ordinal) of a word0 value or array (a Parallel: kind
+    KIND_PARALLEL, invert 0, ordinal its number of children)."""
     w = np.asarray(word0, np.int64) & 0xFFFFFFFF
+    kind = w & KIND_MASK
+    flag = (w >> INVERT_SHIFT) & 1
+    par = (kind == KIND_SEQUENCE) & (flag == 1)
     return (
-        w & KIND_MASK,
-        (w >> INVERT_SHIFT) & 1,
+        np.where(par, KIND_PARALLEL, kind),
+        np.where(par, 0, flag),
         (w >> BEHAVIOUR_SHIFT) & BEHAVIOUR_MASK,
         (w >> OBJECT_SHIFT) & OBJECT_MASK,
         (w >> ORDINAL_SHIFT) & ORDINAL_MASK,
@@ -188,3 +211,11 @@ def unpack_links(word1):
     """(on_success or end, on_failure or first leaf) of a word1 value or array."""
     w = np.asarray(word1, np.int64) & 0xFFFFFFFF
     return w & LINK_MASK, (w >> FAILURE_SHIFT) & LINK_MASK
+
+
+def parallel_children(code, offsets):
+    """Per program (first words ``offsets`` in ``code``): its root Parallel's number of
+    children, 0 when the root is not a Parallel."""
+    roots = np.asarray(code, np.int64)[np.asarray(offsets, np.int64)] & 0xFFFFFFFF
+    par = (roots & (KIND_MASK | PARALLEL_FLAG)) == (KIND_SEQUENCE | PARALLEL_FLAG)
+    return np.where(par, (roots >> ORDINAL_SHIFT) & ORDINAL_MASK, 0)

@@ -8,6 +8,9 @@ Device state (:class:`ProgramBuffer`), struct of arrays, one entry per agent exc
     running_leaf[a]  int32   the leaf at which a's previous tick ended RUNNING, else NO_LEAF
     visited[a]       int32   nodes visited (control nodes entered + leaves ticked), cumulative
     status[a]        int32   root status of a's last tick (INVALID before the first one)
+    child_leaf[a, i], child_status[a, i]
+                     int32   a root Parallel's child i: its running leaf and last status
+                             (``parallel_slots`` children per agent; a 1 x 1 stub without)
 
 A tick is the flat loop the format allows: a control node is *entered* (go to its first child,
 or for a Sequence holding the running leaf, to the child that holds it: Sequence memory), a
@@ -71,10 +74,13 @@ class ProgramBuffer:
     Args:
         capacity_words: size of ``code`` in words (2 per node)
         n_agents: number of agent slots; an agent with ``length == 0`` has no program
+        parallel_slots: the most children a program's root Parallel may have (0: programs
+            hold no Parallel; the per-child state is then a stub of one entry)
     """
 
-    def __init__(self, capacity_words, n_agents):
+    def __init__(self, capacity_words, n_agents, parallel_slots=0):
         self.n_agents = int(n_agents)
+        self.parallel_slots = int(parallel_slots)
         self.capacity_words = 0
         self.code = None
         self._code_tree = None
@@ -87,12 +93,17 @@ class ProgramBuffer:
         self.status = ti.field(ti.i32, shape=self.n_agents)
         self.running_leaf.fill(bc.NO_LEAF)
         self.status.fill(bc.INVALID)
+        shape = (self.n_agents, self.parallel_slots) if self.parallel_slots else (1, 1)
+        self.child_leaf = ti.field(ti.i32, shape=shape)
+        self.child_status = ti.field(ti.i32, shape=shape)
+        self.child_leaf.fill(bc.NO_LEAF)
 
     def nbytes(self):
         """Device bytes held: the code buffer and the per-agent state. (The retired fields
         hold none, and must never be touched: their SNode tree is destroyed.)"""
         per_agent = (self.offset, self.length, self.running_leaf, self.visited, self.status)
-        return 4 * self.capacity_words + 4 * self.n_agents * len(per_agent)
+        children = 2 * 4 * (self.n_agents * self.parallel_slots if self.parallel_slots else 1)
+        return 4 * self.capacity_words + 4 * self.n_agents * len(per_agent) + children
 
     def _allocate_code(self, capacity_words):
         # Its own SNode tree, so that growing can free the old one.
@@ -251,58 +262,103 @@ class Interpreter:
         n = p.length[a]
         if n > 0:
             base = p.offset[a]
-            resume = p.running_leaf[a]
-            pc = 0
+            w_root = code[base]
+            # A root Parallel (gebt.kernels.bytecode): its children are ticked as trees of
+            # their own, each with its own running leaf and status; any other program is
+            # one such tree, from node 0. One loop for both, so the leaf is inlined once.
+            par = (w_root & (_KIND_MASK | bc.PARALLEL_FLAG)) == (bc.KIND_SEQUENCE | bc.PARALLEL_FLAG)
+            n_trees = 1
+            root = 0
             visits = 0
+            if par:
+                n_trees = (w_root >> bc.ORDINAL_SHIFT) & bc.ORDINAL_MASK
+                root = 1
+                visits = 1
+            was_running = p.status[a] == bc.RUNNING
+            any_failed = 0
+            all_succeeded = 1
             result = bc.FAILURE
-            # Two modes, one loop (so that the leaf function is inlined once). With no RUNNING
-            # behind (always, with the GEESE behaviours) execution hops from leaf to leaf:
-            # links name leaves and a leaf's chain counts the control nodes entered on the way,
-            # so the control-node branch below is never taken (never mispredicted). After a
-            # RUNNING tick, execution walks node by node from each link's real target (leaf -
-            # chain), so that a Sequence holding `resume` can skip the children before the one
-            # holding it (they succeeded when it last ran); Selectors restart as always.
-            walk = resume != bc.NO_LEAF
-            node = 0
-            if not walk and (code[base] & _KIND_MASK) < bc.KIND_CONDITION:
-                node = (code[base + 1] >> bc.FIRST_LEAF_SHIFT) & _LINK_MASK
-            while True:
-                w0 = code[base + 2 * node]
-                w1 = code[base + 2 * node + 1]
-                kind = w0 & _KIND_MASK
-                if kind < bc.KIND_CONDITION:  # walking mode only
-                    visits += 1
-                    nxt = node + 1
-                    if kind == bc.KIND_SEQUENCE and resume > node and resume < (w1 & _LINK_MASK):
-                        c = node + 1
-                        while True:
-                            cw0 = code[base + 2 * c]
-                            c_end = c + 1
-                            if (cw0 & _KIND_MASK) < bc.KIND_CONDITION:
-                                c_end = code[base + 2 * c + 1] & _LINK_MASK
-                            if c_end > resume:
+            for i in range(n_trees):
+                zone_end = n
+                if par:
+                    zone_end = root + 1
+                    if (code[base + 2 * root] & _KIND_MASK) < bc.KIND_CONDITION:
+                        zone_end = code[base + 2 * root + 1] & _LINK_MASK
+                resume = p.running_leaf[a]
+                skip = False
+                if par:
+                    resume = bc.NO_LEAF
+                    if was_running:  # synchronised: a child that succeeded is done
+                        resume = p.child_leaf[a, i]
+                        skip = p.child_status[a, i] == bc.SUCCESS
+                st = bc.SUCCESS
+                if not skip:
+                    pc = 0
+                    st = bc.FAILURE
+                    # Two modes, one loop (so that the leaf function is inlined once). With no
+                    # RUNNING behind (always, with the GEESE behaviours) execution hops from
+                    # leaf to leaf: links name leaves and a leaf's chain counts the control
+                    # nodes entered on the way, so the control-node branch below is never
+                    # taken (never mispredicted). After a RUNNING tick, execution walks node
+                    # by node from each link's real target (leaf - chain), so that a Sequence
+                    # holding `resume` can skip the children before the one holding it (they
+                    # succeeded when it last ran); Selectors restart as always.
+                    walk = resume != bc.NO_LEAF
+                    node = root
+                    if not walk and (code[base + 2 * root] & _KIND_MASK) < bc.KIND_CONDITION:
+                        node = (code[base + 2 * root + 1] >> bc.FIRST_LEAF_SHIFT) & _LINK_MASK
+                    while True:
+                        w0 = code[base + 2 * node]
+                        w1 = code[base + 2 * node + 1]
+                        kind = w0 & _KIND_MASK
+                        if kind < bc.KIND_CONDITION:  # walking mode only
+                            visits += 1
+                            nxt = node + 1
+                            if kind == bc.KIND_SEQUENCE and resume > node and resume < (w1 & _LINK_MASK):
+                                c = node + 1
+                                while True:
+                                    cw0 = code[base + 2 * c]
+                                    c_end = c + 1
+                                    if (cw0 & _KIND_MASK) < bc.KIND_CONDITION:
+                                        c_end = code[base + 2 * c + 1] & _LINK_MASK
+                                    if c_end > resume:
+                                        break
+                                    c = c_end
+                                nxt = c
+                            node = nxt
+                        else:
+                            # a walk counted the chain's control nodes one by one already
+                            visits += 1 + ti.select(walk, 0, (w0 >> bc.CHAIN_SHIFT) & bc.CHAIN_MASK)
+                            leaf_st = self._leaf(a, w0, step)
+                            if leaf_st == bc.RUNNING:
+                                st = bc.RUNNING
+                                resume = node
                                 break
-                            c = c_end
-                        nxt = c
-                    node = nxt
-                else:
-                    # a walk counted the chain's control nodes one by one already
-                    visits += 1 + ti.select(walk, 0, (w0 >> bc.CHAIN_SHIFT) & bc.CHAIN_MASK)
-                    st = self._leaf(a, w0, step)
-                    if st == bc.RUNNING:
-                        result = bc.RUNNING
-                        resume = node
-                        break
-                    # A select, not a branch: leaf statuses are unpredictable.
-                    pc = ti.select(st == bc.SUCCESS, w1, w1 >> bc.FAILURE_SHIFT) & _LINK_MASK
-                    if pc >= _END:
-                        break
-                    node = pc
-                    if walk:
-                        node = pc - ((code[base + 2 * pc] >> bc.CHAIN_SHIFT) & bc.CHAIN_MASK)
-            if result != bc.RUNNING:
-                result = bc.SUCCESS if pc == bc.TARGET_SUCCESS else bc.FAILURE
-                resume = bc.NO_LEAF
-            p.running_leaf[a] = resume
+                            # A select, not a branch: leaf statuses are unpredictable.
+                            pc = ti.select(leaf_st == bc.SUCCESS, w1, w1 >> bc.FAILURE_SHIFT) & _LINK_MASK
+                            if pc >= _END:
+                                break
+                            node = pc
+                            if walk:
+                                node = pc - ((code[base + 2 * pc] >> bc.CHAIN_SHIFT) & bc.CHAIN_MASK)
+                    if st != bc.RUNNING:
+                        st = bc.SUCCESS if pc == bc.TARGET_SUCCESS else bc.FAILURE
+                        resume = bc.NO_LEAF
+                    if par:
+                        p.child_leaf[a, i] = resume
+                    else:
+                        p.running_leaf[a] = resume
+                if par:
+                    p.child_status[a, i] = st
+                any_failed |= ti.cast(st == bc.FAILURE, ti.i32)
+                all_succeeded &= ti.cast(st == bc.SUCCESS, ti.i32)
+                result = st
+                root = zone_end
+            if par:
+                result = bc.RUNNING
+                if any_failed:
+                    result = bc.FAILURE
+                elif all_succeeded:
+                    result = bc.SUCCESS
             p.status[a] = result
             p.visited[a] += visits

@@ -155,3 +155,51 @@ def test_btcpp_agrees_with_the_project_semantics():
     # The ticks where BT.CPP could refuse two RUNNING children of a ReactiveFallback occur,
     # and agree.
     assert switches > 20, switches
+
+
+def test_btcpp_parallel_differs_only_by_stopping_at_the_first_failed_child():
+    """A root Parallel exports as ``<Parallel success_count="-1" failure_count="1">``. BT.CPP
+    returns FAILURE as soon as one child fails, without ticking the children after it; the
+    project (py_trees' SuccessOnAll) ticks them all first. Every tick agrees but for exactly
+    that: the same status, and BT.CPP's leaves are the project's up to the end of the first
+    child that failed (the export's docstring says so)."""
+    from gebt.bt.tree import Parallel, Tree
+
+    rng = np.random.default_rng(SEED + 1)
+    n = 150
+    parts = random_forest(rng, 4 * n, max_depth=4, children=(1, 3), leaf_prob=(0.0, 0.4, 0.6),
+                          p_invert=0.35, node_range=(1, 12)).trees()
+    k = rng.integers(2, 5, n)
+    cuts = np.concatenate([[0], np.cumsum(k)])
+    trees = [Tree(Parallel(*(t.root for t in parts[cuts[i]:cuts[i + 1]]))) for i in range(n)]
+    n_leaves = max(len(t.leaves()) for t in trees)
+    tables = rng.choice([S, F, R], p=[0.6, 0.15, 0.25], size=(n, n_leaves, N_TICKS))
+
+    script = Script()
+    factory = make_factory(script)
+    same = cut = 0
+    for i, tree in enumerate(trees):
+        script.table, script.leaves, script.index = tables[i], tree.leaves(), element_index(tree)
+        xml = tree.to_btcpp_xml()
+        assert '<Parallel name="RootParallel" success_count="-1" failure_count="1">' in xml
+        cpp = factory.create_tree_from_text(LEAF.sub(r'<\1 ID="\2__\3"/>', xml))
+        script.base = cpp.root_node().uid()
+        ref = tree.to_py_trees(lambda leaf, k: ScriptLeaf(k, script))
+        ends = np.cumsum([len(Tree(c).leaves()) for c in tree.root.children])  # leaf ordinals per child
+        for tick in range(N_TICKS):
+            script.tick = tick
+            script.log = []
+            list(ref.tick())
+            want = (FROM_PT[ref.status], script.log)
+            script.log = []
+            got = (FROM_BT[cpp.tick_exactly_once()], script.log)
+            failed = [j for j, c in enumerate(ref.children) if c.status == py_trees.common.Status.FAILURE]
+            expect = want
+            if failed:
+                expect = (F, [k for k in want[1] if k < ends[failed[0]]])
+            if got != expect:
+                pytest.fail(f"tree {i}, tick {tick}: project {want}, expected of BT.CPP {expect}, BT.CPP {got}\n"
+                            f"tree: {tree.to_json_str()}\nstatuses[leaf][tick]: {tables[i].tolist()}")
+            same += got == want
+            cut += got != want
+    assert same > n and cut > n // 10, (same, cut)

@@ -47,10 +47,13 @@ class ScriptLeaf(py_trees.behaviour.Behaviour):
 
 def build_py_trees(node, table, clock, log, counter):
     """py_trees from canonical JSON, numbering leaves in preorder as the bytecode does."""
-    if node["type"] in ("sequence", "selector"):
+    if node["type"] in ("sequence", "selector", "parallel"):
         kids = [build_py_trees(c, table, clock, log, counter) for c in node["children"]]
         if node["type"] == "sequence":
             return py_trees.composites.Sequence(name="seq", memory=True, children=kids)
+        if node["type"] == "parallel":
+            policy = py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=True)
+            return py_trees.composites.Parallel(name="par", policy=policy, children=kids)
         return py_trees.composites.Selector(name="sel", memory=False, children=kids)
     leaf = ScriptLeaf(counter[0], table, clock, log)
     counter[0] += 1
@@ -81,21 +84,67 @@ def memoryless(node, table, t, counter, log):
 
 
 def _leaves(node):
-    if node["type"] in ("sequence", "selector"):
+    if node["type"] in ("sequence", "selector", "parallel"):
         return sum(_leaves(c) for c in node["children"])
     return 1
 
 
 def _depth(node):
-    if node["type"] in ("sequence", "selector"):
+    if node["type"] in ("sequence", "selector", "parallel"):
         return 1 + max(_depth(c) for c in node["children"])
     return 1
 
 
-def test_differential_py_trees(ti_cpu):
+def _py_trees_ticks(trees, table):
+    """Per tree, per tick: (root status, leaves ticked in order, nodes ticked) in py_trees."""
+    clock = [0]
+    expected = []
+    for i, t in enumerate(trees):
+        log = []
+        root = build_py_trees(t, table[i], clock, log, [0])
+        ticks = []
+        for tick in range(N_TICKS):
+            clock[0] = tick
+            del log[:]
+            count = sum(1 for node in root.tick() if not isinstance(node, py_trees.decorators.Inverter))
+            ticks.append((FROM_PT[root.status], list(log), count))
+        expected.append(ticks)
+    return expected
+
+
+def _compare(trees, table, parallel_slots=0):
+    """Tick the trees in py_trees and in the interpreter (every tree an agent, one launch per
+    tick, the parallel kernel on 2 threads); fail at the first difference. Returns py_trees'
+    ticks."""
     from gebt.kernels.interpreter import Interpreter
     from gebt.kernels.scripted import ScriptedLeaves
 
+    expected = _py_trees_ticks(trees, table)
+    n = len(trees)
+    store = ProgramStore(n, parallel_slots=parallel_slots)
+    store.set_programs(np.arange(n), compile_many(trees))
+    leaves = ScriptedLeaves(table, record=True)
+    interp = Interpreter(store.programs, leaves, serial_below=0)
+    got_status, got_count, got_trace = [], [], []
+    for tick in range(N_TICKS):
+        before = store.programs.visited.to_numpy()
+        interp.tick(tick)
+        got_status.append(store.programs.status.to_numpy())
+        got_count.append(store.programs.visited.to_numpy() - before)
+        got_trace.append(leaves.traces(tick))
+    for i in range(n):
+        for tick in range(N_TICKS):
+            want = expected[i][tick]
+            got = (int(got_status[tick][i]), got_trace[tick][i], int(got_count[tick][i]))
+            if got != want:
+                pytest.fail(
+                    f"tree {i}, tick {tick}: py_trees (status, leaves, nodes) {want}, interpreter {got}\n"
+                    f"tree: {json.dumps(trees[i])}\nstatuses[leaf][tick]: {table[i].tolist()}"
+                )
+    return expected
+
+
+def test_differential_py_trees(ti_cpu):
     rng = np.random.default_rng(SEED)
     forest = random_forest(rng, N_TREES, max_depth=MAX_DEPTH, children=(1, 4),
                            leaf_prob=(0.0, 0.3, 0.45, 0.6, 0.75), p_invert=0.35,
@@ -109,43 +158,7 @@ def test_differential_py_trees(ti_cpu):
     assert forest.sizes.max() <= MAX_NODES and forest.sizes.max() >= 35
     assert forest.invert.sum() > N_TREES // 4
 
-    # py_trees
-    clock = [0]
-    expected = []  # per tree: [(status, leaves, nodes ticked)] per tick
-    for i, t in enumerate(trees):
-        log = []
-        root = build_py_trees(t, table[i], clock, log, [0])
-        ticks = []
-        for tick in range(N_TICKS):
-            clock[0] = tick
-            del log[:]
-            count = sum(1 for node in root.tick() if not isinstance(node, py_trees.decorators.Inverter))
-            ticks.append((FROM_PT[root.status], list(log), count))
-        expected.append(ticks)
-
-    # The interpreter: every tree an agent, one launch per tick.
-    store = ProgramStore(N_TREES)
-    store.set_programs(np.arange(N_TREES), compile_many(trees))
-    leaves = ScriptedLeaves(table, record=True)
-    interp = Interpreter(store.programs, leaves, serial_below=0)  # the parallel kernel, 2 threads
-    got_status, got_count, got_trace = [], [], []
-    for tick in range(N_TICKS):
-        before = store.programs.visited.to_numpy()
-        interp.tick(tick)
-        got_status.append(store.programs.status.to_numpy())
-        got_count.append(store.programs.visited.to_numpy() - before)
-        got_trace.append(leaves.traces(tick))
-
-    for i in range(N_TREES):
-        for tick in range(N_TICKS):
-            want = expected[i][tick]
-            got = (int(got_status[tick][i]), got_trace[tick][i], int(got_count[tick][i]))
-            if got != want:
-                pytest.fail(
-                    f"tree {i}, tick {tick}: py_trees (status, leaves, nodes) {want}, interpreter {got}\n"
-                    f"tree: {json.dumps(trees[i])}\nstatuses[leaf][tick]: {table[i].tolist()}"
-                )
-
+    expected = _compare(trees, table)
     # The check is not vacuous: RUNNING happens, and after it Sequence memory changes
     # which leaves tick in a good share of ticks.
     after_running = differs = 0
@@ -158,3 +171,36 @@ def test_differential_py_trees(ti_cpu):
                 differs += log != expected[i][tick][1]
     assert after_running > N_TREES
     assert differs > after_running // 20, (differs, after_running)
+
+
+def test_differential_py_trees_root_parallel(ti_cpu):
+    """A root Parallel (SuccessOnAll, synchronised) of 1-6 random trees, as a static test
+    gives an agent its sampled trees: the same statuses, leaves and node counts as py_trees."""
+    rng = np.random.default_rng(SEED + 1)
+    n = max(200, N_TREES // 4)
+    forest = random_forest(rng, 6 * n, max_depth=5, children=(1, 4), leaf_prob=(0.0, 0.35, 0.5, 0.65),
+                           p_invert=0.35, node_range=(1, 20))
+    parts = [forest.tree(i).to_json() for i in range(6 * n)]
+    k = rng.integers(1, 7, n)
+    k[:3] = [1, 6, 2]
+    cuts = np.concatenate([[0], np.cumsum(k)])
+    trees = [{"type": "parallel", "children": parts[cuts[i]:cuts[i + 1]]} for i in range(n)]
+    n_leaves = max(_leaves(t) for t in trees)
+    table = rng.choice([S, F, R], p=[0.6, 0.15, 0.25], size=(n, n_leaves, N_TICKS)).astype(np.int32)
+    expected = _compare(trees, table, parallel_slots=6)
+    # Not vacuous: a Parallel keeps RUNNING over ticks (children that succeeded are skipped,
+    # running ones resume), and every status happens.
+    statuses = [tick[0] for ticks in expected for tick in ticks]
+    assert {statuses.count(s) > n // 10 for s in (S, F, R)} == {True}
+    kept = sum(1 for ticks in expected for a, b in zip(ticks, ticks[1:]) if a[0] == R and b[0] == R)
+    assert kept > n // 4
+
+
+def test_a_store_without_parallel_slots_refuses_a_parallel(ti_cpu):
+    from gebt.errors import GebtError
+
+    tree = {"type": "parallel", "children": [{"type": "action", "behavior": "Explore", "object": None,
+                                              "invert": False}] * 3}
+    with pytest.raises(GebtError, match="root parallel has 3 children; this program buffer keeps the state of 2 per agent"):
+        ProgramStore(2, parallel_slots=2).set_programs([0], compile_many([tree]))
+    ProgramStore(2, parallel_slots=3).set_programs([0], compile_many([tree]))

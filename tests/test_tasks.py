@@ -114,3 +114,38 @@ def test_task_configs_scale_by_tiles():
     assert (lay.nx, lay.ny, lay.n_tiles, lay.n_static) == (30, 20, 6, 12)
     hubs = sorted(zip(lay.static_x[lay.static_type == bc.OBJ_HUB], lay.static_y[lay.static_type == bc.OBJ_HUB]))
     assert hubs == sorted((x, y) for x in (-100.0, 0.0, 100.0) for y in (-50.0, 50.0))
+
+
+def test_a_root_parallel_ticks_its_trees_in_the_world_step(ti_cpu):
+    # The hand-coded foraging tree under a Parallel, alone or first beside a tree of
+    # side-effect-free conditions, moves the swarm exactly as the hand-coded tree alone. (Put
+    # second, its leaves' preorder numbers move up, and Explore's random draws are keyed by
+    # them: another run.) With more children than the world's program buffer keeps,
+    # set_trees refuses.
+    from gebt.config import config_from_dict
+    from gebt.errors import GebtError
+    from gebt.sim.world import World
+    from gebt.tasks import handcoded_tree
+
+    cfg = config_from_dict({"task": "foraging"}, ["test.agents=20"])
+    hc = handcoded_tree("foraging")
+    reads = {"type": "sequence", "children": [
+        {"type": "condition", "behavior": "IsCarrying", "object": "Food", "invert": False},
+        {"type": "condition", "behavior": "IsInPartialAttached", "object": "Food", "invert": True}]}
+    w = World(cfg, runs=[0], parallel_slots=2)
+
+    def run(tree):
+        w.reseed([0])
+        w.set_trees([tree])
+        w.step(150)
+        a = w.agents_numpy()
+        return np.stack([a["x"], a["y"]]), w.scores().tolist(), w.programs.status.to_numpy()[:20]
+
+    alone, score, _ = run(hc)
+    for children in ([hc], [hc, reads]):
+        xy, s, status = run({"type": "parallel", "children": children})
+        assert np.array_equal(xy, alone) and s == score
+        assert set(status.tolist()) <= {0, 1}  # these leaves never run long: SUCCESS or FAILURE
+    assert score[0] > 0
+    with pytest.raises(GebtError, match="root parallel has 3 children"):
+        w.set_trees([{"type": "parallel", "children": [hc, reads, reads]}])

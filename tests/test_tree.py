@@ -232,3 +232,64 @@ def test_to_py_trees():
     assert root.children[0].memory is True
     inv = root.children[1].children[2]
     assert isinstance(inv, py_trees.decorators.Inverter) and inv.decorated.name == "NOT IsCarrying Food"
+
+
+# -- a root Parallel (BeTr-GEESE's static test gives an agent its sampled trees under one) ----
+
+PAR = {"type": "parallel", "children": [
+    {"type": "sequence", "children": [
+        {"type": "condition", "behavior": "IsCarrying", "object": "Food", "invert": True},
+        {"type": "action", "behavior": "Explore", "object": None, "invert": False}]},
+    {"type": "action", "behavior": "MoveTowards", "object": "Hub", "invert": False}]}
+
+
+def test_a_parallel_root_round_trips_and_exports():
+    from gebt.bt.btcpp import from_btcpp_xml
+    from gebt.bt.compiler import compile_tree, decompile, disassemble
+
+    t = from_json(PAR)
+    assert t.to_json() == PAR and t.size == 5 and t.depth == 3 and len(t.leaves()) == 3
+    assert Forest.from_trees([t]).tree(0) == t
+    code = compile_tree(t)
+    assert decompile(code) == t
+    kind, inv, _, _, children = bc.unpack_node(code[0])
+    assert (int(kind), int(inv), int(children)) == (bc.KIND_PARALLEL, 0, 2)
+    listing = disassemble(code).splitlines()
+    assert listing[0].split() == ["0", "parallel", "end=5", "children=2"]
+    # Each child is compiled as a tree of its own: its links end its tick, and its first
+    # leaf's chain counts only the child's own control nodes.
+    assert listing[2].endswith("S->FAILURE F->3 chain=1") and listing[3].endswith("S->SUCCESS F->FAILURE chain=0")
+    assert listing[4].endswith("S->SUCCESS F->FAILURE chain=0")
+    assert t.to_ascii().splitlines()[0] == "[=] parallel"
+    dot = t.to_dot()
+    assert 'n0 [label="RootParallel", shape=parallelogram' in dot and "n0 -> n4;" in dot
+    xml = t.to_btcpp_xml()
+    assert '<Parallel name="RootParallel" success_count="-1" failure_count="1">' in xml
+    assert from_btcpp_xml(xml) == t
+    assert type(t.to_py_trees(lambda leaf, k: __import__("py_trees").behaviours.Success())).__name__ == "Parallel"
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda: from_json({"type": "sequence", "children": [PAR]}), "tree.children[0]: a parallel can only be the root"),
+    (lambda: Selector(from_json(PAR).root), "a parallel can only be the root of a tree, not a child"),
+    (lambda: from_json({"type": "parallel", "children": []}), "a parallel needs a non-empty list of children"),
+])
+def test_a_parallel_below_the_root_is_refused(make, message):
+    with pytest.raises(GebtError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        make()
+
+
+def test_forest_refuses_a_parallel_below_the_root_and_xml_other_parallel_ports():
+    from gebt.bt.btcpp import from_btcpp_xml
+
+    f = Forest.from_trees([from_json(PAR)])
+    f.kind[1] = bc.KIND_PARALLEL
+    with pytest.raises(InternalError, match="a parallel below the root"):
+        f.validate()
+    xml = from_json(PAR).to_btcpp_xml().replace('success_count="-1"', 'success_count="1"')
+    with pytest.raises(GebtError, match="a Parallel with success_count='1' is not this project's Parallel"):
+        from_btcpp_xml(xml)
+    nested = ('<root BTCPP_format="4"><BehaviorTree ID="T"><Sequence><Parallel><Action ID="Explore"/></Parallel>'
+              '</Sequence></BehaviorTree></root>')
+    with pytest.raises(GebtError, match="a Parallel can only be the root of a tree"):
+        from_btcpp_xml(nested)

@@ -4,7 +4,9 @@
 The GEESE node set maps onto BT.CPP's as the export writes it: a ``Sequence`` (with memory,
 BT.CPP v4's ``Sequence``), a ``ReactiveFallback`` (a selector without memory), an
 ``Inverter`` around a condition, and leaves ``<Condition ID="IsCarrying" object="Food"/>`` /
-``<Action ID="Explore" object="None"/>``. Groot2 may also save a leaf in the compact form
+``<Action ID="Explore" object="None"/>``, and at the root a ``Parallel`` with BT.CPP's default
+``success_count="-1" failure_count="1"`` (read as this project's Parallel; see
+:meth:`Tree.to_btcpp_xml` for where the two differ). Groot2 may also save a leaf in the compact form
 ``<IsCarrying object="Food"/>``, drop or keep the ``<TreeNodesModel>``, and add ``name``
 attributes and ``_``-prefixed editor attributes; all of these are read. Anything else (a
 plain ``Fallback``, which keeps memory of a RUNNING child; ``ReactiveSequence``; decorators
@@ -14,11 +16,12 @@ this grammar cannot express and is refused with a one-line error naming it.
 
 import xml.etree.ElementTree as ET
 
-from gebt.bt.tree import Action, Condition, Selector, Sequence, Tree
+from gebt.bt.tree import Action, Condition, Parallel, Selector, Sequence, Tree
 from gebt.errors import GebtError
 from gebt.kernels import bytecode as bc
 
-CONTROL = {"Sequence": Sequence, "ReactiveFallback": Selector}
+CONTROL = {"Sequence": Sequence, "ReactiveFallback": Selector, "Parallel": Parallel}
+PARALLEL_PORTS = {"success_count": "-1", "failure_count": "1"}  # BT.CPP's defaults: all succeed, one fails
 LEAF_TAGS = ("Condition", "Action")
 
 
@@ -53,7 +56,17 @@ def _node(el, path):
     if el.tag in CONTROL:
         if not len(el):
             raise GebtError(f"{where}: a {el.tag} needs at least one child")
-        return CONTROL[el.tag](*(_node(c, where) for c in el))
+        if el.tag == "Parallel":
+            for port, value in PARALLEL_PORTS.items():
+                if el.get(port, value).strip() != value:
+                    raise GebtError(f"{where}: a Parallel with {port}={el.get(port)!r} is not this project's "
+                                    f"Parallel ({port}={value!r}: all children succeed, one fails)")
+        try:
+            return CONTROL[el.tag](*(_node(c, where) for c in el))
+        except GebtError as exc:
+            if "parallel can only be the root" in str(exc):
+                raise GebtError(f"{where}: a Parallel can only be the root of a tree") from None
+            raise
     if el.tag == "Inverter":
         if len(el) != 1:
             raise GebtError(f"{where}: an Inverter has exactly one child")

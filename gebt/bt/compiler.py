@@ -11,6 +11,8 @@ node one level up before it, and its successor for each status follows from its 
     child c of a Selector:  on FAILURE -> next sibling, or the Selector's own FAILURE successor
                             on SUCCESS -> the Selector's SUCCESS successor
     the root:               TARGET_SUCCESS / TARGET_FAILURE
+    child c of a Parallel:  TARGET_SUCCESS / TARGET_FAILURE (the Parallel is a root, and its
+                            children are ticked as trees of their own)
 
 A link then names the first leaf of the node it goes to, and each leaf records how many
 control nodes precede it in a row (its chain: they are entered on the way to it). An
@@ -66,7 +68,10 @@ def _compile_piece(f):
         raise GebtError(f"a tree has {int(sizes.max())} nodes; the bytecode holds at most {bc.MAX_NODES}")
     depth, kind = f.depth, f.kind
     start = np.repeat(f.starts[:-1], sizes)  # first node of each node's tree
-    leaf = kind >= bc.KIND_CONDITION
+    leaf = (kind == bc.KIND_CONDITION) | (kind == bc.KIND_ACTION)
+    # A zone is what one tick walks through: a tree, or each child of a root Parallel.
+    par_root = kind[start] == bc.KIND_PARALLEL
+    zone_start = np.maximum.accumulate(np.where((depth == 0) | ((depth == 1) & par_root), np.arange(n), 0))
 
     # Nodes grouped by depth, in preorder within a depth (stable sort).
     order = np.argsort(depth, kind="stable")
@@ -105,7 +110,7 @@ def _compile_piece(f):
         succ[go] = first_leaf[(start + succ)[go]] - start[go]
     prev_leaf = np.maximum.accumulate(np.where(leaf, np.arange(n), -1))
     prev_leaf = np.concatenate([[-1], prev_leaf[:-1]])
-    chain = np.where(leaf, np.arange(n) - np.maximum(prev_leaf + 1, start), 0)
+    chain = np.where(leaf, np.arange(n) - np.maximum(prev_leaf + 1, zone_start), 0)
     if chain.max() > bc.MAX_CHAIN:
         raise GebtError(f"a tree nests more than {bc.MAX_CHAIN} control nodes in a row before a leaf")
 
@@ -114,8 +119,12 @@ def _compile_piece(f):
     on_f = np.where(inv, succ_s, succ_f)
     leaves_before = np.cumsum(leaf) - leaf  # leaves before each node, all trees
     ordinal = leaves_before - leaves_before[start]
+    # A Parallel's ordinal field holds its number of children (the nodes one level down).
+    ordinal = np.where(kind == bc.KIND_PARALLEL, np.bincount(start[depth == 1], minlength=n), ordinal)
+    if ordinal.max(initial=0) > bc.MAX_PARALLEL_CHILDREN:
+        raise GebtError(f"a parallel has more than {bc.MAX_PARALLEL_CHILDREN} children")
     word0 = bc.pack_node(kind, inv, np.where(leaf, f.behaviour, 0), np.where(leaf, f.obj, bc.OBJ_NONE),
-                         np.where(leaf, ordinal, 0), chain)
+                         np.where(leaf | (kind == bc.KIND_PARALLEL), ordinal, 0), chain)
     word1 = np.where(leaf, bc.pack_links(on_s, on_f), bc.pack_links(end - start, first_leaf - start))
     code = np.empty(2 * n, bc.WORD_DTYPE)
     code[0::2] = word0
@@ -158,7 +167,7 @@ def decompile(code):
         while open_ends and open_ends[-1] <= i:
             open_ends.pop()
         depth[i] = len(open_ends)
-        if kind[i] < bc.KIND_CONDITION:
+        if kind[i] in (bc.KIND_SEQUENCE, bc.KIND_SELECTOR, bc.KIND_PARALLEL):
             if not i < end[i] <= (open_ends[-1] if open_ends else n):
                 raise InternalError(f"node {i}: subtree end {int(end[i])} out of range")
             open_ends.append(int(end[i]))
@@ -182,7 +191,9 @@ def disassemble(code):
 
     lines = []
     for i in range(len(kind)):
-        if kind[i] < bc.KIND_CONDITION:
+        if kind[i] == bc.KIND_PARALLEL:
+            lines.append(f"{i:4d}  {'parallel':<9} end={int(a[i])} children={int(ordl[i])}")
+        elif kind[i] < bc.KIND_CONDITION:
             lines.append(f"{i:4d}  {bc.KIND_NAMES[kind[i]]:<9} end={int(a[i])} first_leaf={int(b[i])}")
         else:
             o = "" if obj[i] == bc.OBJ_NONE else " " + bc.OBJECTS[obj[i]]

@@ -68,6 +68,15 @@ def _as_programs(programs, k):
     return code, offsets, lengths
 
 
+def check_parallel(buffer, code, offsets):
+    """Raise GebtError if a program (first words ``offsets`` of ``code``) has a root Parallel
+    with more children than the ProgramBuffer ``buffer`` keeps the state of."""
+    kids = int(bc.parallel_children(code, offsets).max(initial=0))
+    if kids > buffer.parallel_slots:
+        raise GebtError(f"a program's root parallel has {kids} children; this program buffer keeps the "
+                        f"state of {buffer.parallel_slots} per agent (parallel_slots)")
+
+
 class ProgramStore:
     """All agents' programs in one :class:`gebt.kernels.interpreter.ProgramBuffer`.
 
@@ -77,6 +86,8 @@ class ProgramStore:
             ``n_agents * DEFAULT_WORDS_PER_AGENT``); it grows when needed
         max_fill: after a compaction, grow when live programs fill more than this fraction
         growth: factor by which the capacity grows (at least)
+        parallel_slots: the most children a program's root Parallel may have (0: no program
+            holds a Parallel)
 
     Attributes:
         programs: the device :class:`~gebt.kernels.interpreter.ProgramBuffer` (give it to the
@@ -86,7 +97,7 @@ class ProgramStore:
             set_programs / clear), ``compactions``, ``compacted_words``, ``growths``
     """
 
-    def __init__(self, n_agents, capacity_words=None, max_fill=0.8, growth=1.5):
+    def __init__(self, n_agents, capacity_words=None, max_fill=0.8, growth=1.5, parallel_slots=0):
         from gebt.kernels.interpreter import ProgramBuffer
 
         self.n_agents = int(n_agents)
@@ -95,7 +106,7 @@ class ProgramStore:
         capacity_words = max(SLOT_WORDS, _round_slot(int(capacity_words)))
         self.max_fill = float(max_fill)
         self.growth = float(growth)
-        self.programs = ProgramBuffer(capacity_words, self.n_agents)
+        self.programs = ProgramBuffer(capacity_words, self.n_agents, parallel_slots)
         self.offset = np.zeros(self.n_agents, np.int64)
         self.slot = np.zeros(self.n_agents, np.int64)
         self.length = np.zeros(self.n_agents, np.int64)
@@ -145,6 +156,7 @@ class ProgramStore:
             raise InternalError("an agent appears twice in one set_programs call")
         if lengths.max() > bc.MAX_NODES:
             raise InternalError(f"a program has more than {bc.MAX_NODES} nodes")
+        check_parallel(self.programs, code, src_off[lengths > 0])
         need = bc.WORDS_PER_NODE * lengths
         moves = need > self.slot[agents]
         new_words = int(_round_slot(need[moves]).sum())

@@ -2,10 +2,12 @@
 
 A tree is made of two kinds of control node, :class:`Sequence` and :class:`Selector`, and two
 kinds of leaf (execution node), :class:`Condition` and :class:`Action`; a condition may carry
-an ``invert`` flag (an Inverter decorator around it). Its canonical JSON form (docs/MODEL.md §1)
-is the exchange format of the whole project::
+an ``invert`` flag (an Inverter decorator around it). A :class:`Parallel` may be the root (and
+only the root): it ticks several trees side by side, as a static test gives an agent all its
+sampled trees (BeTr-GEESE); the grammar never derives one. Its canonical JSON form
+(docs/MODEL.md §1) is the exchange format of the whole project::
 
-    {"type": "sequence" | "selector", "children": [...]}
+    {"type": "sequence" | "selector" | "parallel", "children": [...]}
     {"type": "condition" | "action", "behavior": "IsCarrying", "object": "Food" | null,
      "invert": false}
 
@@ -30,7 +32,7 @@ import numpy as np
 from gebt.errors import GebtError, InternalError
 from gebt.kernels import bytecode as bc
 
-CONTROL_TYPES = ("sequence", "selector")
+CONTROL_TYPES = ("sequence", "selector", "parallel")
 LEAF_TYPES = ("condition", "action")
 OBJECT_NAMES = bc.OBJECTS[1:]  # "None" (index 0) is spelled null in JSON
 # Deeper JSON nesting is refused rather than risking Python's recursion limit; evolved trees
@@ -63,6 +65,8 @@ class Composite(Node):
         for c in children:
             if not isinstance(c, Node):
                 raise GebtError(f"a {self.kind}'s children must be tree nodes, not {type(c).__name__}")
+            if isinstance(c, Parallel):
+                raise GebtError("a parallel can only be the root of a tree, not a child")
         _set(self, "children", tuple(children))
 
     def __setattr__(self, name, value):
@@ -90,6 +94,16 @@ class Selector(Composite):
 
     __slots__ = ()
     kind = "selector"
+
+
+class Parallel(Composite):
+    """Ticks all its children every tick (py_trees' ``Parallel``, policy ``SuccessOnAll`` with
+    ``synchronise``: a child that succeeded is not ticked again while the Parallel is RUNNING):
+    FAILURE if any child failed, SUCCESS once all have succeeded, RUNNING otherwise. Only a
+    tree's root may be a Parallel."""
+
+    __slots__ = ()
+    kind = "parallel"
 
 
 class Leaf(Node):
@@ -172,9 +186,9 @@ class Action(Leaf):
 
 
 _LEAF_CLASS = {"condition": Condition, "action": Action}
-_CONTROL_CLASS = {"sequence": Sequence, "selector": Selector}
+_CONTROL_CLASS = {"sequence": Sequence, "selector": Selector, "parallel": Parallel}
 _KIND_ID = {"sequence": bc.KIND_SEQUENCE, "selector": bc.KIND_SELECTOR,
-            "condition": bc.KIND_CONDITION, "action": bc.KIND_ACTION}
+            "condition": bc.KIND_CONDITION, "action": bc.KIND_ACTION, "parallel": bc.KIND_PARALLEL}
 
 
 # --------------------------------------------------------------------------------------------
@@ -189,6 +203,8 @@ def _node_from_json(d, path, nesting):
         raise GebtError(f"{path}: a tree node must be a JSON object, not {type(d).__name__}")
     kind = d.get("type")
     if kind in CONTROL_TYPES:
+        if kind == "parallel" and nesting:
+            raise GebtError(f"{path}: a parallel can only be the root of a tree")
         extra = set(d) - {"type", "children"}
         if extra:
             raise GebtError(f"{path}: unexpected key(s) {', '.join(sorted(extra))} in a {kind}")
@@ -348,10 +364,12 @@ class Tree:
     def to_dot(self, name="BT"):
         """Graphviz DOT in the style of the paper's Figure 5.
 
-        Selectors are blue hexagons, sequences orange rectangles, execution nodes (conditions
-        and actions) grey ellipses; children are drawn left to right in tick order.
+        Selectors are blue hexagons, sequences orange rectangles, a parallel a green
+        parallelogram, execution nodes (conditions and actions) grey ellipses; children are
+        drawn left to right in tick order.
         """
         style = {
+            "parallel": 'shape=parallelogram, style=filled, fillcolor="#93c47d", color="#38761d"',
             "selector": 'shape=hexagon, style=filled, fillcolor="#6fa8dc", color="#3d6a99"',
             "sequence": 'shape=box, style=filled, fillcolor="#f6b26b", color="#b45f06"',
             "leaf": 'shape=ellipse, style=filled, fillcolor="#d9d9d9", color="#7f7f7f"',
@@ -394,6 +412,14 @@ class Tree:
         between ticks (BT.CPP's "only a single child can return RUNNING" exception is off by
         default; an application that turns it on with ``ReactiveFallback::EnableException``
         gets a throw there instead).
+
+        A root Parallel becomes ``<Parallel success_count="-1" failure_count="1">`` (SUCCESS
+        when all children succeed, FAILURE at the first failure). BT.CPP's Parallel differs
+        from this project's (py_trees' ``SuccessOnAll``) on a tick where a child fails: BT.CPP
+        returns FAILURE at once and does not tick the children after it, py_trees ticks every
+        child first; it also does not tick again a child that failed or succeeded earlier
+        while the Parallel ran (py_trees: only the succeeded ones). Trees without RUNNING
+        leaves tick the same leaves in both up to the first failing child.
         """
         names = self._names()
         out = [
@@ -407,8 +433,9 @@ class Tree:
                 out.append(close.pop()[1])
             pad = "    " + "  " * depth
             if isinstance(node, Composite):
-                tag = "ReactiveFallback" if node.kind == "selector" else "Sequence"
-                out.append(f"{pad}<{tag} name={quoteattr(names[i])}>")
+                tag = {"selector": "ReactiveFallback", "sequence": "Sequence", "parallel": "Parallel"}[node.kind]
+                ports = ' success_count="-1" failure_count="1"' if node.kind == "parallel" else ""
+                out.append(f"{pad}<{tag} name={quoteattr(names[i])}{ports}>")
                 close.append((depth, f"{pad}</{tag}>"))
             else:
                 obj = node.object if node.object is not None else bc.OBJECTS[bc.OBJ_NONE]
@@ -443,8 +470,9 @@ class Tree:
     def to_py_trees(self, make_leaf):
         """The same tree in py_trees 2.x (needs the optional ``py_trees`` package).
 
-        Sequences become ``Sequence(memory=True)``, selectors ``Selector(memory=False)``, an
-        inverted condition an ``Inverter`` around its leaf. ``make_leaf(leaf, ordinal)``
+        Sequences become ``Sequence(memory=True)``, selectors ``Selector(memory=False)``, a
+        parallel ``Parallel(policy=SuccessOnAll(synchronise=True))``, an inverted condition an
+        ``Inverter`` around its leaf. ``make_leaf(leaf, ordinal)``
         builds the ``py_trees.behaviour.Behaviour`` of each leaf (``ordinal``: its preorder
         number, as in the bytecode).
         """
@@ -459,6 +487,9 @@ class Tree:
                 children = [build(c) for c in node.children]
                 if node.kind == "sequence":
                     return py_trees.composites.Sequence(name=name, memory=True, children=children)
+                if node.kind == "parallel":
+                    policy = py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=True)
+                    return py_trees.composites.Parallel(name=name, policy=policy, children=children)
                 return py_trees.composites.Selector(name=name, memory=False, children=children)
             leaf = make_leaf(node, next(ordinal))
             return py_trees.decorators.Inverter(name=name, child=leaf) if node.invert else leaf
@@ -476,13 +507,14 @@ class Tree:
              |    `-- (A) CompositeSingleCarry Food
              `-- (A) Explore
 
-        ``[?]`` is a selector, ``[->]`` a sequence, ``(C)`` a condition, ``(A)`` an action.
+        ``[?]`` is a selector, ``[->]`` a sequence, ``[=]`` a parallel, ``(C)`` a condition,
+        ``(A)`` an action.
         """
         lines = []
 
         def label(node):
             if isinstance(node, Composite):
-                return ("[?] " if node.kind == "selector" else "[->] ") + node.kind
+                return {"selector": "[?] ", "sequence": "[->] ", "parallel": "[=] "}[node.kind] + node.kind
             return ("(C) " if node.kind == "condition" else "(A) ") + node.label
 
         # Iterative, with the prefix each line inherits from its ancestors.
@@ -533,7 +565,7 @@ class Forest:
     """Many trees as flat numpy arrays, one entry per node, the trees' nodes in preorder.
 
     Attributes:
-        kind: ``int8[N]`` gebt.kernels.bytecode KIND_* of each node
+        kind: ``int8[N]`` gebt.kernels.bytecode KIND_* of each node (KIND_PARALLEL at roots only)
         invert: ``int8[N]`` 1 for an inverted condition
         behaviour: ``int8[N]`` BEHAVIOURS index (0 for control nodes)
         obj: ``int8[N]`` OBJECTS index (OBJ_NONE for control nodes and argument-less leaves)
@@ -591,9 +623,11 @@ class Forest:
         if np.any(nxt > d + 1):
             raise InternalError("forest: a node's depth can exceed the previous node's by one at most")
         k = self.kind
-        leaf = k >= bc.KIND_CONDITION
-        if np.any((k < 0) | (k > bc.KIND_ACTION)):
+        leaf = (k == bc.KIND_CONDITION) | (k == bc.KIND_ACTION)
+        if np.any((k < 0) | (k > bc.KIND_PARALLEL)):
             raise InternalError("forest: unknown node kind")
+        if np.any((k == bc.KIND_PARALLEL) & (d != 0)):
+            raise InternalError("forest: a parallel below the root")
         if np.any(~leaf & (nxt != d + 1)):
             raise InternalError("forest: a control node without children")
         if np.any(leaf & (nxt > d)):
@@ -655,7 +689,7 @@ class Forest:
         stack = []
         for i in range(b - 1, a - 1, -1):
             k, d = int(self.kind[i]), int(self.depth[i])
-            if k >= bc.KIND_CONDITION:
+            if k in (bc.KIND_CONDITION, bc.KIND_ACTION):
                 cls = Condition if k == bc.KIND_CONDITION else Action
                 o = int(self.obj[i])
                 node = cls(bc.BEHAVIOURS[self.behaviour[i]], None if o == bc.OBJ_NONE else bc.OBJECTS[o],
@@ -664,7 +698,7 @@ class Forest:
                 children = []
                 while stack and stack[-1][1] == d + 1:
                     children.append(stack.pop()[0])
-                node = (Sequence if k == bc.KIND_SEQUENCE else Selector)(*children)
+                node = {bc.KIND_SEQUENCE: Sequence, bc.KIND_SELECTOR: Selector, bc.KIND_PARALLEL: Parallel}[k](*children)
             stack.append((node, d))
         return Tree(stack[0][0])
 

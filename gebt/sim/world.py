@@ -66,12 +66,14 @@ class World:
         serial: run the step's loops on one thread (default: for worlds of fewer than
             ``gebt.kernels.world_state.SERIAL_STEP_BELOW`` agents, where it is faster); results are the
             same either way
+        parallel_slots: the most children a tree's root Parallel may have in :meth:`set_trees`
+            (a new program buffer keeps their state; 0: no Parallel)
 
     Taichi must be initialised (:func:`gebt.sim.runtime.init_taichi`) before a World is built.
     """
 
     def __init__(self, cfg, *, runs=None, phase="test", agents=None, start=None, seed=None, programs=None, debug=None,
-                 binning=None, extra=None, serial=None):
+                 binning=None, extra=None, serial=None, parallel_slots=0):
         from gebt.kernels.behaviours import Behaviours
         from gebt.kernels.field import Field, static_cover
         from gebt.kernels.fitness import Fitness
@@ -134,7 +136,7 @@ class World:
         self._load_static(ax, ay)
         # Built once: the programs' buffer, the interpreter over it and the step's resolver (only
         # set_extra builds the resolver again, to fuse other loops into the step).
-        self.programs = ProgramBuffer(64, self.n_agents) if programs is None else programs
+        self.programs = ProgramBuffer(64, self.n_agents, parallel_slots) if programs is None else programs
         self.interpreter = Interpreter(self.programs, self.behaviours)
         self._resolver_cls = Resolver
         self.resolver = Resolver(self.state, self.field, self.fitness, self.interpreter, extra)
@@ -236,10 +238,12 @@ class World:
         agent ``a`` of every arena gets ``trees[assignment[a % A]]`` (default: tree
         ``(a % A) % len(trees)``, i.e. dealt out in turn; one tree: every agent runs it)."""
         from gebt.bt.compiler import compile_many
+        from gebt.bt.store import check_parallel
 
         if isinstance(trees, (dict, str)) or hasattr(trees, "root"):
             trees = [trees]
         code, offsets, lengths = compile_many(trees if hasattr(trees, "starts") else list(trees))
+        check_parallel(self.programs, code, offsets)
         A = self.dims.agents_per_arena
         if assignment is None:
             assignment = np.arange(A) % len(lengths)
