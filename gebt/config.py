@@ -39,6 +39,7 @@ ITEM_TYPES = ("food", "debris")
 PLACEMENTS = ("site", "hub", "uniform")
 GENOME_SELECTIONS = ("diversity", "random", "simplified")
 SAMPLINGS = ("top", "best")
+COMBINES = ("deal", "parallel")
 TRIGGER_RULES = ("repository", "geese2019")
 
 
@@ -426,6 +427,7 @@ class FitnessConfig:
 class SamplingConfig:
     method: str = _f("top", Choice(SAMPLINGS), "best: every test agent runs the best BT; top: the best ceil(f N) BTs dealt out")
     fraction: float = _f(0.1, Float(0, 1, lo_open=True), "f, the top fraction sampled")
+    combine: str = _f("deal", Choice(COMBINES), "deal: the sampled BTs dealt out to the test agents in turn (GEESE-BT); parallel: every test agent runs all of them under one Parallel root, in its own shuffled order (BeTr-GEESE)")
 
 
 @dataclass(frozen=True)

@@ -84,6 +84,7 @@ OVERRIDES = [
     ("debug=true", lambda c: c.debug, True),
     ("ge.crossover_within_used=false", lambda c: c.ge.crossover_within_used, False),
     ("sampling.method=best", lambda c: c.sampling.method, "best"),
+    ("sampling.combine=parallel", lambda c: c.sampling.combine, "parallel"),
     ("arch=vulkan", lambda c: c.arch, "vulkan"),
     ("evolution.start=hub", lambda c: c.evolution_start(), "hub"),
     ("ge.grammar=nm", lambda c: c.ge.grammar, "nm"),

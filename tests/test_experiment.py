@@ -202,3 +202,46 @@ def test_a_learning_trial_succeeds_above_five_percent():
                    "arenas": [{"arena": 0, "task_score": 5.0, "learning_success": False},
                               {"arena": 1, "task_score": 6.0, "learning_success": True}]}
     assert learning_summary({"task_score": 5.0})["arenas"] == [{"arena": 0, "task_score": 5.0, "learning_success": False}]
+
+
+def test_sampled_trees_combined_under_a_parallel_root(tmp_path, monkeypatch):
+    # sampling.combine: parallel gives every test agent all of an arena's sampled trees under
+    # one Parallel root, in its own shuffled order, drawn from the seed and the arena. With one
+    # sampled tree (method best) that is the tree itself: the evolved team's test scores are
+    # those of dealing it out.
+    from gebt.config import config_from_dict
+    from gebt.experiments.protocol import parallel_trees
+
+    cfg = config_from_dict({"task": "foraging"}, ["test.agents=6", "seed=3"])
+    trees = [{"type": "action", "behavior": "Explore", "object": None, "invert": False, "id": i} for i in range(4)]
+    got = parallel_trees(cfg, trees, arena=0)
+    assert len(got) == 6 and all(t["type"] == "parallel" for t in got)
+    orders = [tuple(c["id"] for c in t["children"]) for t in got]
+    assert all(sorted(o) == [0, 1, 2, 3] for o in orders) and len(set(orders)) > 1
+    assert [tuple(c["id"] for c in t["children"]) for t in parallel_trees(cfg, trees, arena=0)] == orders
+    assert [tuple(c["id"] for c in t["children"]) for t in parallel_trees(cfg, trees, arena=1)] != orders
+
+    import gebt.experiments.protocol as protocol
+
+    calls = []
+    real = protocol.simulate
+
+    def spy(cfg, tree, **kw):
+        calls.append((kw.get("trees"), kw.get("parallel_slots", 0)))
+        return real(cfg, tree, **kw)
+
+    monkeypatch.setattr(protocol, "simulate", spy)
+    scores = {}
+    for combine in ("deal", "parallel"):
+        p = tmp_path / f"{combine}.yaml"
+        p.write_text(tiny(tail=f"sampling: {{method: best, combine: {combine}}}\n"))
+        del calls[:]
+        assert main(["run", str(p), "-o", str(tmp_path / combine)]) == 0
+        scores[combine] = (tmp_path / combine / "test_scores.csv").read_text()
+        evolved = calls[0]  # the arena's sampled tree; then the hand-coded team
+        if combine == "parallel":
+            assert evolved[1] == 1 and len(evolved[0]) == 100  # one Parallel per test agent (agents.count)
+            assert all(t["type"] == "parallel" and len(t["children"]) == 1 for t in evolved[0])
+        else:
+            assert evolved[1] == 0 and len(evolved[0]) == 1 and evolved[0][0]["type"] != "parallel"
+    assert scores["deal"] == scores["parallel"] and "evolved" in scores["deal"]

@@ -195,8 +195,9 @@ def run_local(jobs, workers, retries=1, target=run_child):
     """Jobs on up to ``workers`` spawned processes, a fresh one per job (Taichi hangs in a
     process forked after ti.init; a fresh process also gives each run a fresh Taichi).
 
-    A job whose process is killed by a signal (a crash inside Taichi, seen here about once
-    in a hundred runs; the OOM killer) is started again up to ``retries`` times: a run is a
+    A job whose process is killed by a signal is started again up to ``retries`` times. The
+    crash gebt itself once caused (reading a destroyed SNode tree, docs/RELIABILITY.md) is
+    fixed; the retry is for causes outside gebt (the OOM killer, a node going away): a run is a
     pure function of its config and seed, so a retry gives the result the first try would
     have. A job that still fails is reported and the others go on; its run folder has no
     DONE, so the next ``gebt batch`` runs it again. The Python stacks of each crashed

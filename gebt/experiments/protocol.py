@@ -58,9 +58,22 @@ def evolve(cfg, steps=None, arenas=None, progress=False):
     return evo
 
 
+def parallel_trees(cfg, trees, arena):
+    """``sampling.combine: parallel``: one tree per test agent of a tile set, each a Parallel
+    root over all of ``trees`` in its own shuffled order (BeTr-GEESE's static test); the
+    shuffles are drawn from the run's seed and the arena."""
+    import numpy as np
+
+    agents = cfg.agents_in_test() * cfg.world.tiles[0] * cfg.world.tiles[1]
+    rng = np.random.default_rng([int(derive_seed(cfg.seed, TEST_SEED_RUN + 1 + arena)), 0xBE7])
+    return [{"type": "parallel", "children": [trees[i] for i in rng.permutation(len(trees))]} for _ in range(agents)]
+
+
 def run_test_phase(cfg, sampled):
     """Test runs of every arena's sampled trees and of the hand-coded tree, in the same worlds.
 
+    The sampled trees are dealt out to the test agents in turn, or (``sampling.combine:
+    parallel``) every agent runs them all under one Parallel root (:func:`parallel_trees`).
     Returns ``{"evolved": {...}, "handcoded": {...}}``, each shaped as ``gebt simulate --json``
     prints it; evolved runs carry the ``arena`` they were sampled from.
     """
@@ -68,7 +81,11 @@ def run_test_phase(cfg, sampled):
     evolved = {"runs": [], "steps_per_s": 0.0}
     rates = []
     for k, s in enumerate(sampled):
-        res = simulate(cfg, None, trees=s["trees"], seed=seed)
+        if cfg.sampling.combine == "parallel":
+            res = simulate(cfg, None, trees=parallel_trees(cfg, s["trees"], k), seed=seed,
+                           parallel_slots=len(s["trees"]))
+        else:
+            res = simulate(cfg, None, trees=s["trees"], seed=seed)
         for i, r in enumerate(res["runs"]):
             evolved["runs"].append({"arena": k, "run": i, **r})
         rates.append(res["steps_per_s"])

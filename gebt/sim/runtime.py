@@ -135,15 +135,16 @@ class WorldCache:
         self.keep, self.attach, self.entries = int(keep), attach, {}
         _CACHES.append(self)
 
-    def get(self, cfg, runs, seed=None):
-        """``(world, extra)`` for run indices ``runs``, freshly placed."""
+    def get(self, cfg, runs, seed=None, parallel_slots=0):
+        """``(world, extra)`` for run indices ``runs``, freshly placed (``parallel_slots``: see
+        :class:`gebt.sim.world.World`)."""
         from gebt.sim.world import World
 
         runs = [int(r) for r in runs]
-        key = world_shape_key(cfg, len(runs))
+        key = (world_shape_key(cfg, len(runs)), int(parallel_slots))
         entry = self.entries.pop(key, None)
         if entry is None:
-            world = World(cfg, runs=runs, phase="test", seed=seed)
+            world = World(cfg, runs=runs, phase="test", seed=seed, parallel_slots=parallel_slots)
             entry = (world, self.attach(world) if self.attach else None)
         else:
             entry[0].debug = cfg.debug

@@ -20,7 +20,7 @@ _WORLDS = None  # a gebt.sim.runtime.WorldCache, made on first use (its worlds i
 _KEEP_WORLDS = 4
 
 
-def world_for_runs(cfg, runs, seed=None):
+def world_for_runs(cfg, runs, seed=None, parallel_slots=0):
     """A test-phase :class:`~gebt.sim.world.World` for run indices ``runs``, freshly placed: one
     kept from an earlier call with the same shape (reseeded: no recompilation) or a new one."""
     global _WORLDS
@@ -28,7 +28,7 @@ def world_for_runs(cfg, runs, seed=None):
         from gebt.sim.runtime import WorldCache
 
         _WORLDS = WorldCache(_KEEP_WORLDS)
-    return _WORLDS.get(cfg, runs, seed)[0]
+    return _WORLDS.get(cfg, runs, seed, parallel_slots)[0]
 
 
 def load_tree(bt, task):
@@ -56,7 +56,7 @@ def load_tree(bt, task):
         raise GebtError(f"{bt}: {exc}") from None
 
 
-def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, trees=None):
+def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, trees=None, parallel_slots=0):
     """Run fixed-tree test runs; returns the ``gebt simulate --json`` object.
 
     Args:
@@ -67,6 +67,7 @@ def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, 
         steps: overrides ``test.steps``
         seed: overrides ``seed``
         record_every: overrides ``record_every``
+        parallel_slots: the most children of a root Parallel among the trees
 
     Returns:
         ``{"runs": [{"final_score": s, "scores": [...]}, ...], "steps_per_s": v}``: per run, the
@@ -91,7 +92,7 @@ def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, 
     stepping = 0.0
     for b in range(n_batches):
         ids = list(range(b * per_batch, min((b + 1) * per_batch, runs)))
-        world = world_for_runs(cfg, ids, seed)
+        world = world_for_runs(cfg, ids, seed, parallel_slots)
         world.set_trees(trees)
         world.warm_up()  # compile the step and score kernels outside the timed stepping
         world.set_trees(trees)
