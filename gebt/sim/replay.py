@@ -87,7 +87,7 @@ _WORLDS = None  # a gebt.sim.runtime.WorldCache of worlds with a frame buffer, m
 _KEEP_WORLDS = 2
 
 
-def replay_world(cfg, runs, seed=None):
+def replay_world(cfg, runs, seed=None, parallel_slots=0):
     """A test-phase world of run indices ``runs`` with a frame buffer fused into its step,
     freshly placed: ``(world, buffer)``. Like ``gebt.sim.simulate.world_for_runs``, a world of the
     same shape from an earlier call in this process is reseeded and reused (no compilation)."""
@@ -96,7 +96,7 @@ def replay_world(cfg, runs, seed=None):
         from gebt.sim.runtime import WorldCache
 
         _WORLDS = WorldCache(_KEEP_WORLDS, attach=attach_buffer)
-    return _WORLDS.get(cfg, runs, seed)
+    return _WORLDS.get(cfg, runs, seed, parallel_slots)
 
 
 class Recorder:

@@ -135,11 +135,19 @@ def run(args):
     from gebt.sim.runtime import init_taichi
 
     init_taichi(cfg.arch, cfg.threads)
-    world, buffer = replay_world(cfg, [args.run], seed)
-    world.set_trees(trees)  # dealt out in turn, as the test phase does
+    combined = cfg.sampling.combine == "parallel" and len(trees) > 1
+    world, buffer = replay_world(cfg, [args.run], seed, len(trees) if combined else 0)
     A = world.dims.agents_per_arena
-    rec = Recorder(world, every=args.every, agent_tree=np.arange(A) % len(trees), n_trees=len(trees),
-                      buffer=buffer)
+    if combined:  # as the test phase runs them: all under one Parallel root per agent
+        from gebt.experiments.protocol import parallel_trees
+
+        world.set_trees(parallel_trees(cfg, trees, args.arena))
+        agent_tree = np.zeros(A, np.int64)
+    else:
+        world.set_trees(trees)  # dealt out in turn, as the test phase does
+        agent_tree = np.arange(A) % len(trees)
+    rec = Recorder(world, every=args.every, agent_tree=agent_tree, n_trees=1 if combined else len(trees),
+                   buffer=buffer)
     t0 = time.perf_counter()
     if args.live:
         frames = []
