@@ -298,3 +298,8 @@ def test_the_smallest_mean_pull_moves_the_object_at_full_speed_along_it(ti_cpu):
     assert float(w.state.item_x[0]) == -20.0
     assert float(w.state.item_y[0]) == pytest.approx(-20 + 20 / (20 + 10), abs=1e-5)
     assert int(w.state.acc_sin[0]) == 0 and w.invariants.check() == []
+    # The sums start from zero again: the same two opposite pulls next step leave it there.
+    y = float(w.state.item_y[0])
+    probe(w, [0, 1], "CompositeMultipleCarry", "Food", step=1)
+    resolve(w, 1)
+    assert (float(w.state.item_x[0]), float(w.state.item_y[0])) == (-20.0, y)
