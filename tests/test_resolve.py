@@ -241,12 +241,18 @@ def test_a_heavy_object_moves_once_joint_capacity_reaches_its_weight(ti_cpu, wei
         assert x == pytest.approx(-20 + 20 / (weight + 10), abs=1e-5)
 
 
-def test_opposite_pulls_cancel_and_the_object_stays(ti_cpu):
+def _pulled_apart():
+    """The heavy world (weight 20) with agents 0 and 1 attached to the item, heading +x and -x."""
     w = _heavy_world(20)
     put_agent(w, 0, -20, -20, hx=1.0, hy=0.0)
     put_agent(w, 1, -20, -20, hx=-1.0, hy=0.0)
     settle(w)
     probe(w, [0, 1], "CompositeMultipleCarry", "Food")
+    return w
+
+
+def test_opposite_pulls_cancel_and_the_object_stays(ti_cpu):
+    w = _pulled_apart()
     resolve(w)
     assert (float(w.state.item_x[0]), float(w.state.item_y[0])) == (-20.0, -20.0)
     assert all(math.isfinite(float(w.state.agent_x[a])) for a in (0, 1)) and w.invariants.check() == []
@@ -288,11 +294,7 @@ def test_the_smallest_mean_pull_moves_the_object_at_full_speed_along_it(ti_cpu):
     # docs/MODEL.md §4: the mean heading gives the direction only; the speed depends on the
     # number attached. Two opposite pulls cancel exactly in the fixed-point sums (headings x
     # 65536); one unit more along +y (1/65536 of a heading) leaves a mean pull of length 1.
-    w = _heavy_world(20)
-    put_agent(w, 0, -20, -20, hx=1.0, hy=0.0)
-    put_agent(w, 1, -20, -20, hx=-1.0, hy=0.0)
-    settle(w)
-    probe(w, [0, 1], "CompositeMultipleCarry", "Food")
+    w = _pulled_apart()
     w.state.acc_sin[0] = 1
     resolve(w)
     assert float(w.state.item_x[0]) == -20.0
