@@ -395,7 +395,7 @@ class EvolutionConfig:
 
 @dataclass(frozen=True)
 class GEConfig:
-    grammar: str = _f("bt", Str(), "grammar: a shipped name (bt = the paper's full grammar, sf, ct, nm) or a BNF file path")
+    grammar: str = _f("bt", Str(), "grammar: a shipped name (bt = the paper's full grammar, sf, ct, nm; ppa_foraging = BeTr-GEESE's PPA grammar) or a BNF file path")
     codon_max: int = _f(1000, Int(1), "codon values are 0..codon_max")
     max_genome_length: int = _f(50, Int(1), "children longer than this many codons are rejected")
     max_depth: int = _f(10, Int(1), "derivations deeper than this are invalid (start symbol = level 1)")

@@ -22,6 +22,12 @@ Conditions
     IsVisitedBefore X      the agent remembers an X (every agent knows its home hub).
     IsCarrying X           the agent carries (single carry) an item of type X.
     IsInPartialAttached X  the agent is attached to a heavy item of type X.
+    CanMove                the agent can move (BeTr-GEESE's constraint; there it fails for an
+                           agent caught in a trap, and this world has no traps: it succeeds).
+    IsCarryable X          a sensed free item of type X fits the agent's remaining capacity
+                           and the agent could take it (not attached, a carry slot free):
+                           what CompositeSingleCarry X would find; nothing is claimed.
+    DummyNode              succeeds (BeTr-GEESE's postcondition that always holds).
 
 Actions
     MoveTowards X / MoveAway X   fail when no X is remembered; else head for (away from) the
@@ -137,6 +143,10 @@ class Behaviours:
             st = self.is_carrying(agent, obj)
         elif behaviour == bc.B_IS_IN_PARTIAL_ATTACHED:
             st = self.is_in_partial_attached(agent, obj)
+        elif behaviour == bc.B_IS_CARRYABLE:
+            st = self.is_carryable(agent, obj)
+        elif behaviour == bc.B_CAN_MOVE or behaviour == bc.B_DUMMY_NODE:
+            st = bc.SUCCESS
         elif behaviour == bc.B_MOVE_TOWARDS:
             st = self.move_relative(agent, obj, 1.0)
         elif behaviour == bc.B_EXPLORE:
@@ -447,6 +457,26 @@ class Behaviours:
         s.agent_hy[a] = ny * k
         self.move(a)
         return bc.SUCCESS
+
+    @ti.func
+    def is_carryable(self, a, obj):
+        s, f = self.s, self.f
+        col = s.type_column(obj)
+        ok = 0
+        if col >= 0 and s.agent_attached[a] < 0 and s.agent_ncarry[a] < s.MAXC:
+            remaining = s.capacity_fx - s.agent_carried_fx[a]
+            c0 = self.here(a)
+            for j in range(self.n_around):
+                c = self.around(c0, j)
+                if c >= 0:
+                    if f.cell_type_count[c, col] > 0:
+                        start, end = f.item_span(c)
+                        for k in range(start, end):
+                            it = f.cell_items[k]
+                            if (s.item_type[it] == obj and s.item_carrier[it] < 0 and s.item_weight_fx[it] < remaining
+                                    and not self.holds(a, it)):
+                                ok = 1
+        return self.status(ok)
 
     @ti.func
     def single_carry(self, a, obj, step):

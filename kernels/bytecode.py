@@ -83,6 +83,10 @@ CONDITIONS = (
     "IsVisitedBefore",
     "IsCarrying",
     "IsInPartialAttached",
+    # BeTr-GEESE's (../shared/BETR.md): PPA constraints and the always-true postcondition.
+    "CanMove",
+    "IsCarryable",
+    "DummyNode",
 )
 ACTIONS = (
     "MoveTowards",
@@ -118,6 +122,9 @@ B_IS_DROPABLE = BEHAVIOUR_ID["IsDropable"]
 B_IS_VISITED_BEFORE = BEHAVIOUR_ID["IsVisitedBefore"]
 B_IS_CARRYING = BEHAVIOUR_ID["IsCarrying"]
 B_IS_IN_PARTIAL_ATTACHED = BEHAVIOUR_ID["IsInPartialAttached"]
+B_CAN_MOVE = BEHAVIOUR_ID["CanMove"]
+B_IS_CARRYABLE = BEHAVIOUR_ID["IsCarryable"]
+B_DUMMY_NODE = BEHAVIOUR_ID["DummyNode"]
 B_MOVE_TOWARDS = BEHAVIOUR_ID["MoveTowards"]
 B_EXPLORE = BEHAVIOUR_ID["Explore"]
 B_COMPOSITE_SINGLE_CARRY = BEHAVIOUR_ID["CompositeSingleCarry"]

@@ -157,6 +157,46 @@ def test_is_in_partial_attached(w):
     assert probe(w, [0], "IsInPartialAttached", "Debris") == [F]
 
 
+def test_betr_constraints_and_the_dummy_postcondition(w):
+    # IsCarryable X: what CompositeSingleCarry X would find (a free sensed X that fits the
+    # remaining capacity), without claiming it. CanMove and DummyNode succeed.
+    s = w.state
+    put_agent(w, 0, -15, -15)
+    put_agent(w, 1, -15, -5)
+    settle(w)
+    assert probe(w, [0, 1], "CanMove") == [S, S] and probe(w, [0, 1], "DummyNode") == [S, S]
+    assert probe(w, [0], "IsCarryable", "Food") == [F]  # nothing there
+    put_item(w, HEAVY[0], -15, -15)  # 12 > capacity 10: never alone
+    settle(w)
+    assert probe(w, [0], "IsCarryable", "Food") == [F]
+    put_item(w, FOOD[0], -15, -15)
+    settle(w)
+    assert probe(w, [0], "IsCarryable", "Food") == [S] and probe(w, [0], "IsCarryable", "Debris") == [F]
+    assert int(s.agent_ncarry[0]) == 0 and int(s.agent_nclaims[0]) == 0  # nothing claimed
+    assert probe(w, [0], "CompositeSingleCarry", "Food") == [S]
+    assert probe(w, [0], "IsCarryable", "Food") == [F]  # and the rest does not fit
+    resolve(w)
+    # Carrying 5 of 10: a second food (5) does not fit (5 > 5 is false), a debris (2) does.
+    put_item(w, FOOD[1], -15, -15)
+    put_item(w, DEBRIS[0], -15, -15)
+    settle(w)
+    assert probe(w, [0], "IsCarryable", "Food") == [F] and probe(w, [0], "IsCarryable", "Debris") == [S]
+    # Attached to a heavy item: nothing is carryable.
+    put_item(w, HEAVY[1], -15, -5)
+    put_item(w, FOOD[2], -15, -5)
+    settle(w)
+    assert probe(w, [1], "IsCarryable", "Food") == [S]
+    assert probe(w, [1], "CompositeMultipleCarry", "Food") == [S]
+    assert probe(w, [1], "IsCarryable", "Food") == [F]
+    # An item the agent has just claimed (2 of its 10) is not carryable for it again.
+    put_agent(w, 2, 15, 15)
+    put_item(w, DEBRIS[1], 15, 15)
+    settle(w)
+    assert probe(w, [2], "IsCarryable", "Debris") == [S]
+    assert probe(w, [2], "CompositeSingleCarry", "Debris") == [S]
+    assert probe(w, [2], "IsCarryable", "Debris") == [F]
+
+
 # ---- actions ------------------------------------------------------------------------------
 
 

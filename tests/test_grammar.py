@@ -155,3 +155,37 @@ def test_a_broken_escape_is_a_grammar_error(tmp_path):
     with pytest.raises(GebtError) as err:
         load_grammar(str(path))
     assert "bad.bnf:2: bad escape" in str(err.value) and "in rule <a>" in str(err.value)
+
+
+def test_the_ppa_grammar_derives_ppa_trees():
+    # BeTr-GEESE's foraging grammar: every action is the last child of a Sequence that is the
+    # second of exactly two children of a Selector (a PPA node), whose first child is the
+    # postcondition (DummyNode, a Sequence of conditions, or a nested PPA Selector).
+    import numpy as np
+
+    from gebt.ge.mapper import map_batch
+
+    rng = np.random.default_rng(4)
+    genomes = [list(rng.integers(0, 2000, int(rng.integers(20, 100)))) for _ in range(3000)]
+    batch = map_batch("ppa_foraging", genomes, max_depth=17)
+    trees = [r.tree for r in batch.results() if not r.invalid]
+    assert len(trees) > 500
+    seen = set()
+
+    def check(node, parent=None, grand=None):
+        if node["type"] in ("sequence", "selector"):
+            for c in node["children"]:
+                check(c, node, parent)
+            return
+        seen.add(node["behavior"])
+        if node["type"] == "action":
+            assert parent["type"] == "sequence" and parent["children"][-1] is node
+            assert grand["type"] == "selector" and len(grand["children"]) == 2 and grand["children"][1] is parent
+            first = grand["children"][0]
+            assert (first["type"] == "condition" and first["behavior"] == "DummyNode") or first["type"] in (
+                "sequence", "selector")
+
+    for t in trees:
+        check(t)
+    assert seen == {"NeighbourObjects", "IsCarrying", "IsVisitedBefore", "IsDropable", "CanMove", "IsCarryable",
+                    "DummyNode", "MoveTowards", "Explore", "CompositeSingleCarry", "CompositeDrop", "MoveAway"}

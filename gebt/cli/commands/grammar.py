@@ -9,7 +9,7 @@ HELP = "load and analyse a grammar (shipped name or BNF file)"
 
 
 def add_arguments(p):
-    p.add_argument("grammar", metavar="NAME_OR_PATH", help="bt, sf, ct, nm or a BNF file")
+    p.add_argument("grammar", metavar="NAME_OR_PATH", help="bt, sf, ct, nm, ppa_foraging or a BNF file")
     p.add_argument("--json", action="store_true", help="print the analysis as JSON")
 
 

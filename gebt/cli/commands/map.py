@@ -11,7 +11,7 @@ HELP = "map genomes to behaviour trees with PonyGE2's linear mapper"
 
 
 def add_arguments(p):
-    p.add_argument("--grammar", required=True, metavar="NAME_OR_PATH", help="bt, sf, ct, nm or a BNF file")
+    p.add_argument("--grammar", required=True, metavar="NAME_OR_PATH", help="bt, sf, ct, nm, ppa_foraging or a BNF file")
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--genome", metavar="CSV", help="one genome, e.g. 3,14,15")
     src.add_argument("--genomes", metavar="FILE_OR_-", help="a file (or - for stdin), one genome a line")

@@ -15,7 +15,7 @@ def add_arguments(p):
     p.add_argument("file", nargs="?", metavar="FILE.json|FILE.xml",
                    help="a canonical JSON tree (or a mapper result with a \"tree\"), or BehaviorTree.CPP v4 XML "
                         "(.xml, as exported or saved by Groot2); - for stdin (JSON)")
-    p.add_argument("--grammar", metavar="NAME_OR_PATH", help="with --genome: bt, sf, ct, nm or a BNF file")
+    p.add_argument("--grammar", metavar="NAME_OR_PATH", help="with --genome: bt, sf, ct, nm, ppa_foraging or a BNF file")
     p.add_argument("--genome", metavar="CSV", help="with --grammar: a genome, e.g. 3,14,15")
     p.add_argument("--max-depth", type=int, default=None, help="derivation depth limit (default: the mapper's, 10)")
     p.add_argument("--max-wraps", type=int, default=None, help="genome wraps allowed (default: the mapper's, 0)")
