@@ -12,8 +12,13 @@ A program is the preorder list of a tree's nodes, two ``int32`` words per node:
                               kind bits KIND_SEQUENCE it marks a Parallel (KIND_PARALLEL)
     bits  3-7   behaviour     BEHAVIOURS index (leaves), 0 for control nodes
     bits  8-10  object        OBJECTS index (leaves), OBJ_NONE when absent
-    bits 11-26  leaf ordinal  0, 1, 2 ... in preorder (leaves); used by scripted leaves;
-                              a Parallel's number of children
+    bits 11-22  leaf ordinal  0, 1, 2 ... in preorder (leaves, at most 4096 a program);
+                              used by scripted leaves and Explore's draws; a Parallel's
+                              number of children
+    bits 23-26  selectors     leaves: how many Selectors return SUCCESS when this leaf's
+                              (inverted) status is SUCCESS: the ancestors its success
+                              completes, up to the first Sequence it does not finish (BT
+                              feedback, BeTr-GEESE); 0 for control nodes
     bits 27-31  chain         leaves: the control nodes just before this leaf in preorder
                               (the ancestors it is the first leaf of), 0 for control nodes
 
@@ -154,7 +159,11 @@ BEHAVIOUR_MASK = 0x1F
 OBJECT_SHIFT = 8
 OBJECT_MASK = 0x7
 ORDINAL_SHIFT = 11
-ORDINAL_MASK = 0xFFFF
+ORDINAL_MASK = 0xFFF
+MAX_LEAVES = ORDINAL_MASK + 1
+SELECTORS_SHIFT = 23
+SELECTORS_MASK = 0xF
+MAX_SELECTORS = SELECTORS_MASK
 CHAIN_SHIFT = 27
 CHAIN_MASK = 0x1F
 MAX_CHAIN = CHAIN_MASK  # at most this many control nodes in a row without a leaf
@@ -170,7 +179,7 @@ def _as_word(value):
     return value.astype(np.uint32).view(np.int32) if value.ndim else np.int32(np.uint32(value).view(np.int32))
 
 
-def pack_node(kind, invert=0, behaviour=0, obj=OBJ_NONE, ordinal=0, chain=0):
+def pack_node(kind, invert=0, behaviour=0, obj=OBJ_NONE, ordinal=0, chain=0, selectors=0):
     """word0 of a node (works elementwise on numpy arrays). A KIND_PARALLEL node is written as
     KIND_SEQUENCE with PARALLEL_FLAG; its ``ordinal`` is its number of children."""
     kind = np.asarray(kind, np.int64)
@@ -181,6 +190,7 @@ def pack_node(kind, invert=0, behaviour=0, obj=OBJ_NONE, ordinal=0, chain=0):
         | ((np.asarray(behaviour, np.int64) & BEHAVIOUR_MASK) << BEHAVIOUR_SHIFT)
         | ((np.asarray(obj, np.int64) & OBJECT_MASK) << OBJECT_SHIFT)
         | ((np.asarray(ordinal, np.int64) & ORDINAL_MASK) << ORDINAL_SHIFT)
+        | ((np.asarray(selectors, np.int64) & SELECTORS_MASK) << SELECTORS_SHIFT)
         | ((np.asarray(chain, np.int64) & CHAIN_MASK) << CHAIN_SHIFT)
     )
 
@@ -207,6 +217,11 @@ def unpack_node(word0):
         (w >> OBJECT_SHIFT) & OBJECT_MASK,
         (w >> ORDINAL_SHIFT) & ORDINAL_MASK,
     )
+
+
+def unpack_selectors(word0):
+    """The selectors field of a word0 value or array (see the module docstring)."""
+    return ((np.asarray(word0, np.int64) & 0xFFFFFFFF) >> SELECTORS_SHIFT) & SELECTORS_MASK
 
 
 def unpack_chain(word0):

@@ -8,6 +8,8 @@ Device state (:class:`ProgramBuffer`), struct of arrays, one entry per agent exc
     running_leaf[a]  int32   the leaf at which a's previous tick ended RUNNING, else NO_LEAF
     visited[a]       int32   nodes visited (control nodes entered + leaves ticked), cumulative
     status[a]        int32   root status of a's last tick (INVALID before the first one)
+    selectors[a]     int32   Selectors that returned SUCCESS in a's last tick (kept by an
+                             Interpreter built with ``count_selectors``: BT feedback)
     child_leaf[a, i], child_status[a, i]
                      int32   a root Parallel's child i: its running leaf and last status
                              (``parallel_slots`` children per agent; a 1 x 1 stub without)
@@ -91,6 +93,7 @@ class ProgramBuffer:
         self.running_leaf = ti.field(ti.i32, shape=self.n_agents)
         self.visited = ti.field(ti.i32, shape=self.n_agents)
         self.status = ti.field(ti.i32, shape=self.n_agents)
+        self.selectors = ti.field(ti.i32, shape=self.n_agents)
         self.running_leaf.fill(bc.NO_LEAF)
         self.status.fill(bc.INVALID)
         shape = (self.n_agents, self.parallel_slots) if self.parallel_slots else (1, 1)
@@ -101,7 +104,7 @@ class ProgramBuffer:
     def nbytes(self):
         """Device bytes held: the code buffer and the per-agent state. (The retired fields
         hold none, and must never be touched: their SNode tree is destroyed.)"""
-        per_agent = (self.offset, self.length, self.running_leaf, self.visited, self.status)
+        per_agent = (self.offset, self.length, self.running_leaf, self.visited, self.status, self.selectors)
         children = 2 * 4 * (self.n_agents * self.parallel_slots if self.parallel_slots else 1)
         return 4 * self.capacity_words + 4 * self.n_agents * len(per_agent) + children
 
@@ -207,11 +210,14 @@ class Interpreter:
             ordinal, step) -> ti.i32`` (see the module docstring)
         serial_below: tick fewer agents than this in a serial kernel (default
             :data:`SERIAL_TICK_BELOW` on the CPU, 0 elsewhere); both kernels compile on first use
+        count_selectors: keep ``programs.selectors``, the number of Selectors that returned
+            SUCCESS in each agent's last tick (BeTr-GEESE's BT feedback; compiled in only then)
     """
 
-    def __init__(self, programs, leaves, serial_below=None):
+    def __init__(self, programs, leaves, serial_below=None, count_selectors=False):
         self.programs = programs
         self.leaves = leaves
+        self.count_selectors = bool(count_selectors)
         if serial_below is None:
             serial_below = SERIAL_TICK_BELOW if _on_cpu() else 0
         self.serial_below = int(serial_below)
@@ -275,6 +281,7 @@ class Interpreter:
                 root = 1
                 visits = 1
             was_running = p.status[a] == bc.RUNNING
+            sels = 0
             any_failed = 0
             all_succeeded = 1
             result = bc.FAILURE
@@ -334,6 +341,11 @@ class Interpreter:
                                 st = bc.RUNNING
                                 resume = node
                                 break
+                            if ti.static(self.count_selectors):
+                                # The leaf's success (its own status, inverted or not) completes
+                                # the Selectors its selectors field counts.
+                                won = (leaf_st == bc.SUCCESS) != (((w0 >> bc.INVERT_SHIFT) & 1) == 1)
+                                sels += ti.select(won, (w0 >> bc.SELECTORS_SHIFT) & bc.SELECTORS_MASK, 0)
                             # A select, not a branch: leaf statuses are unpredictable.
                             pc = ti.select(leaf_st == bc.SUCCESS, w1, w1 >> bc.FAILURE_SHIFT) & _LINK_MASK
                             if pc >= _END:
@@ -362,3 +374,5 @@ class Interpreter:
                     result = bc.SUCCESS
             p.status[a] = result
             p.visited[a] += visits
+            if ti.static(self.count_selectors):
+                p.selectors[a] = sels

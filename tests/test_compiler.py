@@ -29,15 +29,17 @@ def test_hand_worked_program():
     #                                       raw F -> inverted S -> next sibling 3
     #                                       chain 2 (nodes 0, 1 are entered on the way)
     # 3     CompositeSingleCarry Food (1)   S -> Sequence S -> Selector S -> SUCCESS; F -> 4
-    # 4   Explore                 (leaf 2)  S -> SUCCESS, F -> FAILURE
+    #                                       (its success completes 1 Selector)
+    # 4   Explore                 (leaf 2)  S -> SUCCESS, F -> FAILURE (success: 1 Selector)
+    # (Node 2's success goes on to its sibling: it completes no Selector.)
     t = Tree(Selector(Sequence(Condition("IsCarrying", "Food", invert=True),
                                Action("CompositeSingleCarry", "Food")), Action("Explore")))
     want = words([
         ((bc.KIND_SELECTOR,), (5, 2)),
         ((bc.KIND_SEQUENCE,), (4, 2)),
         ((bc.KIND_CONDITION, 1, bc.B_IS_CARRYING, bc.OBJ_FOOD, 0, 2), (4, 3)),
-        ((bc.KIND_ACTION, 0, bc.B_COMPOSITE_SINGLE_CARRY, bc.OBJ_FOOD, 1), (TS, 4)),
-        ((bc.KIND_ACTION, 0, bc.B_EXPLORE, bc.OBJ_NONE, 2), (TS, TF)),
+        ((bc.KIND_ACTION, 0, bc.B_COMPOSITE_SINGLE_CARRY, bc.OBJ_FOOD, 1, 0, 1), (TS, 4)),
+        ((bc.KIND_ACTION, 0, bc.B_EXPLORE, bc.OBJ_NONE, 2, 0, 1), (TS, TF)),
     ])
     np.testing.assert_array_equal(compile_tree(t), want)
     assert compile_tree(t.to_json()).tolist() == want.tolist()  # JSON dicts compile too
@@ -65,17 +67,18 @@ def test_links_to_control_nodes_name_their_first_leaf():
     # 4       B      chain 2       S -> inner Selector S -> next of it: D (6); F -> C (5)
     # 5       C      chain 0       S -> D (6); F -> Selector F -> Sequence F -> root F
     # 6     D        chain 0       S -> SUCCESS; F -> FAILURE
+    # Each leaf's success completes one Selector: A and D the root, B and C the inner one.
     A, B, C = Condition("IsCarrying"), Condition("IsDropable", "Hub"), Condition("IsVisitedBefore", "Hub")
     D = Action("Explore")
     t = Tree(Selector(A, Sequence(Selector(B, C), D)))
     want = words([
         ((bc.KIND_SELECTOR,), (7, 1)),
-        ((bc.KIND_CONDITION, 0, bc.B_IS_CARRYING, 0, 0, 1), (TS, 4)),
+        ((bc.KIND_CONDITION, 0, bc.B_IS_CARRYING, 0, 0, 1, 1), (TS, 4)),
         ((bc.KIND_SEQUENCE,), (7, 4)),
         ((bc.KIND_SELECTOR,), (6, 4)),
-        ((bc.KIND_CONDITION, 0, bc.B_IS_DROPABLE, bc.OBJ_HUB, 1, 2), (6, 5)),
-        ((bc.KIND_CONDITION, 0, bc.B_IS_VISITED_BEFORE, bc.OBJ_HUB, 2), (6, TF)),
-        ((bc.KIND_ACTION, 0, bc.B_EXPLORE, 0, 3), (TS, TF)),
+        ((bc.KIND_CONDITION, 0, bc.B_IS_DROPABLE, bc.OBJ_HUB, 1, 2, 1), (6, 5)),
+        ((bc.KIND_CONDITION, 0, bc.B_IS_VISITED_BEFORE, bc.OBJ_HUB, 2, 0, 1), (6, TF)),
+        ((bc.KIND_ACTION, 0, bc.B_EXPLORE, 0, 3, 0, 1), (TS, TF)),
     ])
     np.testing.assert_array_equal(compile_tree(t), want)
 

@@ -96,7 +96,9 @@ def _depth(node):
 
 
 def _py_trees_ticks(trees, table):
-    """Per tree, per tick: (root status, leaves ticked in order, nodes ticked) in py_trees."""
+    """Per tree, per tick: (root status, leaves ticked in order, nodes ticked, Selectors that
+    returned SUCCESS) in py_trees. A Selector's return is its status when the tick yields it
+    (a Parallel that finishes may set a still RUNNING child's subtree INVALID afterwards)."""
     clock = [0]
     expected = []
     for i, t in enumerate(trees):
@@ -106,8 +108,11 @@ def _py_trees_ticks(trees, table):
         for tick in range(N_TICKS):
             clock[0] = tick
             del log[:]
-            count = sum(1 for node in root.tick() if not isinstance(node, py_trees.decorators.Inverter))
-            ticks.append((FROM_PT[root.status], list(log), count))
+            count = won = 0
+            for node in root.tick():
+                count += not isinstance(node, py_trees.decorators.Inverter)
+                won += isinstance(node, py_trees.composites.Selector) and node.status == py_trees.common.Status.SUCCESS
+            ticks.append((FROM_PT[root.status], list(log), count, won))
         expected.append(ticks)
     return expected
 
@@ -124,21 +129,23 @@ def _compare(trees, table, parallel_slots=0):
     store = ProgramStore(n, parallel_slots=parallel_slots)
     store.set_programs(np.arange(n), compile_many(trees))
     leaves = ScriptedLeaves(table, record=True)
-    interp = Interpreter(store.programs, leaves, serial_below=0)
-    got_status, got_count, got_trace = [], [], []
+    interp = Interpreter(store.programs, leaves, serial_below=0, count_selectors=True)
+    got_status, got_count, got_trace, got_sels = [], [], [], []
     for tick in range(N_TICKS):
         before = store.programs.visited.to_numpy()
         interp.tick(tick)
         got_status.append(store.programs.status.to_numpy())
         got_count.append(store.programs.visited.to_numpy() - before)
         got_trace.append(leaves.traces(tick))
+        got_sels.append(store.programs.selectors.to_numpy())
     for i in range(n):
         for tick in range(N_TICKS):
             want = expected[i][tick]
-            got = (int(got_status[tick][i]), got_trace[tick][i], int(got_count[tick][i]))
+            got = (int(got_status[tick][i]), got_trace[tick][i], int(got_count[tick][i]), int(got_sels[tick][i]))
             if got != want:
                 pytest.fail(
-                    f"tree {i}, tick {tick}: py_trees (status, leaves, nodes) {want}, interpreter {got}\n"
+                    f"tree {i}, tick {tick}: py_trees (status, leaves, nodes, selectors that succeeded) {want}, "
+                    f"interpreter {got}\n"
                     f"tree: {json.dumps(trees[i])}\nstatuses[leaf][tick]: {table[i].tolist()}"
                 )
     return expected
@@ -171,6 +178,8 @@ def test_differential_py_trees(ti_cpu):
                 differs += log != expected[i][tick][1]
     assert after_running > N_TREES
     assert differs > after_running // 20, (differs, after_running)
+    # Several Selectors succeed in one tick in a good share of ticks.
+    assert sum(tick[3] >= 2 for ticks in expected for tick in ticks) > N_TREES // 2
 
 
 def test_differential_py_trees_root_parallel(ti_cpu):

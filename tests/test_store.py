@@ -221,5 +221,5 @@ def test_memory_is_counted_without_touching_retired_fields(ti_cpu):
     e = Evolution(config_from_dict({"task": "foraging"}, ["evolution.agents=8"]))
     buf = e.store.programs
     buf._retired.append(Dead())
-    assert buf.nbytes() == 4 * buf.capacity_words + 5 * 4 * e.n_agents + 2 * 4  # the 1 x 1 Parallel stub
+    assert buf.nbytes() == 4 * buf.capacity_words + 6 * 4 * e.n_agents + 2 * 4  # the 1 x 1 Parallel stub
     assert memory_bytes(e) > buf.nbytes()

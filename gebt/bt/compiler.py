@@ -89,9 +89,12 @@ def _compile_piece(f):
         k = np.searchsorted(cand, at[d], side="right")
         end[at[d]] = np.append(cand, n)[k]
 
-    # parent: the last node one level up before this one; successors top down.
+    # parent: the last node one level up before this one; successors top down. sels: how
+    # many Selectors return SUCCESS when the node succeeds (its parent Selector, and so on up
+    # while the success completes the parent: a Sequence's last child, a Selector's any).
     succ_s = np.full(n, bc.TARGET_SUCCESS, np.int64)
     succ_f = np.full(n, bc.TARGET_FAILURE, np.int64)
+    sels = np.zeros(n, np.int64)
     for d in range(1, max_depth + 1):
         cur, up = at[d], at[d - 1]
         par = up[np.searchsorted(up, cur) - 1]
@@ -100,6 +103,8 @@ def _compile_piece(f):
         pk = kind[par]
         succ_s[cur] = np.where((pk == bc.KIND_SEQUENCE) & has_next, nxt, succ_s[par])
         succ_f[cur] = np.where((pk == bc.KIND_SELECTOR) & has_next, nxt, succ_f[par])
+        sels[cur] = np.where(pk == bc.KIND_SELECTOR, 1 + sels[par],
+                             np.where((pk == bc.KIND_SEQUENCE) & ~has_next, sels[par], 0))
 
     # Links name the first leaf of the node they go to (the control nodes on the way are
     # counted by that leaf's chain); every subtree holds a leaf, so the first leaf at or
@@ -119,12 +124,16 @@ def _compile_piece(f):
     on_f = np.where(inv, succ_s, succ_f)
     leaves_before = np.cumsum(leaf) - leaf  # leaves before each node, all trees
     ordinal = leaves_before - leaves_before[start]
+    if ordinal.max(initial=0) >= bc.MAX_LEAVES:
+        raise GebtError(f"a tree has more than {bc.MAX_LEAVES} leaves; the bytecode numbers at most that many")
+    if sels.max(initial=0) > bc.MAX_SELECTORS:
+        raise GebtError(f"a leaf's success completes more than {bc.MAX_SELECTORS} Selectors at once")
     # A Parallel's ordinal field holds its number of children (the nodes one level down).
     ordinal = np.where(kind == bc.KIND_PARALLEL, np.bincount(start[depth == 1], minlength=n), ordinal)
     if ordinal.max(initial=0) > bc.MAX_PARALLEL_CHILDREN:
         raise GebtError(f"a parallel has more than {bc.MAX_PARALLEL_CHILDREN} children")
     word0 = bc.pack_node(kind, inv, np.where(leaf, f.behaviour, 0), np.where(leaf, f.obj, bc.OBJ_NONE),
-                         np.where(leaf | (kind == bc.KIND_PARALLEL), ordinal, 0), chain)
+                         np.where(leaf | (kind == bc.KIND_PARALLEL), ordinal, 0), chain, np.where(leaf, sels, 0))
     word1 = np.where(leaf, bc.pack_links(on_s, on_f), bc.pack_links(end - start, first_leaf - start))
     code = np.empty(2 * n, bc.WORD_DTYPE)
     code[0::2] = word0
