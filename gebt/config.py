@@ -417,10 +417,11 @@ class GEConfig:
 
 @dataclass(frozen=True)
 class FitnessConfig:
-    beta: float = _f(0.9, Float(0, 1), "A = beta * A_prev + (wO O + wE E + wP P) (paper Eq. 1)")
+    beta: float = _f(0.9, Float(0, 1), "A = beta * A_prev + (wO O + wE E + wP P + wB B) (paper Eq. 1; B: BT feedback)")
     task_weight: float = _f(1.0, Float(0), "wO: weight of the task fitness O")
     exploration_weight: float = _f(1.0, Float(0), "wE: weight of the exploration fitness E")
     prospective_weight: float = _f(1.0, Float(0), "wP: weight of the prospective fitness P")
+    feedback_weight: float = _f(0.0, Float(0), "wB: weight of BT feedback B, the Selectors that returned SUCCESS in the agent's last tick (BeTr-GEESE, as released; 0 = off)")
 
 
 @dataclass(frozen=True)

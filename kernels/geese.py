@@ -12,7 +12,8 @@ Per agent (struct of arrays):
 ``repo_n[a]``            entries in use
 
 Fitness (docs/MODEL.md §5, paper Eq. 1) is computed where it is needed, from the accounting of
-:mod:`gebt.kernels.fitness`: ``A = beta * A_prev + wO * O + wE * E + wP * P``.
+:mod:`gebt.kernels.fitness`: ``A = beta * A_prev + wO * O + wE * E + wP * P``, plus ``wB * B`` with BT
+feedback (``B``: the Selectors that returned SUCCESS in the agent's last tick, BeTr-GEESE).
 
 Exchange (one launch a step, after the world's step has binned the agents): every agent whose
 repository has room receives from the agents sharing its cell (or within ``exchange_range``
@@ -48,7 +49,7 @@ class GenomeExchange:
     fused into the step's launch (:meth:`loops`), fitness (Eq. 1) and the list of agents due to
     breed; the host half is :class:`gebt.evolution.geese.Evolution`."""
 
-    def __init__(self, state, field, fitness, repo_size, exchange_range=0, storage_slots=0):
+    def __init__(self, state, field, fitness, repo_size, exchange_range=0, storage_slots=0, programs=None):
         N = max(state.dims.n_agents, 1)
         # Compile-time: the 2019 storage (storage_slots > 0), E counted minus one (details_2019),
         # the fitness kept in the world's stamps.
@@ -56,6 +57,9 @@ class GenomeExchange:
         self.E_MINUS_ONE = "details_2019" in state.dims.compat
         self.STAMPS = state.STAMPS
         self.s, self.f, self.fit = state, field, fitness
+        # BT feedback: the program buffer whose ``selectors`` the interpreter keeps (or None).
+        self.FEEDBACK = programs is not None
+        self.programs = programs
         self.N = state.dims.n_agents
         self.R = int(repo_size)
         self.range = int(exchange_range)
@@ -88,7 +92,7 @@ class GenomeExchange:
         self.n_live = ti.field(ti.i32, ())
         # Fitness weights and the exchange's parameters, set per run (no recompiles).
         self.beta = ti.field(ti.f32, ())
-        self.w = ti.field(ti.f32, 3)  # O, E, P
+        self.w = ti.field(ti.f32, 4)  # O, E, P, B
         self.trigger = ti.field(ti.i32, ())
         self.seed = ti.field(ti.u32, ())
         self.rule_2019 = ti.field(ti.i32, ())
@@ -96,9 +100,9 @@ class GenomeExchange:
         self.min_generation = ti.field(ti.i32, ())
 
     def configure(self, beta, w_task, w_explore, w_prospective, trigger, seed, rule_2019=False, stall_steps=100,
-                  min_generation_steps=200):
+                  min_generation_steps=200, w_feedback=0.0):
         self.beta[None] = beta
-        self.w.from_numpy(np.array([w_task, w_explore, w_prospective], np.float32))
+        self.w.from_numpy(np.array([w_task, w_explore, w_prospective, w_feedback], np.float32))
         if not 1 <= trigger <= self.R:
             raise ValueError(f"trigger {trigger} must be within 1..{self.R} (the repository size)")
         self.trigger[None] = trigger
@@ -128,8 +132,11 @@ class GenomeExchange:
         e = self.fit.explore[a]
         if ti.static(self.E_MINUS_ONE):
             e = ti.max(e - 1, 0)  # 2019: distinct cells visited minus one (sf/agent.py exploration_fitness)
-        return (self.beta[None] * self.fit_prev[a] + self.w[0] * self.fit.task[a]
-                + self.w[1] * ti.cast(e, ti.f32) + self.w[2] * self.fit.prospective_of(a))
+        out = (self.beta[None] * self.fit_prev[a] + self.w[0] * self.fit.task[a]
+               + self.w[1] * ti.cast(e, ti.f32) + self.w[2] * self.fit.prospective_of(a))
+        if ti.static(self.FEEDBACK):
+            out += self.w[3] * ti.cast(self.programs.selectors[a], ti.f32)
+        return out
 
     @ti.func
     def idle(self, a):

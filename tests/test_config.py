@@ -85,6 +85,7 @@ OVERRIDES = [
     ("ge.crossover_within_used=false", lambda c: c.ge.crossover_within_used, False),
     ("sampling.method=best", lambda c: c.sampling.method, "best"),
     ("sampling.combine=parallel", lambda c: c.sampling.combine, "parallel"),
+    ("fitness.feedback_weight=2.5", lambda c: c.fitness.feedback_weight, 2.5),
     ("arch=vulkan", lambda c: c.arch, "vulkan"),
     ("evolution.start=hub", lambda c: c.evolution_start(), "hub"),
     ("ge.grammar=nm", lambda c: c.ge.grammar, "nm"),

@@ -109,3 +109,25 @@ def test_an_arena_without_items_scores_zero(ti_cpu):
     w = build({"task": "foraging", "world": {"items": []}, "agents": {"count": 3}})
     assert w.n_items == 0
     assert w.scores().tolist() == [0.0]
+
+
+def test_bt_feedback_adds_the_selectors_of_the_last_tick(ti_cpu):
+    # fitness.feedback_weight wB: A = beta A_prev + wO O + wE E + wP P + wB B, B the Selectors
+    # that returned SUCCESS in the agent's last tick (the interpreter counts them only then).
+    from gebt.config import config_from_dict
+    from gebt.evolution.geese import Evolution
+
+    cfg = config_from_dict({"task": "foraging", "world": {"size": [60, 60]}},
+                           ["evolution.agents=30", "fitness.feedback_weight=2.5", "fitness.beta=0.25",
+                            "fitness.task_weight=3", "fitness.exploration_weight=0.5", "fitness.prospective_weight=2",
+                            "ge.grammar=ppa_foraging", "ge.max_depth=17"])
+    evo = Evolution(cfg)
+    assert evo.world.interpreter.count_selectors
+    evo.run(40)
+    O, E, P = evo.world.fitness_numpy()
+    B = evo.store.programs.selectors.to_numpy()[: evo.n_agents].astype(np.float64)
+    prev = evo.geese.fit_prev.to_numpy()[: evo.n_agents]
+    want = 0.25 * prev + 3 * O + 0.5 * E + 2 * P + 2.5 * B
+    assert np.allclose(evo.fitness(), want, rtol=1e-5) and B.max() >= 2 and (B == 0).any()
+    off = Evolution(config_from_dict({"task": "foraging"}, ["evolution.agents=8"]))
+    assert not off.world.interpreter.count_selectors

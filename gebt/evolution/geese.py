@@ -137,12 +137,13 @@ class Evolution:
         self.storage_slots = self.agents_per_arena + 16 if cfg.compat.exchange_2019 else 0
         if cfg.compat.exchange_2019 and not self.rule_2019:
             raise GebtError("compat.exchange_2019 needs ge.trigger_rule: geese2019 (the 2019 triggers)")
-        self.geese = GenomeExchange(self.world.state, self.world.field, self.world.fitness, repo_size=self.trigger,
-                                    exchange_range=cfg.world.exchange_range, storage_slots=self.storage_slots)
         f = cfg.fitness
+        self.geese = GenomeExchange(self.world.state, self.world.field, self.world.fitness, repo_size=self.trigger,
+                                    exchange_range=cfg.world.exchange_range, storage_slots=self.storage_slots,
+                                    programs=self.store.programs if f.feedback_weight > 0 else None)
         self.geese.configure(f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, self.trigger,
                              self.seed, rule_2019=self.rule_2019, stall_steps=ge.stall_steps,
-                             min_generation_steps=ge.min_generation_steps)
+                             min_generation_steps=ge.min_generation_steps, w_feedback=f.feedback_weight)
         self.world.set_extra(self.geese)
         # Current genomes plus a quarter for repository references to older ones; a sweep
         # reclaims unreferenced genomes and the pool grows only if that is not enough.

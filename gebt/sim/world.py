@@ -137,7 +137,8 @@ class World:
         # Built once: the programs' buffer, the interpreter over it and the step's resolver (only
         # set_extra builds the resolver again, to fuse other loops into the step).
         self.programs = ProgramBuffer(64, self.n_agents, parallel_slots) if programs is None else programs
-        self.interpreter = Interpreter(self.programs, self.behaviours)
+        # BT feedback (fitness.feedback_weight) needs each tick's successful Selectors counted.
+        self.interpreter = Interpreter(self.programs, self.behaviours, count_selectors=cfg.fitness.feedback_weight > 0)
         self._resolver_cls = Resolver
         self.resolver = Resolver(self.state, self.field, self.fitness, self.interpreter, extra)
         self.step_index = 0
