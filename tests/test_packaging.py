@@ -103,7 +103,10 @@ def test_the_wheel_installs_one_package_gebt(tmp_path):
     assert want == {n for n in names if n.endswith(".py")}
     data = {f"gebt/grammars/{p.name}" for p in (ROOT / "gebt" / "grammars").glob("*.bnf")}
     data |= {f"gebt/tasks/{p.name}" for p in (ROOT / "gebt" / "tasks").glob("*.json")}
-    assert len(data) == 7 and data <= set(names)
+    from gebt.ge.grammar import SHIPPED
+    from gebt.tasks import TASKS
+
+    assert len(data) == len(SHIPPED) + len(TASKS) and data <= set(names)  # every shipped grammar and task
 
     venv = tmp_path / "venv"
     _run([sys.executable, "-m", "venv", "--without-pip", venv], cwd=tmp_path)
