@@ -131,3 +131,12 @@ def test_bt_feedback_adds_the_selectors_of_the_last_tick(ti_cpu):
     assert np.allclose(evo.fitness(), want, rtol=1e-5) and B.max() >= 2 and (B == 0).any()
     off = Evolution(config_from_dict({"task": "foraging"}, ["evolution.agents=8"]))
     assert not off.world.interpreter.count_selectors
+
+
+def test_the_lightest_item_scores_its_whole_weight(ti_cpu):
+    # Weights are summed in milli-units: one food of weight 0.001 (one unit) lying in the hub
+    # is the arena's whole task, 100 %.
+    w = build({"task": "foraging", "world": {"size": [60, 60], "items": [
+        {"type": "food", "count": 1, "weight": 0.001, "placement": "hub", "spread": 0}]}, "agents": {"count": 2}})
+    assert int(w.state.item_weight_fx[0]) == 1
+    assert w.scores().tolist() == [100.0]
