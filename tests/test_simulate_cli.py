@@ -80,3 +80,22 @@ def test_a_bad_tree_file_is_a_user_error(capsys, tmp_path):
     bad.write_text("{not json")
     code, _, err = _simulate(capsys, FORAGING, "--bt", str(bad))
     assert code == 2 and "not valid JSON" in err
+
+
+def test_simulate_runs_a_parallel_tree_file(tmp_path, capsys, ti_cpu):
+    # A tree file whose root is a Parallel (over the hand-coded tree): the test world keeps
+    # its child's state without being asked, and the runs are the hand-coded tree's own.
+    import json
+
+    from gebt.cli import main
+    from gebt.tasks import handcoded_tree
+
+    hc = handcoded_tree("foraging")
+    path = tmp_path / "par.json"
+    path.write_text(json.dumps({"type": "parallel", "children": [hc]}))
+    base = ["simulate", "configs/foraging.yaml", "--runs", "2", "--steps", "200", "--json", "--set", "test.agents=20"]
+    assert main(base + ["--bt", str(path)]) == 0
+    par = json.loads(capsys.readouterr().out)
+    assert main(base + ["--bt", "handcoded"]) == 0
+    alone = json.loads(capsys.readouterr().out)
+    assert [r["scores"] for r in par["runs"]] == [r["scores"] for r in alone["runs"]]

@@ -252,6 +252,16 @@ def from_json(data):
     return Tree(_node_from_json(data, "tree", 0))
 
 
+def parallel_width(tree):
+    """The number of children of a tree's root Parallel (0 when the root is something else):
+    the per-agent state a program buffer must keep for it. ``tree``: a Tree, node or
+    canonical JSON dict."""
+    if isinstance(tree, dict):
+        return len(tree.get("children", ())) if tree.get("type") == "parallel" else 0
+    root = tree.root if isinstance(tree, Tree) else tree
+    return len(root.children) if isinstance(root, Parallel) else 0
+
+
 def from_phenotype(result):
     """A :class:`Tree` from a mapper result (``.invalid``, ``.tree``) or its canonical tree dict."""
     if isinstance(result, (dict, str, bytes, Tree)):

@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 
+from gebt.bt.tree import parallel_width
 from gebt.errors import GebtError, read_text
 from gebt.tasks import handcoded_tree
 
@@ -67,7 +68,8 @@ def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, 
         steps: overrides ``test.steps``
         seed: overrides ``seed``
         record_every: overrides ``record_every``
-        parallel_slots: the most children of a root Parallel among the trees
+        parallel_slots: the most children of a root Parallel among the trees (at least what
+            the trees need is kept in any case)
 
     Returns:
         ``{"runs": [{"final_score": s, "scores": [...]}, ...], "steps_per_s": v}``: per run, the
@@ -84,6 +86,7 @@ def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, 
     if runs < 1 or steps < 1 or every < 1:
         raise GebtError("runs, steps and record_every must be at least 1")
     trees = [tree] if trees is None else list(trees)
+    parallel_slots = max([int(parallel_slots)] + [parallel_width(t) for t in trees if not isinstance(t, str)])
     agents_per_run = cfg.agents_in_test() * cfg.world.tiles[0] * cfg.world.tiles[1]
     per_batch = max(1, min(runs, MAX_AGENTS_PER_WORLD // max(agents_per_run, 1)))
     n_batches = math.ceil(runs / per_batch)

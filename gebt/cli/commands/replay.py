@@ -135,8 +135,11 @@ def run(args):
     from gebt.sim.runtime import init_taichi
 
     init_taichi(cfg.arch, cfg.threads)
+    from gebt.bt.tree import parallel_width
+
     combined = cfg.sampling.combine == "parallel" and len(trees) > 1
-    world, buffer = replay_world(cfg, [args.run], seed, len(trees) if combined else 0)
+    slots = len(trees) if combined else max(parallel_width(t) for t in trees)
+    world, buffer = replay_world(cfg, [args.run], seed, slots)
     A = world.dims.agents_per_arena
     if combined:  # as the test phase runs them: all under one Parallel root per agent
         from gebt.experiments.protocol import parallel_trees
