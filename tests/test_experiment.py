@@ -172,26 +172,22 @@ def test_labelled_sweep_values_name_their_points(tmp_path):
         expand(yaml.safe_load(TINY), load_config(clash).sweep, 1, tmp_path)
 
 
-def test_learning_success_is_judged_per_arena_at_the_end_of_evolution(tmp_path, ti_cpu):
-    # 25 steps, records every 10: the end of evolution (step 25) is a record of its own.
-    from gebt.config import load_config
-    from gebt.evolution.geese import Evolution
-
+def test_learning_success_is_judged_per_arena_at_the_end_of_evolution(tmp_path):
+    # 25 steps, records every 10: the end of evolution (step 25) is a record of its own, and
+    # summary.json judges each of the two arenas there (learning_summary's rule is tested
+    # below; the arenas' scores are the world's, tests/test_fitness.py).
     p = tmp_path / "tiny.yaml"
-    p.write_text(tiny(steps=25, tail="arenas: 2\n"))
+    p.write_text(tiny(steps=25, test_runs=1, tail="arenas: 2\n"))
     out = tmp_path / "run"
     assert main(["run", str(p), "-o", str(out)]) == 0
     evo = json.loads((out / "summary.json").read_text())["evolution"]
-    rows = (out / "history.csv").read_text().splitlines()
-    assert [r.split(",")[0] for r in rows[1:]] == ["0", "10", "20", "25"]
-    # The same evolution again, in this process: its arenas' task scores after step 25.
-    again = Evolution(load_config(p))
-    again.run(25)
-    scores = [float(s) for s in again.world.scores()]
-    assert [a["arena"] for a in evo["arenas"]] == [0, 1]
-    assert [a["task_score"] for a in evo["arenas"]] == scores
+    rows = [r.split(",") for r in (out / "history.csv").read_text().splitlines()]
+    assert [r[0] for r in rows[1:]] == ["0", "10", "20", "25"] and rows[0][1] == "task_score"
+    scores = [a["task_score"] for a in evo["arenas"]]
+    assert [a["arena"] for a in evo["arenas"]] == [0, 1] and all(0 <= s <= 100 for s in scores)
     assert [a["learning_success"] for a in evo["arenas"]] == [s > 5.0 for s in scores]
-    assert evo["task_score"] == pytest.approx(sum(scores) / 2) and evo["learning_success"] == (evo["task_score"] > 5)
+    assert evo["task_score"] == pytest.approx(sum(scores) / 2) == pytest.approx(float(rows[-1][1]), abs=1e-6)
+    assert evo["learning_success"] == (evo["task_score"] > 5)
 
 
 def test_a_learning_trial_succeeds_above_five_percent():
@@ -209,7 +205,7 @@ def test_sampled_trees_combined_under_a_parallel_root(tmp_path, monkeypatch):
     # one Parallel root, in its own shuffled order, drawn from the seed and the arena. With one
     # sampled tree (method best) that is the tree itself: the evolved team's test scores are
     # those of dealing it out.
-    from gebt.config import config_from_dict
+    from gebt.config import config_from_dict, load_config
     from gebt.experiments.protocol import parallel_trees
 
     cfg = config_from_dict({"task": "foraging"}, ["test.agents=6", "seed=3"])
@@ -231,17 +227,20 @@ def test_sampled_trees_combined_under_a_parallel_root(tmp_path, monkeypatch):
         return real(cfg, tree, **kw)
 
     monkeypatch.setattr(protocol, "simulate", spy)
-    scores = {}
-    for combine in ("deal", "parallel"):
-        p = tmp_path / f"{combine}.yaml"
-        p.write_text(tiny(tail=f"sampling: {{method: best, combine: {combine}}}\n"))
-        del calls[:]
-        assert main(["run", str(p), "-o", str(tmp_path / combine)]) == 0
-        scores[combine] = (tmp_path / combine / "test_scores.csv").read_text()
-        evolved = calls[0]  # the arena's sampled tree; then the hand-coded team
-        if combine == "parallel":
-            assert evolved[1] == 1 and len(evolved[0]) == 100  # one Parallel per test agent (agents.count)
-            assert all(t["type"] == "parallel" and len(t["children"]) == 1 for t in evolved[0])
-        else:
-            assert evolved[1] == 0 and len(evolved[0]) == 1 and evolved[0][0]["type"] != "parallel"
-    assert scores["deal"] == scores["parallel"] and "evolved" in scores["deal"]
+    p = tmp_path / "parallel.yaml"
+    p.write_text(tiny(tail="sampling: {method: best, combine: parallel}\n"))
+    assert main(["run", str(p), "-o", str(tmp_path / "parallel")]) == 0
+    evolved = calls[0]  # the arena's sampled tree; then the hand-coded team
+    assert evolved[1] == 1 and len(evolved[0]) == 100  # one Parallel per test agent (agents.count)
+    assert all(t["type"] == "parallel" and len(t["children"]) == 1 for t in evolved[0])
+    # A Parallel over one tree runs as the tree itself (tests/test_tasks.py), so the evolved
+    # team's scores are those of the sampled tree dealt out, tested here in the same worlds.
+    from gebt.experiments.protocol import seed_for_tests
+    from gebt.sim.simulate import simulate
+
+    sampled = json.loads((tmp_path / "parallel" / "sampled" / "arena000_rank000.json").read_text())["tree"]
+    cfg = load_config(p)
+    dealt = simulate(cfg, None, trees=[sampled], seed=seed_for_tests(cfg))
+    rows = [line.split(",") for line in (tmp_path / "parallel" / "test_scores.csv").read_text().splitlines()[1:]]
+    finals = [float(r[4]) for r in rows if r[0] == "evolved" and int(r[3]) == cfg.test.steps]
+    assert finals == [r["final_score"] for r in dealt["runs"]]

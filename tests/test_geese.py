@@ -129,8 +129,8 @@ def _run(threads, binning):
 
 
 def test_the_same_seed_repeats_an_evolution_exactly_on_1_and_2_threads():
-    """The one-thread run is bounds-checked (Taichi's debug mode, tests/_evolution_run.py)."""
-    one = _run("1d", "atomic")
+    # (test_compat.py's every-switch run of the same script is the bounds-checked one.)
+    one = _run(1, "atomic")
     two = _run(2, "atomic")
     again = _run(2, "arena")
     assert one["genetic_steps"] > 10
