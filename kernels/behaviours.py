@@ -143,16 +143,15 @@ class Behaviours:
             st = self.is_carrying(agent, obj)
         elif behaviour == bc.B_IS_IN_PARTIAL_ATTACHED:
             st = self.is_in_partial_attached(agent, obj)
-        elif behaviour == bc.B_IS_CARRYABLE:
-            st = self.is_carryable(agent, obj)
         elif behaviour == bc.B_CAN_MOVE or behaviour == bc.B_DUMMY_NODE:
             st = bc.SUCCESS
         elif behaviour == bc.B_MOVE_TOWARDS:
             st = self.move_relative(agent, obj, 1.0)
         elif behaviour == bc.B_EXPLORE:
             st = self.explore(agent, ordinal, step)
-        elif behaviour == bc.B_COMPOSITE_SINGLE_CARRY:
-            st = self.single_carry(agent, obj, step)
+        elif behaviour == bc.B_COMPOSITE_SINGLE_CARRY or behaviour == bc.B_IS_CARRYABLE:
+            # One inlined search for both (IsCarryable only looks: no claim).
+            st = self.single_carry(agent, obj, step, ti.cast(behaviour == bc.B_COMPOSITE_SINGLE_CARRY, ti.i32))
         elif behaviour == bc.B_COMPOSITE_DROP:
             st = self.drop(agent, obj)
         elif behaviour == bc.B_MOVE_AWAY:
@@ -459,27 +458,9 @@ class Behaviours:
         return bc.SUCCESS
 
     @ti.func
-    def is_carryable(self, a, obj):
-        s, f = self.s, self.f
-        col = s.type_column(obj)
-        ok = 0
-        if col >= 0 and s.agent_attached[a] < 0 and s.agent_ncarry[a] < s.MAXC:
-            remaining = s.capacity_fx - s.agent_carried_fx[a]
-            c0 = self.here(a)
-            for j in range(self.n_around):
-                c = self.around(c0, j)
-                if c >= 0:
-                    if f.cell_type_count[c, col] > 0:
-                        start, end = f.item_span(c)
-                        for k in range(start, end):
-                            it = f.cell_items[k]
-                            if (s.item_type[it] == obj and s.item_carrier[it] < 0 and s.item_weight_fx[it] < remaining
-                                    and not self.holds(a, it)):
-                                ok = 1
-        return self.status(ok)
-
-    @ti.func
-    def single_carry(self, a, obj, step):
+    def single_carry(self, a, obj, step, claim):
+        """CompositeSingleCarry (``claim`` 1), or IsCarryable (``claim`` 0: whether there is an
+        item it would take, nothing claimed)."""
         s, f = self.s, self.f
         col = s.type_column(obj)
         ok = 0
@@ -489,10 +470,10 @@ class Behaviours:
         sensed = 1
         if ti.static(s.SENSE_FIRST):
             # 2019: the item must be on the blackboard, put there by this tick's last sense.
-            if col >= 0:
+            if col >= 0 and claim:
                 if s.agent_sense_step[a] != step or (s.agent_sense_mask[a] >> col) & 1 == 0:
                     sensed = 0
-        if col >= 0 and sensed and s.agent_attached[a] < 0 and n < s.MAXC and s.agent_nclaims[a] < s.MAXC:
+        if col >= 0 and sensed and s.agent_attached[a] < 0 and n < s.MAXC and (s.agent_nclaims[a] < s.MAXC or not claim):
             remaining = s.capacity_fx - s.agent_carried_fx[a]
             base = s.draw(a, rng.PURPOSE_CHOICE)
             best = NO_ID
@@ -517,7 +498,9 @@ class Behaviours:
                                 if best < 0 or key < best_key or (key == best_key and it < best):
                                     best = it
                                     best_key = key
-            if best >= 0:
+            if best >= 0 and not claim:
+                ok = 1
+            elif best >= 0:
                 s.agent_carry[a, n] = best
                 s.agent_pending[a] |= 1 << n
                 s.agent_ncarry[a] = n + 1

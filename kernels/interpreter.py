@@ -272,14 +272,19 @@ class Interpreter:
             # A root Parallel (gebt.kernels.bytecode): its children are ticked as trees of
             # their own, each with its own running leaf and status; any other program is
             # one such tree, from node 0. One loop for both, so the leaf is inlined once.
-            par = (w_root & (_KIND_MASK | bc.PARALLEL_FLAG)) == (bc.KIND_SEQUENCE | bc.PARALLEL_FLAG)
+            # A buffer without parallel_slots holds no Parallel (the store checks): its
+            # kernels leave the per-child bookkeeping out (compile time).
+            PAR = ti.static(p.parallel_slots > 0)
+            par = False
             n_trees = 1
             root = 0
             visits = 0
-            if par:
-                n_trees = (w_root >> bc.ORDINAL_SHIFT) & bc.ORDINAL_MASK
-                root = 1
-                visits = 1
+            if ti.static(PAR):
+                par = (w_root & (_KIND_MASK | bc.PARALLEL_FLAG)) == (bc.KIND_SEQUENCE | bc.PARALLEL_FLAG)
+                if par:
+                    n_trees = (w_root >> bc.ORDINAL_SHIFT) & bc.ORDINAL_MASK
+                    root = 1
+                    visits = 1
             was_running = p.status[a] == bc.RUNNING
             sels = 0
             any_failed = 0
@@ -287,17 +292,17 @@ class Interpreter:
             result = bc.FAILURE
             for i in range(n_trees):
                 zone_end = n
-                if par:
-                    zone_end = root + 1
-                    if (code[base + 2 * root] & _KIND_MASK) < bc.KIND_CONDITION:
-                        zone_end = code[base + 2 * root + 1] & _LINK_MASK
                 resume = p.running_leaf[a]
                 skip = False
-                if par:
-                    resume = bc.NO_LEAF
-                    if was_running:  # synchronised: a child that succeeded is done
-                        resume = p.child_leaf[a, i]
-                        skip = p.child_status[a, i] == bc.SUCCESS
+                if ti.static(PAR):
+                    if par:
+                        zone_end = root + 1
+                        if (code[base + 2 * root] & _KIND_MASK) < bc.KIND_CONDITION:
+                            zone_end = code[base + 2 * root + 1] & _LINK_MASK
+                        resume = bc.NO_LEAF
+                        if was_running:  # synchronised: a child that succeeded is done
+                            resume = p.child_leaf[a, i]
+                            skip = p.child_status[a, i] == bc.SUCCESS
                 st = bc.SUCCESS
                 if not skip:
                     pc = 0
@@ -356,22 +361,27 @@ class Interpreter:
                     if st != bc.RUNNING:
                         st = bc.SUCCESS if pc == bc.TARGET_SUCCESS else bc.FAILURE
                         resume = bc.NO_LEAF
-                    if par:
-                        p.child_leaf[a, i] = resume
+                    if ti.static(PAR):
+                        if par:
+                            p.child_leaf[a, i] = resume
+                        else:
+                            p.running_leaf[a] = resume
                     else:
                         p.running_leaf[a] = resume
-                if par:
-                    p.child_status[a, i] = st
-                any_failed |= ti.cast(st == bc.FAILURE, ti.i32)
-                all_succeeded &= ti.cast(st == bc.SUCCESS, ti.i32)
+                if ti.static(PAR):
+                    if par:
+                        p.child_status[a, i] = st
+                    any_failed |= ti.cast(st == bc.FAILURE, ti.i32)
+                    all_succeeded &= ti.cast(st == bc.SUCCESS, ti.i32)
                 result = st
                 root = zone_end
-            if par:
-                result = bc.RUNNING
-                if any_failed:
-                    result = bc.FAILURE
-                elif all_succeeded:
-                    result = bc.SUCCESS
+            if ti.static(PAR):
+                if par:
+                    result = bc.RUNNING
+                    if any_failed:
+                        result = bc.FAILURE
+                    elif all_succeeded:
+                        result = bc.SUCCESS
             p.status[a] = result
             p.visited[a] += visits
             if ti.static(self.count_selectors):
