@@ -285,7 +285,9 @@ class Interpreter:
                     n_trees = (w_root >> bc.ORDINAL_SHIFT) & bc.ORDINAL_MASK
                     root = 1
                     visits = 1
-            was_running = p.status[a] == bc.RUNNING
+            was_running = False
+            if ti.static(PAR):  # the one read of last tick's status, for the Parallel only
+                was_running = p.status[a] == bc.RUNNING
             sels = 0
             any_failed = 0
             all_succeeded = 1

@@ -138,17 +138,14 @@ def run(args):
     from gebt.bt.tree import parallel_width
 
     combined = cfg.sampling.combine == "parallel" and len(trees) > 1
-    slots = len(trees) if combined else max(parallel_width(t) for t in trees)
-    world, buffer = replay_world(cfg, [args.run], seed, slots)
-    A = world.dims.agents_per_arena
     if combined:  # as the test phase runs them: all under one Parallel root per agent
         from gebt.experiments.protocol import parallel_trees
 
-        world.set_trees(parallel_trees(cfg, trees, args.arena))
-        agent_tree = np.zeros(A, np.int64)
-    else:
-        world.set_trees(trees)  # dealt out in turn, as the test phase does
-        agent_tree = np.arange(A) % len(trees)
+        trees = parallel_trees(cfg, trees, args.arena)
+    world, buffer = replay_world(cfg, [args.run], seed, max(parallel_width(t) for t in trees))
+    A = world.dims.agents_per_arena
+    world.set_trees(trees)  # dealt out in turn, as the test phase does
+    agent_tree = np.zeros(A, np.int64) if combined else np.arange(A) % len(trees)
     rec = Recorder(world, every=args.every, agent_tree=agent_tree, n_trees=1 if combined else len(trees),
                    buffer=buffer)
     t0 = time.perf_counter()
