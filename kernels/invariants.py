@@ -15,7 +15,8 @@ After a step has been resolved:
 ``position``       attached agents stand at their item (carried items are brought to their
                    carrier before the checks: their stored position is synced lazily).
 ``arena``          agent_arena and item_arena agree with the layout (agent a in arena a // A).
-``pending``        no pick-up claim is left unresolved.
+``pending``        no pick-up claim is left unresolved: no pending slot, no claim an agent still
+                   lists, no tick flag left set, and no item with a standing claim.
 ``weight_total``   each arena's item weight equals what it was when the world was built
                    (conservation: items are never created, destroyed or changed).
 """
@@ -23,7 +24,7 @@ After a step has been resolved:
 import numpy as np
 import taichi as ti
 
-from gebt.kernels.world_state import NO_ID
+from gebt.kernels.world_state import CLAIM_NONE, NO_ID
 
 CHECKS = (
     "arena",
@@ -74,7 +75,7 @@ class Invariants:
             y = s.agent_y[a]
             if not (x >= s.x_min and x < s.x_max and y >= s.y_min and y < s.y_max):
                 self.flag(_AGENT_OUTSIDE, a)
-            if s.agent_pending[a] != 0:
+            if s.agent_pending[a] != 0 or s.agent_nclaims[a] != 0 or s.agent_flags[a] != 0:
                 self.flag(_PENDING, a)
             n = s.agent_ncarry[a]
             total = 0
@@ -113,6 +114,8 @@ class Invariants:
         for i in range(s.M):
             if s.item_arena[i] != i // s.I:
                 self.flag(_ARENA, i)
+            if s.item_claim[i] != CLAIM_NONE:
+                self.flag(_PENDING, i)
             x = s.item_x[i]
             y = s.item_y[i]
             if not (x >= s.x_min and x < s.x_max and y >= s.y_min and y < s.y_max):

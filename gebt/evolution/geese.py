@@ -399,7 +399,8 @@ class Evolution:
             if self.compat.sample_food_stamps:
                 gids, f = self._stamped_candidates(k, ids, fit)
             else:
-                gids, f = ids[k * A:(k + 1) * A], fit[k * A:(k + 1) * A]
+                agents = slice(k * A, (k + 1) * A)
+                gids, f = ids[agents], fit[agents]
             order = np.lexsort((np.arange(len(f)), -np.asarray(f, np.float64)))[:count]
             genomes = [self.pool.genome(int(gids[i])) for i in order]
             out.append({"trees": [self.mapper.map(g).tree for g in genomes], "fitness": [float(f[i]) for i in order],
@@ -413,10 +414,10 @@ class Evolution:
         dicts (``{**new, **old}``: a phenotype keeps the first fitness given to it and moves to
         the front), in that order for the stable sort by fitness. Returns (genome ids, fitness)."""
         s, A, I = self.world.state, self.agents_per_arena, self.world.dims.items_per_arena
-        stamp_g = s.item_stamp_genome.to_numpy()[k * I:(k + 1) * I]
-        stamp_f = s.item_stamp_fit.to_numpy()[k * I:(k + 1) * I]
+        items, agents = slice(k * I, (k + 1) * I), slice(k * A, (k + 1) * A)
+        stamp_g, stamp_f = s.item_stamp_genome.to_numpy()[items], s.item_stamp_fit.to_numpy()[items]
         entries = [(int(g), float(f)) for g, f in zip(stamp_g, stamp_f) if g >= 0]
-        entries += [(int(g), float(f)) for g, f in zip(ids[k * A:(k + 1) * A], fit[k * A:(k + 1) * A])]
+        entries += [(int(g), float(f)) for g, f in zip(ids[agents], fit[agents])]
         merged: dict = {}
         for g, f in entries:
             merged = {int(self.pool.pheno[g]): (g, f), **merged}

@@ -38,7 +38,7 @@ MODULES = {
     "tables": ("analysis/tables.py", ["tests/test_tables.py"]),
     "breed": ("gebt/evolution/breed.py", ["tests/test_genetic_step.py", "tests/test_breed.py", f"{GOLDEN}[maintenance-paper]"]),
     "breed2019": ("gebt/evolution/breed2019.py", ["tests/test_breed2019.py", "tests/test_compat.py"]),
-    "geese": ("gebt/evolution/geese.py", ["tests/test_geese.py", "tests/test_compat.py", "tests/test_breed.py", "tests/test_store.py",
+    "geese": ("gebt/evolution/geese.py", ["tests/test_geese_host.py", "tests/test_geese.py", "tests/test_compat.py", "tests/test_breed.py", "tests/test_store.py",
                                 "tests/test_experiment.py::test_learning_success_is_judged_per_arena_at_the_end_of_evolution",
                                 f"{GOLDEN}[maintenance-paper]", f"{GOLDEN}[foraging-geese2019]"]),
     "kernels.geese": ("kernels/geese.py", ["tests/test_geese.py", "tests/test_compat.py", "tests/test_radius.py",

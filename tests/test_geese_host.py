@@ -1,0 +1,109 @@
+"""The GEESE loop's host side: its clock, its byte count, the shape of its arenas, its
+per-arena sampling and the 2019 exchange's stamps (gaps the mutation run found)."""
+
+import numpy as np
+import pytest
+
+from gebt.config import config_from_dict
+from gebt.evolution import geese
+from gebt.evolution.geese import Evolution, memory_bytes
+
+
+def _evo(*overrides, task="foraging"):
+    return Evolution(config_from_dict({"task": task}, ["evolution.agents=6", *overrides]))
+
+
+def test_the_clock_times_a_phase_less_what_a_nested_phase_took(monkeypatch):
+    now = iter([10.0, 12.0, 13.5, 17.0])  # outer start, inner start, inner end, outer end
+    monkeypatch.setattr(geese.time, "perf_counter", lambda: next(now))
+    clock = geese._Clock()
+    with clock.net("step", less="mapping"):
+        with clock("mapping"):
+            pass
+    assert clock.seconds["mapping"] == 1.5
+    assert clock.seconds["step"] == 7.0 - 1.5
+
+
+def test_memory_bytes_counts_every_field_by_its_dtype_shape_and_components(ti_cpu):
+    ti = ti_cpu
+    fields = [ti.field(ti.i8, (3, 5)), ti.field(ti.u8, 7), ti.field(ti.i16, 11), ti.field(ti.u16, 13),
+              ti.field(ti.i32, 17), ti.field(ti.u32, 19), ti.field(ti.f32, 23), ti.field(ti.i64, 29),
+              ti.field(ti.u64, 31), ti.field(ti.f64, 37), ti.field(ti.i32, ()),
+              ti.Vector.field(3, ti.f64, 4), ti.Matrix.field(2, 3, ti.i16, (2, 5))]
+    host = np.zeros(41, np.int8)
+
+    class Fake:
+        world, geese, store, pool = fields[:6], fields[6:], [host], []
+
+    # Independent: what each field holds, as numpy counts it.
+    expected = sum(f.to_numpy().nbytes for f in fields) + host.nbytes
+    assert memory_bytes(Fake()) == expected
+    for dtype, size in ((ti.i8, 1), (ti.u8, 1), (ti.i16, 2), (ti.u16, 2), (ti.i32, 4), (ti.u32, 4),
+                        (ti.f32, 4), (ti.i64, 8), (ti.u64, 8), (ti.f64, 8)):
+        assert geese._dtype_bytes(dtype) == size
+
+
+def test_an_arena_of_non_square_tiles_has_every_tile_s_agents(ti_cpu):
+    e = _evo("arenas=2", "world.tiles=[3, 1]")
+    assert e.agents_per_arena == 6 * 3
+    assert e.n_agents == 2 * 18 == e.world.n_agents
+
+
+def _fitness(e, values):
+    values = np.asarray(values, np.float32)
+    e.fitness = lambda: values.copy()
+
+
+def test_each_arena_samples_its_own_best_agents(ti_cpu):
+    e = _evo("arenas=3")
+    ids = e.genomes()
+    assert len(set(e.pool.pheno[ids].tolist())) == 18  # 18 distinct random genomes
+    # The fittest agent of all is in arena 1; arena 0 and 2 each have their own best.
+    f = np.linspace(0.1, 0.9, 18)[::-1].copy()  # agent 0 has the most, agent 17 the least
+    f[[2, 9, 14]] = [5.0, 7.0, 6.0]
+    f[[3, 10, 16]] = [4.0, 6.5, 5.5]
+    _fitness(e, f)
+    got = e.sample("top", fraction=2 / 6)
+    assert [g["fitness"] for g in got] == [pytest.approx([5.0, 4.0]), pytest.approx([7.0, 6.5]),
+                                           pytest.approx([6.0, 5.5])]
+    for arena, agents in enumerate(([2, 3], [9, 10], [14, 16])):
+        assert got[arena]["genomes"] == [e.pool.genome(int(ids[a])) for a in agents]
+    best = e.sample("best")
+    assert [b["fitness"] for b in best] == [pytest.approx([5.0]), pytest.approx([7.0]), pytest.approx([6.0])]
+
+
+def test_stamped_sampling_reads_each_arena_s_own_items_and_agents(ti_cpu):
+    e = _evo("arenas=2", "compat.sample_food_stamps=true", "sampling.fraction=0.2")
+    s, I, A = e.world.state, e.world.dims.items_per_arena, e.agents_per_arena
+    ids = e.genomes()
+    _fitness(e, np.r_[np.full(A, 1.0), np.full(A, 2.0)])
+    # A stamp on an item of arena 1 at fitness 9, one on an item of arena 0 at fitness 4.
+    g = s.item_stamp_genome.to_numpy()
+    f = s.item_stamp_fit.to_numpy()
+    g[:] = -1
+    g[I + 1], f[I + 1] = int(ids[A + 2]), 9.0
+    g[0], f[0] = int(ids[4]), 4.0
+    s.item_stamp_genome.from_numpy(g)
+    s.item_stamp_fit.from_numpy(f)
+    a0, a1 = e.sample("top")  # ceil(0.2 x 6) = 2 best
+    assert a0["fitness"] == [4.0, 1.0] and a0["genomes"][0] == e.pool.genome(int(ids[4]))
+    assert a1["fitness"] == [9.0, 2.0] and a1["genomes"][0] == e.pool.genome(int(ids[A + 2]))
+    # The runner-up is the arena's own last agent: 2019 merges each newer entry in front
+    # ({**new, **old}), and the stable sort keeps that order among equal fitness.
+    assert a0["genomes"][1] == e.pool.genome(int(ids[A - 1]))
+    assert a1["genomes"][1] == e.pool.genome(int(ids[2 * A - 1]))
+
+
+def test_an_adoption_under_the_2019_exchange_passes_the_writer_to_the_stamps(ti_cpu):
+    # 2019 stamps show the fitness of whoever writes into the stamper's individual: when agents
+    # adopt a genome others run, the highest-index runner becomes every runner's writer.
+    e = Evolution(config_from_dict({"task": "foraging"}, ["preset=geese2019", "arenas=1", "evolution.agents=10",
+                                                           "compat.sample_food_stamps=true",
+                                                           "compat.exchange_2019=true"]))
+    assert e.storage_slots and e.world.state.STAMPS
+    ids = e.genomes()
+    e._share_writers()
+    assert e.world.state.agent_writer.to_numpy()[:10].tolist() == list(range(10))
+    e._adopt(np.array([1, 7], np.int32), np.array([ids[4], ids[4]]))
+    writers = e.world.state.agent_writer.to_numpy()[:10].tolist()
+    assert writers == [0, 7, 2, 3, 7, 5, 6, 7, 8, 9]
