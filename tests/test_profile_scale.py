@@ -21,6 +21,18 @@ def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, capsys):
     assert sum(h["seconds_per_step"] for h in res["host"]) > 0  # genetic steps did happen
     # The overhead is the profiled median wall time over the plain one (not a timing test).
     assert res["overhead"] == pytest.approx(res["seconds_per_step"] / res["seconds_per_step_unprofiled"] - 1, rel=1e-9)
+    # It is subtracted: the parts add up to the unprofiled step, and the profiler's own cost is
+    # shared out over the kernels whose tasks it recorded.
+    parts = (sum(k["seconds_per_step"] for k in res["kernels"]) + sum(h["seconds_per_step"] for h in res["host"])
+             + res["device_other_seconds_per_step"])
+    if res["device_other_seconds_per_step"] > 0:
+        assert parts == pytest.approx(res["seconds_per_step_unprofiled"], rel=1e-9)
+    else:
+        assert parts >= res["seconds_per_step_unprofiled"]
+    prof = res["profiler"]
+    assert prof["seconds_per_step"] == pytest.approx(res["seconds_per_step"] - res["seconds_per_step_unprofiled"])
+    assert sum(k["seconds_per_step"] for k in prof["kernels"]) == pytest.approx(max(0.0, prof["seconds_per_step"]))
+    assert {k["name"] for k in prof["kernels"]} == set(names) and prof["records_per_step"] >= 1
     assert res["repeats"] == 1 and res["steps"] == 30 and res["agents"] == 40
     assert png.stat().st_size > 1000
     # -o DIR: the same result as a folder.
@@ -29,6 +41,7 @@ def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, capsys):
     assert json.loads((out / "profile.json").read_text()) == res
     kinds = [ln.split(",")[0] for ln in (out / "profile.csv").read_text().splitlines()[1:]]
     assert kinds.count("host") == len(res["host"]) and kinds.count("kernels") == len(res["kernels"])
+    assert kinds.count("profiler") == len(res["kernels"]) and kinds.count("device") == 1
     assert json.loads((out / "meta.json").read_text())["steps"] == 30
 
 

@@ -58,8 +58,13 @@ def _worker(config, overrides, steps, warmup, profiler, threads):
 def profile(config=None, overrides=(), steps=100, warmup=20, threads=None, repeats=2):
     """Profile ``steps`` evolution steps; returns ``{"kernels", "tasks", "host", "overhead", ...}``.
 
-    Plain and profiled runs alternate ``repeats`` times; the overhead compares their median
-    wall times (other load on the machine moves single runs by more than the profiler does).
+    Plain and profiled runs alternate ``repeats`` times (medians: other load on the machine
+    moves single runs by more than the profiler does). What is reported comes from the run
+    that is not distorted: kernel times from the profiler's records (timed inside each task),
+    host phases and the step time from the plain runs. The profiler's own cost, the profiled
+    wall time less the plain one, is reported apart (``profiler``), shared out over the
+    kernels by their number of task records, and subtracted: ``host`` + ``kernels`` +
+    ``device_other`` add up to the plain step (``seconds_per_step_unprofiled``).
     """
     import statistics
 
@@ -69,14 +74,15 @@ def profile(config=None, overrides=(), steps=100, warmup=20, threads=None, repea
     for _ in range(max(1, repeats)):
         plains.append(in_fresh_process(_worker, config, list(overrides), steps, warmup, False, threads))
         profs.append(in_fresh_process(_worker, config, list(overrides), steps, warmup, True, threads))
-    plain = {"wall_s": statistics.median(p["wall_s"] for p in plains)}
+    median = statistics.median
+    plain_wall, prof_wall = median(p["wall_s"] for p in plains), median(p["wall_s"] for p in profs)
     prof = sorted(profs, key=lambda p: p["wall_s"])[len(profs) // 2]
-    prof = dict(prof, wall_s=statistics.median(p["wall_s"] for p in profs))
-    per_kernel, per_task = {}, {}
+    per_kernel, per_task, records = {}, {}, {}
     for name, seconds in prof["records"]:
         m = _TASK.match(name)
         base = m.group("base") if m else name
         per_kernel[base] = per_kernel.get(base, 0.0) + seconds
+        records[base] = records.get(base, 0) + 1
         label = f"{base}[{m.group('task')}:{m.group('kind')}]" if m else name
         per_task[label] = per_task.get(label, 0.0) + seconds
     n = prof["steps"]
@@ -85,18 +91,25 @@ def profile(config=None, overrides=(), steps=100, warmup=20, threads=None, repea
         return sorted(({"name": k, "seconds_per_step": v / n} for k, v in d.items()),
                       key=lambda r: -r["seconds_per_step"])
 
-    host = dict(prof["host"])
-    host["other"] = max(0.0, prof["host_total_s"] - sum(host.values()))
-    overhead = (prof["wall_s"] - plain["wall_s"]) / plain["wall_s"]
+    host = {p: median(run["host"][p] for run in plains) for p in prof["host"]}
+    host_total = median(run["host_total_s"] for run in plains)
+    host["other"] = max(0.0, host_total - sum(host.values()))
+    # The rest of the plain step: kernel launches, the world's Python and the records' reads.
+    device_other = max(0.0, plain_wall - host_total - sum(per_kernel.values()))
+    cost = prof_wall - plain_wall
+    per_record = max(cost, 0.0) / max(1, len(prof["records"]))
     return {
         "kernels": rows(per_kernel),
         "tasks": rows(per_task),
         "host": rows(host),
-        "overhead": overhead,
+        "device_other_seconds_per_step": device_other / n,
+        "profiler": {"seconds_per_step": cost / n, "records_per_step": len(prof["records"]) / n,
+                     "kernels": rows({k: c * per_record for k, c in records.items()})},
+        "overhead": cost / plain_wall,
         "agents": prof["agents"],
         "steps": n,
-        "seconds_per_step": prof["wall_s"] / n,
-        "seconds_per_step_unprofiled": plain["wall_s"] / n,
+        "seconds_per_step": prof_wall / n,
+        "seconds_per_step_unprofiled": plain_wall / n,
         "genetic_steps": prof["genetic_steps"],
         "repeats": len(profs),
     }
@@ -113,6 +126,7 @@ def plot(result, path):
     bottom = 0.0
     parts = [("kernel " + r["name"], r["seconds_per_step"]) for r in result["kernels"]]
     parts += [("host " + r["name"], r["seconds_per_step"]) for r in result["host"]]
+    parts.append(("device other (launches, Python)", result.get("device_other_seconds_per_step", 0.0)))
     cmap = plt.get_cmap("tab20")
     for i, (label, sec) in enumerate(p for p in parts if p[1] > 0):
         ms = sec * 1e3
@@ -121,7 +135,7 @@ def plot(result, path):
     ax.set_xticks([0])
     ax.set_xticklabels([f"{result['agents']:,} agents"])
     ax.set_ylabel("ms per step")
-    ax.set_title(f"Evolution step time\n({100 * result['overhead']:+.1f} % profiler overhead)")
+    ax.set_title(f"Evolution step time, unprofiled\n(profiler overhead {100 * result['overhead']:+.1f} %, subtracted)")
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1))
     ax.set_xlim(-0.6, 0.6)
     fig.tight_layout()
