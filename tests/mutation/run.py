@@ -28,6 +28,7 @@ import sys
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+HERE = pathlib.Path(__file__).resolve().parent
 
 # module -> (file, the tests that exercise it, fastest and most telling first)
 GOLDEN = "tests/test_golden.py::test_golden_case_is_byte_identical"
@@ -67,7 +68,7 @@ CONFIG = """[cosmic-ray]
 module-path = "{module}"
 timeout = {timeout}
 excluded-modules = []
-test-command = "{python} -m pytest -x -q -p no:cacheprovider -p no:randomly {tests}"
+test-command = "{command}"
 
 [cosmic-ray.distributor]
 name = "local"
@@ -94,7 +95,40 @@ def _bin(name):
     return str(pathlib.Path(sys.executable).with_name(name))
 
 
-def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False):
+def _coverage_baseline(module, tests, work, repo, env):
+    """The unmutated tests under coverage, every process of them (covhook/), each line put down
+    to the tests that ran it: ``work/coverage-map.json`` = {"lines": {line: [node ids]},
+    "order": [node ids in run order]} for the mutated module. Returns pytest's result."""
+    cov = work / "coverage"
+    shutil.rmtree(cov, ignore_errors=True)
+    cov.mkdir()
+    rc = cov / "rc"
+    rc.write_text(f"[run]\nparallel = True\ndata_file = {cov / '.coverage'}\ninclude = */{module}\n")
+    order = work / "order.txt"
+    order.write_text("")
+    cenv = dict(env, PYTHONPATH=f"{HERE / 'covhook'}{os.pathsep}{env['PYTHONPATH']}", COVERAGE_PROCESS_START=str(rc),
+                MUTCOV_ORDER=str(order))
+    base = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "_mutcov",
+                           *tests], cwd=repo, env=cenv, capture_output=True, text=True)
+    coverage = [sys.executable, "-m", "coverage"]
+    subprocess.run([*coverage, "combine", f"--rcfile={rc}"], cwd=repo, env=env, check=True, capture_output=True)
+    report = cov / "report.json"
+    subprocess.run([*coverage, "json", f"--rcfile={rc}", "--show-contexts", "-o", str(report)], cwd=repo, env=env,
+                   check=True, capture_output=True)
+    files = json.loads(report.read_text())["files"]
+    target = os.path.realpath(repo / module)
+    lines = {}
+    for path, data in files.items():
+        if os.path.realpath(repo / path) == target:
+            for line, ctx in data.get("contexts", {}).items():
+                lines.setdefault(line, set()).update(ctx)
+    seen = list(dict.fromkeys(order.read_text().split()))
+    (work / "coverage-map.json").write_text(json.dumps({"lines": {k: sorted(v) for k, v in lines.items()},
+                                                        "order": seen}))
+    return base
+
+
+def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False, select=True):
     module, tests = MODULES[name]
     work = out / "work" / name
     repo = work / "repo"
@@ -114,13 +148,22 @@ def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False
     for sub in ("kernels", "analysis"):
         (repo / "gebt" / sub).symlink_to(pathlib.Path("..") / sub, target_is_directory=True)
     t0 = time.time()
-    base = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests], cwd=repo,
-                          env=env, capture_output=True, text=True)
+    if select:
+        base = _coverage_baseline(module, tests, work, repo, env)
+    else:
+        base = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests],
+                              cwd=repo, env=env, capture_output=True, text=True)
     if base.returncode != 0:
         raise SystemExit(f"{name}: the tests fail before any mutation:\n{base.stdout[-3000:]}")
     baseline = time.time() - t0
-    cfg.write_text(CONFIG.format(module=module, timeout=timeout or max(120.0, 4 * baseline), python=sys.executable,
-                                 tests=" ".join(tests), exclude=EXCLUDE))
+    if select:
+        shutil.copy(repo / module, work / "pristine.py")
+        command = " ".join([sys.executable, str(HERE / "selected.py"), str(work / "pristine.py"), str(repo / module),
+                            str(work / "coverage-map.json"), *tests])
+    else:
+        command = f"{sys.executable} -m pytest -x -q -p no:cacheprovider -p no:randomly {' '.join(tests)}"
+    cfg.write_text(CONFIG.format(module=module, timeout=timeout or max(120.0, 4 * baseline), command=command,
+                                 exclude=EXCLUDE))
     _cr(repo, env, "init", cfg, db)
     _cr(repo, env, db, cfg, tool="cr-filter-operators")
     _cr(repo, env, db, tool="cr-filter-pragma")
@@ -184,6 +227,9 @@ def main(argv=None):
     ap.add_argument("--timeout", type=float, help="seconds a mutant's tests may take (default 4x the baseline)")
     ap.add_argument("--count-only", action="store_true", help="count the mutants, run nothing")
     ap.add_argument("--revision", default="HEAD", help="the commit whose code is mutated (default HEAD)")
+    ap.add_argument("--no-select", action="store_true",
+                    help="run each mutant on the module's whole test list, not only the tests that ran a line it "
+                         "changed (the baseline's coverage map)")
     ap.add_argument("--resume", action="store_true",
                     help="go on with the sessions of an earlier, interrupted run in OUT (same snapshot)")
     args = ap.parse_args(argv)
@@ -206,7 +252,8 @@ def main(argv=None):
         (snapshot / ".revision").write_text(revision)
         print(f"snapshot of {revision}", flush=True)
     with concurrent.futures.ThreadPoolExecutor(args.workers) as pool:
-        futures = {pool.submit(run_module, n, out, snapshot, args.count_only, args.timeout, args.resume): n for n in names}
+        futures = {pool.submit(run_module, n, out, snapshot, args.count_only, args.timeout, args.resume,
+                               not args.no_select): n for n in names}
         results = {}
         for f in concurrent.futures.as_completed(futures):
             results[futures[f]] = r = f.result()
