@@ -32,7 +32,10 @@ import yaml
 from gebt.errors import GebtError, read_text
 from gebt.tasks import GRAMMAR_2019, TASK_DEFAULTS, TASKS
 
-PRESETS = ("paper", "geese2019", "geese2019-exact")
+PRESETS = ("paper", "geese2019", "geese2019-exact", "betr")
+# BeTr-GEESE's PPA grammar per task (nest maintenance and transport have none yet: the nest
+# grammar needs a Boundary object the world does not have).
+GRAMMAR_BETR = {"foraging": "ppa_foraging"}
 ARCHS = ("cpu", "cuda", "vulkan")
 STARTS = ("hub", "uniform")
 ITEM_TYPES = ("food", "debris")
@@ -40,7 +43,8 @@ PLACEMENTS = ("site", "hub", "uniform")
 GENOME_SELECTIONS = ("diversity", "random", "simplified")
 SAMPLINGS = ("top", "best")
 COMBINES = ("deal", "parallel")
-TRIGGER_RULES = ("repository", "geese2019")
+TRIGGER_RULES = ("repository", "geese2019", "betr")
+EXCHANGES = ("repository", "storage")
 
 
 # --------------------------------------------------------------------------------------------
@@ -401,9 +405,10 @@ class GEConfig:
     max_depth: int = _f(10, Int(1), "derivations deeper than this are invalid (start symbol = level 1)")
     max_wraps: int = _f(0, Int(0), "genome wraps allowed while mapping")
     trigger: typing.Optional[int] = _f(10, Optional(Int(1)), "genomes collected that trigger a genetic step; null = agents / 10")
-    trigger_rule: str = _f("repository", Choice(TRIGGER_RULES), "repository: breed when the repository holds `trigger`; geese2019: the 2019 code's triggers")
-    stall_steps: int = _f(100, Int(1), "geese2019: an agent with fitness <= 0 after this many steps adds random genomes and breeds")
-    stall_genomes: int = _f(10, Int(1), "geese2019: random genomes added by a stalled agent")
+    exchange: str = _f("repository", Choice(EXCHANGES), "repository: each sender once per generation into `trigger` slots (the paper); storage: every step every cellmate, self included, stored again with duplicates (BeTr-GEESE and the 2019 code), fitness read at breeding")
+    trigger_rule: str = _f("repository", Choice(TRIGGER_RULES), "repository: breed when the repository (or storage) holds `trigger`; geese2019: the 2019 code's triggers; betr: BeTr-GEESE's (breed at `trigger` stored, stalled after `stall_steps` with E < 2)")
+    stall_steps: int = _f(100, Int(1), "geese2019, betr: an agent with fitness <= 0 (betr: E < 2) after this many steps adds random genomes and breeds")
+    stall_genomes: int = _f(10, Int(1), "geese2019, betr: random genomes added by a stalled agent")
     min_generation_steps: int = _f(200, Int(0), "geese2019: steps a generation lasts before a full repository triggers")
     mutation_p: float = _f(0.01, Float(0, 1), "per-codon integer-flip mutation probability")
     crossover_p: float = _f(0.9, Float(0, 1), "variable one-point crossover probability")
@@ -457,7 +462,7 @@ COMPAT_SWITCHES = tuple(f.name for f in dataclasses.fields(CompatConfig))
 @dataclass(frozen=True)
 class Config:
     task: str = _f("foraging", Choice(TASKS), "the swarm task; selects the task's world defaults")
-    preset: str = _f("paper", Choice(PRESETS), "paper (Table 1), geese2019 (the 2019 code's parameters and triggers) or geese2019-exact (also every compat switch and the 2019 script's setup); explicit keys override it")
+    preset: str = _f("paper", Choice(PRESETS), "paper (Table 1), geese2019 (the 2019 code's parameters and triggers), geese2019-exact (also every compat switch and the 2019 script's setup) or betr (BeTr-GEESE, 2022: PPA grammar, storage exchange, its triggers, BT-feedback fitness, Parallel test; foraging only); explicit keys override it")
     seed: int = _f(0, Int(0, 2**31 - 1), "master seed; every random draw derives from it")
     threads: int = _f(0, Int(0), "CPU threads for Taichi (cpu_max_num_threads); 0 = all cores")
     arch: str = _f("cpu", Choice(ARCHS), "Taichi backend")
@@ -533,6 +538,23 @@ def preset_defaults(preset, task):
         out["compat"] = {name: True for name in COMPAT_SWITCHES}
         out["test"] = {"runs": 1, "agents": 100}
         return out
+    if preset == "betr":
+        # ../shared/BETR.md: parameters/forge.txt and examples/resilience_goal/agent.py. Its
+        # fitness f = (1 - 0.9) R_prev + E + B is Eq. 1 with beta = 0.1, no task or
+        # prospective term, and B as released (the Selectors that succeeded).
+        if task not in GRAMMAR_BETR:
+            raise GebtError(f"preset betr: no PPA grammar for task {task!r} yet (only {sorted(GRAMMAR_BETR)})")
+        return {
+            "ge": {"grammar": GRAMMAR_BETR[task], "codon_max": 2000, "max_genome_length": 100, "max_depth": 10,
+                   "mutation_p": 0.1, "crossover_p": 0.9, "children": 24, "elite_size": 1, "parent_fraction": 0.5,
+                   "genome_selection": "diversity", "exchange": "storage", "trigger": None, "trigger_rule": "betr",
+                   "stall_steps": 200, "stall_genomes": 10},
+            "fitness": {"beta": 0.1, "task_weight": 0.0, "exploration_weight": 1.0, "prospective_weight": 0.0,
+                        "feedback_weight": 1.0},
+            "evolution": {"agents": 50, "steps": 12000},
+            "sampling": {"combine": "parallel"},
+            "test": {"steps": 5000},
+        }
     raise GebtError(f"unknown preset {preset!r}")
 
 

@@ -31,13 +31,19 @@ are one *entry* with a count (``st_count``): the entries of an agent are its dis
 (sender, genome) pairs, at most ``storage_slots`` (a new pair beyond that is counted in
 ``st_total`` but not kept: ``st_dropped``). An entry's fitness is the sender's as last seen;
 the host's gather reads what 2019 would see of the genome instead (``Evolution._shared_fitness``).
-The 2019 triggers then read the total count.
+The 2019 triggers then read the total count. The same storage is BeTr-GEESE's exchange (its
+agent.py ``store_genome``), a clean option (``ge.exchange: storage``), with the trigger rules
+``RULE_*``: a full repository or storage (``RULE_REPOSITORY``), the 2019 triggers
+(``RULE_2019``), or BeTr-GEESE's (``RULE_BETR``: breed once ``trigger`` genomes are stored;
+stalled after more than ``stall_steps`` with fewer than 3 cells visited, its E < 2).
 """
 
 import numpy as np
 import taichi as ti
 
 from gebt.kernels import rng
+
+RULE_REPOSITORY, RULE_2019, RULE_BETR = 0, 1, 2
 
 PURPOSE_EXCHANGE = 40
 NO_GENOME = -1
@@ -95,11 +101,11 @@ class GenomeExchange:
         self.w = ti.field(ti.f32, 4)  # O, E, P, B
         self.trigger = ti.field(ti.i32, ())
         self.seed = ti.field(ti.u32, ())
-        self.rule_2019 = ti.field(ti.i32, ())
+        self.rule = ti.field(ti.i32, ())  # RULE_*
         self.stall_steps = ti.field(ti.i32, ())
         self.min_generation = ti.field(ti.i32, ())
 
-    def configure(self, beta, w_task, w_explore, w_prospective, trigger, seed, rule_2019=False, stall_steps=100,
+    def configure(self, beta, w_task, w_explore, w_prospective, trigger, seed, rule=RULE_REPOSITORY, stall_steps=100,
                   min_generation_steps=200, w_feedback=0.0):
         self.beta[None] = beta
         self.w.from_numpy(np.array([w_task, w_explore, w_prospective, w_feedback], np.float32))
@@ -107,7 +113,9 @@ class GenomeExchange:
             raise ValueError(f"trigger {trigger} must be within 1..{self.R} (the repository size)")
         self.trigger[None] = trigger
         self.seed[None] = np.uint32(seed & 0xFFFFFFFF)
-        self.rule_2019[None] = int(bool(rule_2019))
+        if rule not in (RULE_REPOSITORY, RULE_2019, RULE_BETR):
+            raise ValueError(f"unknown trigger rule {rule!r}")
+        self.rule[None] = int(rule)
         self.stall_steps[None] = int(stall_steps)
         self.min_generation[None] = int(min_generation_steps)
 
@@ -194,21 +202,36 @@ class GenomeExchange:
                     self.repo_n[a] = n + added
                     ti.atomic_add(self.exchanges[None], ti.cast(added, ti.i64))
             kind = 0
-            if self.rule_2019[None] == 0:
+            rule = self.rule[None]
+            age = step + 1 - self.gen_start[a]
+            if rule == RULE_REPOSITORY:
                 if n + added >= trig:
                     kind = 1
-            else:
-                age = step + 1 - self.gen_start[a]
+            elif rule == RULE_2019:
                 # "Fitness <= 0" of the 2019 code: the agent gained nothing this generation.
                 # E counts the cell it started in, so an idle agent has E = 1, not 0.
                 if age >= self.stall_steps[None] and self.idle(a):
                     kind = 2
                 elif n + added >= trig and age > self.min_generation[None] and self.fit.task[a] <= 0.0:
                     kind = 1
+            else:
+                kind = self._betr_kind(a, n + added >= trig, age)
             if kind > 0:
                 k = ti.atomic_add(self.n_flagged[None], 1)
                 self.flagged[k] = a
                 self.flag_kind[k] = kind
+
+    @ti.func
+    def _betr_kind(self, a, full, age):
+        """BeTr-GEESE's triggers (agent.py ``overall_fitness``): breed when enough genomes are
+        stored; otherwise stalled after more than ``stall_steps`` steps with E < 2 (E is the
+        cells visited minus one there: fewer than 3 cells here, the starting one counted)."""
+        kind = 0
+        if full:
+            kind = 1
+        elif age > self.stall_steps[None] and self.fit.explore[a] < 3:
+            kind = 2
+        return kind
 
     @ti.func
     def loops_2019(self, step):
@@ -225,9 +248,16 @@ class GenomeExchange:
                 ti.atomic_add(self.exchanges[None], ti.cast(cnt, ti.i64))
             age = step + 1 - self.gen_start[a]
             kind = 0
-            if age > self.stall_steps[None] and self.idle(a):
-                kind = 2
-            elif self.st_total[a] >= self.trigger[None] and age > self.min_generation[None] and self.fit.task[a] <= 0.0:
+            rule = self.rule[None]
+            full = self.st_total[a] >= self.trigger[None]
+            if rule == RULE_2019:
+                if age > self.stall_steps[None] and self.idle(a):
+                    kind = 2
+                elif full and age > self.min_generation[None] and self.fit.task[a] <= 0.0:
+                    kind = 1
+            elif rule == RULE_BETR:
+                kind = self._betr_kind(a, full, age)
+            elif full:
                 kind = 1
             if kind > 0:
                 j = ti.atomic_add(self.n_flagged[None], 1)

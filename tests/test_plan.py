@@ -25,7 +25,7 @@ from gebt.ge.mapper import Mapper
 PURE_KERNELS = {"gebt.kernels", "gebt.kernels.bytecode"}
 
 
-def make_step(seed=1, n=12, pool_size=40, stalled=(), rule_2019=False, adoption_2019=False):
+def make_step(seed=1, n=12, pool_size=40, stalled=(), stalls=False, adoption_2019=False):
     """Settings and a Gathered of ``n`` agents, each with a repository of ``trigger`` received
     genomes (some slots empty) plus its own genome, drawn from ``pool_size`` random genomes."""
     cfg = config_from_dict({"task": "foraging"})
@@ -36,7 +36,7 @@ def make_step(seed=1, n=12, pool_size=40, stalled=(), rule_2019=False, adoption_
                                                                                cache_size=0),
                             params=BreedParams.from_config(cfg), max_depth=ge.max_depth, codon_max=ge.codon_max,
                             random_max_length=ge.max_genome_length, stall_genomes=ge.stall_genomes,
-                            rule_2019=rule_2019, adoption_2019=adoption_2019,
+                            stalls=stalls, adoption_2019=adoption_2019,
                             names_2019=names_2019(ge.grammar, grammar) if adoption_2019 else None)
     r = np.random.default_rng(seed)
     codons, lengths, _ = random_genomes(r, settings, pool_size)
@@ -63,8 +63,8 @@ def digest(plan):
             plan.old_rows.tolist()]
 
 
-@pytest.mark.parametrize("variant", [{}, {"rule_2019": True, "stalled": (0, 5)},
-                                     {"rule_2019": True, "adoption_2019": True, "stalled": (3,)}])
+@pytest.mark.parametrize("variant", [{}, {"stalls": True, "stalled": (0, 5)},
+                                     {"stalls": True, "adoption_2019": True, "stalled": (3,)}])
 def test_plan_on_arrays(variant):
     settings, g = make_step(**variant)
     plan = plan_genetic_step(g, np.random.default_rng(9), settings)
@@ -102,7 +102,7 @@ sys.path.insert(0, {tests!r})
 import numpy as np
 from test_plan import digest, make_step
 from gebt.evolution.plan import plan_genetic_step
-settings, g = make_step(rule_2019=True, stalled=(1,))
+settings, g = make_step(stalls=True, stalled=(1,))
 plan = plan_genetic_step(g, np.random.default_rng(9), settings)
 print(json.dumps({{"taichi": sorted(m for m in sys.modules if m.split(".")[0] == "taichi"),
                   "kernels": sorted(m for m in sys.modules if m.startswith("gebt.kernels")),
@@ -118,5 +118,5 @@ def test_plan_runs_without_taichi():
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got["taichi"] == []
     assert set(got["kernels"]) <= PURE_KERNELS, got["kernels"]
-    settings, g = make_step(rule_2019=True, stalled=(1,))
+    settings, g = make_step(stalls=True, stalled=(1,))
     assert got["digest"] == json.loads(json.dumps(digest(plan_genetic_step(g, np.random.default_rng(9), settings))))

@@ -131,10 +131,17 @@ class Evolution:
                            binning=binning)
         self.n_agents = self.world.n_agents
         self.trigger = ge.trigger if ge.trigger is not None else max(1, self.agents_per_arena // 10)
+        from gebt.kernels.geese import RULE_2019, RULE_BETR, RULE_REPOSITORY
+
         self.rule_2019 = ge.trigger_rule == "geese2019"
+        rule = {"repository": RULE_REPOSITORY, "geese2019": RULE_2019, "betr": RULE_BETR}[ge.trigger_rule]
         # exchange_2019: an entry per distinct (sender, genome); the agents of an arena and the
         # genomes they switch to in one generation fit (a pair beyond is counted, not kept).
-        self.storage_slots = self.agents_per_arena + 16 if cfg.compat.exchange_2019 else 0
+        storage = cfg.compat.exchange_2019 or ge.exchange == "storage"
+        self.storage_slots = self.agents_per_arena + 16 if storage else 0
+        if storage and cfg.world.exchange_range > 0:
+            raise GebtError("the storage exchange (ge.exchange: storage or compat.exchange_2019) stores cellmates "
+                            "only: world.exchange_range must be 0")
         if cfg.compat.exchange_2019 and not self.rule_2019:
             raise GebtError("compat.exchange_2019 needs ge.trigger_rule: geese2019 (the 2019 triggers)")
         f = cfg.fitness
@@ -142,7 +149,7 @@ class Evolution:
                                     exchange_range=cfg.world.exchange_range, storage_slots=self.storage_slots,
                                     programs=self.store.programs if f.feedback_weight > 0 else None)
         self.geese.configure(f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, self.trigger,
-                             self.seed, rule_2019=self.rule_2019, stall_steps=ge.stall_steps,
+                             self.seed, rule=rule, stall_steps=ge.stall_steps,
                              min_generation_steps=ge.min_generation_steps, w_feedback=f.feedback_weight)
         self.world.set_extra(self.geese)
         # Current genomes plus a quarter for repository references to older ones; a sweep
@@ -157,7 +164,8 @@ class Evolution:
             grammar=self.grammar, mapper=self.mapper, child_mapper=self.child_mapper, params=self.params,
             max_depth=ge.max_depth, codon_max=ge.codon_max,
             random_max_length=self.pool.max_length if cfg.compat.details_2019 else ge.max_genome_length,
-            stall_genomes=ge.stall_genomes, rule_2019=self.rule_2019, adoption_2019=cfg.compat.adoption_2019,
+            stall_genomes=ge.stall_genomes, stalls=ge.trigger_rule in ("geese2019", "betr"),
+            adoption_2019=cfg.compat.adoption_2019,
             names_2019=self.names_2019)
         self.genetic_steps = 0
         self.history = []

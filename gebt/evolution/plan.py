@@ -33,7 +33,8 @@ class PlanSettings:
     ``mapper``: the cached :class:`gebt.ge.mapper.Mapper` (random genomes), ``child_mapper``:
     the one for children (anything with ``map_batch``); ``params``: :class:`BreedParams`;
     ``max_depth``, ``codon_max``, ``random_max_length``: random genomes' limits;
-    ``stall_genomes``: random candidates per stalled agent (``rule_2019`` only);
+    ``stall_genomes``: random candidates per stalled agent (where the rule has stalls,
+    ``stalls``: geese2019 and betr);
     ``adoption_2019``: the 2019 genetic step, with ``names_2019`` its behaviour names."""
 
     grammar: object
@@ -44,7 +45,7 @@ class PlanSettings:
     codon_max: int
     random_max_length: int
     stall_genomes: int = 0
-    rule_2019: bool = False
+    stalls: bool = False
     adoption_2019: bool = False
     names_2019: object = None
 
@@ -130,7 +131,7 @@ def plan_genetic_step(gathered, rng, settings):
     codons, lengths, used, mask = g.codons, g.lengths, g.used, g.mask
     fitness, count, valid = g.fitness, g.count, g.valid
     stalled = np.flatnonzero(g.kind == KIND_STALLED)
-    if settings.rule_2019 and stalled.size:
+    if settings.stalls and stalled.size:
         codons, lengths, used, mask, fitness, count, valid = add_random_candidates(
             rng, settings, stalled, codons, lengths, used, mask, fitness, count, valid)
     if settings.adoption_2019:

@@ -1,0 +1,102 @@
+"""BeTr-GEESE as a clean option: the storage exchange, its triggers and the ``betr`` preset
+(../shared/BETR.md; the authors' examples/resilience_goal/agent.py)."""
+
+import numpy as np
+import pytest
+
+from gebt.config import config_from_dict
+from gebt.errors import GebtError
+
+
+def _evo(*overrides):
+    from gebt.evolution.geese import Evolution
+
+    return Evolution(config_from_dict({"task": "foraging"}, ["arenas=1", "evolution.agents=10", "ge.exchange=storage",
+                                                             "ge.trigger_rule=betr", *overrides]))
+
+
+def _place(evo, xy):
+    s = evo.world.state
+    s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
+    s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
+    evo.world.field.rebuild()
+
+
+def _flagged(g, n):
+    ids, kinds = np.empty(max(n, 1), np.int32), np.empty(max(n, 1), np.int32)
+    g.flagged_list(ids, kinds, n)
+    return dict(zip(ids[:n].tolist(), kinds[:n].tolist()))
+
+
+def test_betr_breeds_as_soon_as_enough_genomes_are_stored(ti_cpu):
+    # trigger 3: two cellmates store each other and themselves (2 a step): the second step
+    # reaches 4 >= 3 and both breed, at any age and whatever they delivered (unlike 2019).
+    e = _evo("ge.trigger=3", "ge.stall_steps=1000")
+    g = e.geese
+    assert e.storage_slots > 0
+    g.start(e.genomes(), 0)
+    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
+    xy[:2] = [5, 5]
+    _place(e, xy)
+    task = np.zeros(10, np.float32)
+    task[0] = 7.0  # a delivery does not hold BeTr's trigger back
+    e.world.fitness.task.from_numpy(task)
+    assert g.exchange(0) == 0
+    assert g.exchange(1) == 2
+    assert _flagged(g, 2) == {0: 1, 1: 1}
+
+
+def test_betr_stalls_after_the_steps_with_fewer_than_three_cells(ti_cpu):
+    # Lone agents store nothing; after more than stall_steps (here 5) those that visited fewer
+    # than 3 cells (E < 2 as BeTr counts it) stall and breed from random genomes.
+    e = _evo("ge.stall_steps=5")
+    g, fit = e.geese, e.world.fitness
+    g.start(e.genomes(), 0)
+    _place(e, np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1))
+    explore = np.array([1, 2, 3, 1, 4, 2, 1, 1, 1, 9], np.int32)
+    for step in range(5):
+        fit.explore.from_numpy(explore)
+        assert g.exchange(step) == 0  # age 1..5: not more than 5
+    fit.explore.from_numpy(explore)
+    n = g.exchange(5)
+    assert _flagged(g, n) == {a: 2 for a in np.flatnonzero(explore < 3).tolist()}
+
+
+def test_the_storage_exchange_stores_cellmates_only():
+    with pytest.raises(GebtError, match="exchange_range must be 0"):
+        _evo("world.exchange_range=1")
+
+
+def test_the_betr_preset_sets_beTr_parameters():
+    cfg = config_from_dict({"task": "foraging", "preset": "betr"})
+    ge, f = cfg.ge, cfg.fitness
+    assert (ge.grammar, ge.exchange, ge.trigger_rule, ge.trigger) == ("ppa_foraging", "storage", "betr", None)
+    assert (ge.codon_max, ge.max_genome_length, ge.mutation_p, ge.crossover_p, ge.children) == (2000, 100, 0.1, 0.9, 24)
+    assert (ge.stall_steps, ge.stall_genomes, ge.elite_size, ge.parent_fraction) == (200, 10, 1, 0.5)
+    assert (f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, f.feedback_weight) == (0.1, 0, 1, 0, 1)
+    assert cfg.sampling.combine == "parallel" and cfg.evolution_agents() == 50 and not cfg.compat.any()
+    # Explicit keys override the preset.
+    assert config_from_dict({"task": "foraging", "preset": "betr", "ge": {"mutation_p": 0.2}}).ge.mutation_p == 0.2
+    with pytest.raises(GebtError, match="no PPA grammar for task 'maintenance'"):
+        config_from_dict({"task": "maintenance", "preset": "betr"})
+
+
+def test_a_betr_evolution_breeds_and_its_trees_are_ppa_trees(ti_cpu):
+    from gebt.evolution.geese import Evolution
+
+    e = Evolution(config_from_dict({"task": "foraging", "preset": "betr"}, ["arenas=2", "ge.stall_steps=20"]))
+    e.run(60, record_every=30)
+    assert e.genetic_steps > 0 and e.history[-1]["exchanges"] > 0
+    ppa = 0
+    for arena in e.sample("top", fraction=1.0):
+        for tree in arena["trees"]:
+            ppa += _count_ppa(tree)
+    assert ppa >= 2 * 50  # every tree holds at least one PPA node
+
+
+def _count_ppa(node):
+    """PPA nodes: Selector(postconditions, Sequence(..., action))."""
+    kids = node.get("children", [])
+    here = int(node["type"] == "selector" and len(kids) == 2 and kids[1]["type"] == "sequence"
+               and kids[1]["children"][-1]["type"] == "action")
+    return here + sum(_count_ppa(k) for k in kids)
