@@ -2,6 +2,7 @@
 
     python tests/mutation/run.py [--modules breed,kernels.geese,...] [--workers 2]
                                  [--out results/mutation] [--count-only] [--resume]
+                                 [--sample K [--seed S]] [--no-select]
 
 For each module it copies the committed tree (``--revision``, default HEAD) into a scratch
 folder, so the checkout is never mutated, and runs cosmic-ray there: ``init``, the
@@ -128,7 +129,44 @@ def _coverage_baseline(module, tests, work, repo, env):
     return base
 
 
-def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False, select=True):
+def _wilson(k, n, z=1.96):
+    """The 95 % Wilson interval of a proportion k / n (a sample's score)."""
+    if n == 0:
+        return None
+    p = k / n
+    mid = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * (p * (1 - p) / n + z * z / (4 * n * n)) ** 0.5 / (1 + z * z / n)
+    return [round(mid - half, 4), round(mid + half, 4)]
+
+
+def _keep_sample(db, k, seed):
+    """Leave ``k`` of the pending mutants, drawn with ``seed``, and mark the rest skipped: an
+    estimate of the score in a fraction of the time. The draw is over the mutants in source
+    order (file, position, operator, occurrence), so the same revision and seed give the same
+    sample whatever ids cosmic-ray gave them."""
+    import random
+
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import WorkerOutcome, WorkResult
+
+    with use_db(str(db), WorkDB.Mode.open) as wdb:
+        def key(item):
+            m = item.mutations[0]
+            return (str(m.module_path), tuple(m.start_pos), m.operator_name, m.occurrence)
+
+        pending = sorted(wdb.pending_work_items, key=key)
+        if k >= len(pending):
+            return len(pending)
+        keep = {id(x) for x in random.Random(seed).sample(pending, k)}
+        for item in pending:
+            if id(item) not in keep:
+                wdb.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED,
+                                                       output="not in the sample"))
+    return len(pending)
+
+
+def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False, select=True, sample=None,
+               seed=0):
     module, tests = MODULES[name]
     work = out / "work" / name
     repo = work / "repo"
@@ -167,6 +205,8 @@ def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False
     _cr(repo, env, "init", cfg, db)
     _cr(repo, env, db, cfg, tool="cr-filter-operators")
     _cr(repo, env, db, tool="cr-filter-pragma")
+    if sample:
+        (work / "population").write_text(str(_keep_sample(db, sample, seed)))
     (work / "seconds").write_text(str(round(time.time() - t0)))
     (work / "done-init").write_text(snapshot_revision(snapshot))
     if count_only:
@@ -212,8 +252,11 @@ def _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, e
                               "line": m["start_pos"][0], "diff": res.get("diff", "")})
     total = sum(outcome.values())
     killed = total - outcome.get("survived", 0)
-    result = {"module": module, "revision": snapshot_revision(snapshot), "tests": tests, "mutants": total, "killed": killed, "outcomes": outcome,
-              "score": killed / total if total else None, "seconds": round(float((work / "seconds").read_text())),
+    population = int((work / "population").read_text()) if (work / "population").exists() else total
+    result = {"module": module, "revision": snapshot_revision(snapshot), "tests": tests, "mutants": total,
+              "population": population, "killed": killed, "outcomes": outcome,
+              "score": killed / total if total else None, "interval_95": _wilson(killed, total),
+              "seconds": round(float((work / "seconds").read_text())),
               "survivors": sorted(survivors, key=lambda s: s["line"])}
     (out / f"{name}.json").write_text(json.dumps(result, indent=1))
     return result
@@ -230,6 +273,9 @@ def main(argv=None):
     ap.add_argument("--no-select", action="store_true",
                     help="run each mutant on the module's whole test list, not only the tests that ran a line it "
                          "changed (the baseline's coverage map)")
+    ap.add_argument("--sample", type=int, metavar="K",
+                    help="run a random sample of K mutants per module (an estimate, with its interval)")
+    ap.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
     ap.add_argument("--resume", action="store_true",
                     help="go on with the sessions of an earlier, interrupted run in OUT (same snapshot)")
     args = ap.parse_args(argv)
@@ -253,7 +299,7 @@ def main(argv=None):
         print(f"snapshot of {revision}", flush=True)
     with concurrent.futures.ThreadPoolExecutor(args.workers) as pool:
         futures = {pool.submit(run_module, n, out, snapshot, args.count_only, args.timeout, args.resume,
-                               not args.no_select): n for n in names}
+                               not args.no_select, args.sample, args.seed): n for n in names}
         results = {}
         for f in concurrent.futures.as_completed(futures):
             results[futures[f]] = r = f.result()
