@@ -369,6 +369,7 @@ class WorldConfig:
     items: tuple = _f((), Records(ItemGroup), "item groups of a tile")
     boundary: float = _f(40.0, Float(0), "debris counts as cleared farther than this from its home hub's centre")
     sensing_radius: int = _f(0, Int(0, 8), "cells sensed around the agent's own cell (0 = own cell only)")
+    ppa_moves: bool = _f(False, Bool(), "BeTr-GEESE's PPA-style moves: MoveTowards X and MoveAway X succeed without moving when X is sensed (their postcondition, as released, for both)")
     exchange_range: int = _f(0, Int(0, 8), "cells around an agent's cell whose agents exchange genomes with it (0 = same cell)")
 
 
@@ -554,6 +555,7 @@ def preset_defaults(preset, task):
             "evolution": {"agents": 50, "steps": 12000},
             "sampling": {"combine": "parallel"},
             "test": {"steps": 5000},
+            "world": {"ppa_moves": True},
         }
     raise GebtError(f"unknown preset {preset!r}")
 

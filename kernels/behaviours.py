@@ -30,7 +30,9 @@ Conditions
     DummyNode              succeeds (BeTr-GEESE's postcondition that always holds).
 
 Actions
-    MoveTowards X / MoveAway X   fail when no X is remembered; else head for (away from) the
+    MoveTowards X / MoveAway X   (``world.ppa_moves``, BeTr-GEESE: succeed without moving when X
+                           is sensed, as NeighbourObjects X senses it; otherwise as follows)
+                           fail when no X is remembered; else head for (away from) the
                            remembered X's anchor, the centre of the cell holding its centre,
                            and move. (Heading for the exact centre of the hub at (0, 0), a
                            cell corner, would leave agents oscillating on a line through the
@@ -146,7 +148,7 @@ class Behaviours:
         elif behaviour == bc.B_CAN_MOVE or behaviour == bc.B_DUMMY_NODE:
             st = bc.SUCCESS
         elif behaviour == bc.B_MOVE_TOWARDS:
-            st = self.move_relative(agent, obj, 1.0)
+            st = self.ppa_move(agent, obj, 1.0, step)
         elif behaviour == bc.B_EXPLORE:
             st = self.explore(agent, ordinal, step)
         elif behaviour == bc.B_COMPOSITE_SINGLE_CARRY or behaviour == bc.B_IS_CARRYABLE:
@@ -155,7 +157,7 @@ class Behaviours:
         elif behaviour == bc.B_COMPOSITE_DROP:
             st = self.drop(agent, obj)
         elif behaviour == bc.B_MOVE_AWAY:
-            st = self.move_relative(agent, obj, -1.0)
+            st = self.ppa_move(agent, obj, -1.0, step)
         elif behaviour == bc.B_COMPOSITE_MULTIPLE_CARRY:
             st = self.multiple_carry(agent, obj)
         elif behaviour == bc.B_COMPOSITE_DROP_PARTIAL:
@@ -177,6 +179,19 @@ class Behaviours:
         for a in range(self.s.N):
             if self.probe_mask[a] != 0:
                 self.probe_status[a] = self.leaf(a, behaviour, obj, ordinal, step)
+
+    @ti.func
+    def ppa_move(self, a, obj, sign, step):
+        """MoveTowards (sign 1) / MoveAway (sign -1). With ``ppa_moves`` (BeTr-GEESE's
+        scbehaviors.py MoveTowards / MoveAway), a small PPA tree: its postcondition
+        NeighbourObjects X first (sensing as that leaf does), success without a move when X is
+        sensed, the move otherwise. As released, MoveAway has the same postcondition."""
+        st = bc.FAILURE
+        if ti.static(self.s.dims.ppa_moves):
+            st = self.neighbour_objects(a, obj, step)
+        if st != bc.SUCCESS:
+            st = self.move_relative(a, obj, sign)
+        return st
 
     # ---- helpers -----------------------------------------------------------------------------
 

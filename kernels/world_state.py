@@ -84,6 +84,7 @@ class Dims:
         agent_capacity=10.0,
         boundary=40.0,
         sensing_radius=0,
+        ppa_moves=False,
         heavy_possible=True,
         explore_bits=None,
         serial=None,
@@ -109,6 +110,9 @@ class Dims:
         self.capacity_fx = int(round(agent_capacity * WEIGHT_SCALE))
         self.boundary = float(boundary)
         self.sensing_radius = int(sensing_radius)
+        # BeTr-GEESE's moves: MoveTowards / MoveAway X first sense X ("already there": success,
+        # no move). Compile-time: without it the kernels are the paper's.
+        self.ppa_moves = bool(ppa_moves)
         # Whether some item may be heavy (weight >= capacity): without heavy items the resolve
         # loops that move them are left out of the kernels altogether.
         self.heavy_possible = bool(heavy_possible)

@@ -51,16 +51,17 @@ def lab_config(**overrides):
 
 
 @functools.lru_cache(maxsize=None)
-def lab_world():
+def lab_world(**overrides):
     from gebt.sim.world import World
 
-    return World(lab_config(), runs=[0, 1])
+    return World(lab_config(**overrides), runs=[0, 1])
 
 
-def fresh_lab():
-    """The lab world with every agent parked at AGENT_PARK (heading +x) and every item at
-    ITEM_PARK, nothing carried, memory = home hub only, step 0."""
-    w = lab_world()
+def fresh_lab(**overrides):
+    """The lab world (with config ``overrides``, dotted keys as ``world__ppa_moves="true"``)
+    with every agent parked at AGENT_PARK (heading +x) and every item at ITEM_PARK, nothing
+    carried, memory = home hub only, step 0."""
+    w = lab_world(**{k.replace("__", "."): v for k, v in overrides.items()})
     w.place()
     s = w.state
     n, m = w.n_agents, w.n_items

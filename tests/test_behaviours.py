@@ -216,6 +216,38 @@ def test_move_towards_heads_for_the_anchor_and_steps_by_force_over_weight(w):
     assert pos(w, 0)[0] == pytest.approx(-12.0, abs=1e-5)
 
 
+def test_ppa_moves_succeed_without_moving_where_the_object_is_sensed(ti_cpu):
+    # BeTr-GEESE's MoveTowards / MoveAway (world.ppa_moves): the postcondition "already
+    # there" (NeighbourObjects X) first; as released, MoveAway has the same one.
+    w = fresh_lab(world__ppa_moves="true")
+    put_agent(w, 0, 5, 5)  # in the hub's cell: the hub is sensed
+    put_agent(w, 1, -15, 5)  # next to it: not sensed, remembered (home hub)
+    put_agent(w, 2, -25, -25)  # at the site, which it does not remember yet
+    settle(w)
+    assert probe(w, [0, 1], "MoveTowards", "Hub") == [S, S]
+    assert pos(w, 0) == (5.0, 5.0)
+    x, y = pos(w, 1)
+    assert x == pytest.approx(-13.0, abs=1e-5) and y == pytest.approx(5.0, abs=1e-5)  # moved as before
+    assert probe(w, [0], "MoveAway", "Hub") == [S] and pos(w, 0) == (5.0, 5.0)
+    assert probe(w, [1], "MoveAway", "Hub") == [S] and pos(w, 1)[0] == pytest.approx(-15.0, abs=1e-5)
+    # Sensing it is what a NeighbourObjects would do: the site goes into memory, no move.
+    assert memory(w, 2)[MEM_SITES] == -1
+    assert probe(w, [2], "MoveTowards", "Sites") == [S] and pos(w, 2) == (-25.0, -25.0)
+    assert memory(w, 2)[MEM_SITES] == SITE
+    # Not sensed and not remembered: fails, as the paper's MoveTowards.
+    put_agent(w, 3, -25, 25)
+    settle(w)
+    assert probe(w, [3], "MoveTowards", "Sites") == [F] and pos(w, 3) == (-25.0, 25.0)
+
+
+def test_paper_moves_move_even_where_the_object_is_sensed(w):
+    put_agent(w, 1, 2, 5)  # in the hub's cell, west of its anchor (5, 5)
+    settle(w)
+    assert probe(w, [1], "NeighbourObjects", "Hub") == [S]
+    assert probe(w, [1], "MoveTowards", "Hub") == [S]
+    assert pos(w, 1)[0] == pytest.approx(4.0, abs=1e-5)
+
+
 def test_agents_reach_the_hub_cell_from_any_direction(w):
     # Heading for the hub's exact centre (0, 0), a cell corner, would oscillate outside its
     # cell for agents coming from the north-west or south-east; the anchor brings them in.

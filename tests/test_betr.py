@@ -75,6 +75,7 @@ def test_the_betr_preset_sets_beTr_parameters():
     assert (ge.stall_steps, ge.stall_genomes, ge.elite_size, ge.parent_fraction) == (200, 10, 1, 0.5)
     assert (f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, f.feedback_weight) == (0.1, 0, 1, 0, 1)
     assert cfg.sampling.combine == "parallel" and cfg.evolution_agents() == 50 and not cfg.compat.any()
+    assert cfg.world.ppa_moves and not config_from_dict({"task": "foraging"}).world.ppa_moves
     # Explicit keys override the preset.
     assert config_from_dict({"task": "foraging", "preset": "betr", "ge": {"mutation_p": 0.2}}).ge.mutation_p == 0.2
     with pytest.raises(GebtError, match="no PPA grammar for task 'maintenance'"):

@@ -117,6 +117,7 @@ class World:
             agent_capacity=ag.capacity,
             boundary=cfg.world.boundary,
             sensing_radius=cfg.world.sensing_radius,
+            ppa_moves=cfg.world.ppa_moves,
             heavy_possible=any(g.weight[1] >= ag.capacity for g in L.items),
             serial=serial,
             compat=[name for name in WORLD_COMPAT if getattr(cfg.compat, name)],
