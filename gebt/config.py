@@ -33,9 +33,13 @@ from gebt.errors import GebtError, read_text
 from gebt.tasks import GRAMMAR_2019, TASK_DEFAULTS, TASKS
 
 PRESETS = ("paper", "geese2019", "geese2019-exact", "betr")
-# BeTr-GEESE's PPA grammar per task (nest maintenance and transport have none yet: the nest
-# grammar needs a Boundary object the world does not have).
-GRAMMAR_BETR = {"foraging": "ppa_foraging"}
+# BeTr-GEESE's PPA grammar per task (transport has none: the authors' code has no transport
+# task). The nest grammar's Boundary is a site beyond the boundary (BETR_NEST_SITE).
+GRAMMAR_BETR = {"foraging": "ppa_foraging", "maintenance": "ppa_nest"}
+# BeTr-GEESE's nest world has a Boundary object at (30, 30) r 10 in a 100 x 100 world; in this
+# maintenance world (200 x 200, boundary 40 from the hub's centre) the analogous object is a
+# site wholly beyond the boundary, on the same diagonal: (40, 40) r 10, 46.6-66.6 from the hub.
+BETR_NEST_SITE = {"position": [40, 40], "radius": 10}
 ARCHS = ("cpu", "cuda", "vulkan")
 STARTS = ("hub", "uniform")
 ITEM_TYPES = ("food", "debris")
@@ -400,7 +404,7 @@ class EvolutionConfig:
 
 @dataclass(frozen=True)
 class GEConfig:
-    grammar: str = _f("bt", Str(), "grammar: a shipped name (bt = the paper's full grammar, sf, ct, nm; ppa_foraging = BeTr-GEESE's PPA grammar) or a BNF file path")
+    grammar: str = _f("bt", Str(), "grammar: a shipped name (bt = the paper's full grammar, sf, ct, nm; ppa_foraging, ppa_nest = BeTr-GEESE's PPA grammars) or a BNF file path")
     codon_max: int = _f(1000, Int(1), "codon values are 0..codon_max")
     max_genome_length: int = _f(50, Int(1), "children longer than this many codons are rejected")
     max_depth: int = _f(10, Int(1), "derivations deeper than this are invalid (start symbol = level 1)")
@@ -463,7 +467,7 @@ COMPAT_SWITCHES = tuple(f.name for f in dataclasses.fields(CompatConfig))
 @dataclass(frozen=True)
 class Config:
     task: str = _f("foraging", Choice(TASKS), "the swarm task; selects the task's world defaults")
-    preset: str = _f("paper", Choice(PRESETS), "paper (Table 1), geese2019 (the 2019 code's parameters and triggers), geese2019-exact (also every compat switch and the 2019 script's setup) or betr (BeTr-GEESE, 2022: PPA grammar, storage exchange, its triggers, BT-feedback fitness, Parallel test; foraging only); explicit keys override it")
+    preset: str = _f("paper", Choice(PRESETS), "paper (Table 1), geese2019 (the 2019 code's parameters and triggers), geese2019-exact (also every compat switch and the 2019 script's setup) or betr (BeTr-GEESE, 2022: PPA grammar, storage exchange, its triggers, BT-feedback fitness, Parallel test; foraging and maintenance); explicit keys override it")
     seed: int = _f(0, Int(0, 2**31 - 1), "master seed; every random draw derives from it")
     threads: int = _f(0, Int(0), "CPU threads for Taichi (cpu_max_num_threads); 0 = all cores")
     arch: str = _f("cpu", Choice(ARCHS), "Taichi backend")
@@ -555,7 +559,7 @@ def preset_defaults(preset, task):
             "evolution": {"agents": 50, "steps": 12000},
             "sampling": {"combine": "parallel"},
             "test": {"steps": 5000},
-            "world": {"ppa_moves": True},
+            "world": {"ppa_moves": True, **({"sites": [BETR_NEST_SITE]} if task == "maintenance" else {})},
         }
     raise GebtError(f"unknown preset {preset!r}")
 

@@ -78,14 +78,42 @@ def test_the_betr_preset_sets_beTr_parameters():
     assert cfg.world.ppa_moves and not config_from_dict({"task": "foraging"}).world.ppa_moves
     # Explicit keys override the preset.
     assert config_from_dict({"task": "foraging", "preset": "betr", "ge": {"mutation_p": 0.2}}).ge.mutation_p == 0.2
-    with pytest.raises(GebtError, match="no PPA grammar for task 'maintenance'"):
-        config_from_dict({"task": "maintenance", "preset": "betr"})
+    with pytest.raises(GebtError, match="no PPA grammar for task 'transport'"):
+        config_from_dict({"task": "transport", "preset": "betr"})
+    # Nest maintenance: the nest grammar, and its Boundary as a site wholly beyond the boundary.
+    nest = config_from_dict({"task": "maintenance", "preset": "betr"})
+    assert nest.ge.grammar == "ppa_nest" and len(nest.world.sites) == 1
+    (site,) = nest.world.sites
+    assert (site.position[0] ** 2 + site.position[1] ** 2) ** 0.5 - site.radius > nest.world.boundary
 
 
-def test_a_betr_evolution_breeds_and_its_trees_are_ppa_trees(ti_cpu):
+def test_the_nest_grammar_derives_ppa_trees_over_hub_boundary_and_debris():
+    from gebt.ge.mapper import map_batch
+
+    rng = np.random.default_rng(5)
+    genomes = [list(rng.integers(0, 2000, int(rng.integers(20, 100)))) for _ in range(2000)]
+    trees = [r.tree for r in map_batch("ppa_nest", genomes, max_depth=12).results() if not r.invalid]
+    assert len(trees) > 300
+    objects = set()
+
+    def walk(node):
+        if node["type"] in ("sequence", "selector"):
+            for c in node["children"]:
+                walk(c)
+        elif node.get("object"):
+            objects.add(node["object"])
+
+    for tree in trees:
+        walk(tree)
+    assert objects == {"Hub", "Sites", "Debris"}
+    assert sum(_count_ppa(tree) for tree in trees) >= len(trees)
+
+
+@pytest.mark.parametrize("task", ["foraging", "maintenance"])
+def test_a_betr_evolution_breeds_and_its_trees_are_ppa_trees(ti_cpu, task):
     from gebt.evolution.geese import Evolution
 
-    e = Evolution(config_from_dict({"task": "foraging", "preset": "betr"}, ["arenas=2", "ge.stall_steps=20"]))
+    e = Evolution(config_from_dict({"task": task, "preset": "betr"}, ["arenas=2", "ge.stall_steps=20"]))
     e.run(60, record_every=30)
     assert e.genetic_steps > 0 and e.history[-1]["exchanges"] > 0
     ppa = 0
