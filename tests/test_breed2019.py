@@ -316,6 +316,46 @@ def test_a_stored_genome_of_fitness_40_is_always_adopted():
     assert np.nanmax(res.scores[:, :-1]) <= 25.0
 
 
+def test_of_two_tied_elites_the_later_stored_one_is_adopted():
+    # replacement.py inserts each of the ELITE_SIZE best at the front in turn, so they end up
+    # reversed; the stable sort that follows keeps tied ones so, and agent.py takes the first.
+    # Two entries of fitness 40 (above any child's 25): the later one in storage order wins.
+    # The elite counts copies: where the first has two, both elites are copies of it.
+    k, m = 60, 5
+    codons, lengths, used = _population(k, m, seed=12, marked=False)
+    rng = np.random.default_rng(5)
+    fitness = rng.integers(0, 11, size=(k, m)).astype(float)
+    first = rng.integers(0, m - 1, size=k)
+    second = first + 1 + (rng.random(k) * (m - 1 - first)).astype(int)
+    rows = np.arange(k)
+    fitness[rows, first] = fitness[rows, second] = 40.0
+    count = np.ones((k, m), np.int64)
+    res = _run(_params(codon_max=2000, elite_size=2), codons, lengths, used, fitness, count)
+    assert not res.from_child.any() and np.array_equal(res.candidate, second)
+    count[rows, first] = 2
+    res = _run(_params(codon_max=2000, elite_size=2), codons, lengths, used, fitness, count)
+    assert not res.from_child.any() and np.array_equal(res.candidate, first)
+    # Untied, the fitter elite wins wherever it is stored.
+    count[:] = 1
+    fitness[rows, first] = 39.0
+    res = _run(_params(codon_max=2000, elite_size=2), codons, lengths, used, fitness, count)
+    assert np.array_equal(res.candidate, second) and (res.score == 40.0).all()
+    fitness[rows, first], fitness[rows, second] = 40.0, 39.0
+    res = _run(_params(codon_max=2000, elite_size=2), codons, lengths, used, fitness, count)
+    assert np.array_equal(res.candidate, first) and (res.score == 40.0).all()
+
+
+def test_a_storage_as_large_as_the_elite_breeds():
+    # Two stored copies and an elite of two: allowed (fewer would be an error).
+    codons, lengths, used = _population(3, 2, seed=13, marked=False)
+    count = np.ones((3, 2), np.int64)
+    fitness = np.array([[1.0, 2.0], [3.0, 1.0], [0.0, 0.0]])
+    res = _run(_params(codon_max=2000, elite_size=2), codons, lengths, used, fitness, count)
+    assert res.candidate.shape == (3,)
+    with pytest.raises(ValueError, match="smaller than the elite"):
+        _run(_params(codon_max=2000, elite_size=3), codons, lengths, used, fitness, count)
+
+
 @pytest.mark.parametrize("reject_invalid", [False, True])
 def test_adopted_children_are_valid_and_within_the_limits(reject_invalid):
     k, m = 200, 6

@@ -201,7 +201,7 @@ def breed_2019(rng, codons, lengths, used, fitness, count, valid, mapper, params
     pool = pool[:, : params.children + n_elite]
     best = np.argmax(pool, axis=1)
     from_child = best >= n_elite
-    kid = kid_order[rows, np.clip(best - n_elite, 0, n_kids - 1)]
+    kid = kid_order[rows, np.maximum(best - n_elite, 0)]  # an elite winner's child row is not read
     chosen = rows * n_kids + kid
     return BreedResult(
         from_child=from_child,
