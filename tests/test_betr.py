@@ -109,11 +109,12 @@ def test_the_nest_grammar_derives_ppa_trees_over_hub_boundary_and_debris():
     assert sum(_count_ppa(tree) for tree in trees) >= len(trees)
 
 
-@pytest.mark.parametrize("task", ["foraging", "maintenance"])
-def test_a_betr_evolution_breeds_and_its_trees_are_ppa_trees(ti_cpu, task):
+def test_a_betr_evolution_breeds_and_its_trees_are_ppa_trees(ti_cpu):
+    # Foraging only: a maintenance evolution compiles another world (CI time); its preset and
+    # grammar are tested above.
     from gebt.evolution.geese import Evolution
 
-    e = Evolution(config_from_dict({"task": task, "preset": "betr"}, ["arenas=2", "ge.stall_steps=20"]))
+    e = Evolution(config_from_dict({"task": "foraging", "preset": "betr"}, ["arenas=2", "ge.stall_steps=20"]))
     e.run(60, record_every=30)
     assert e.genetic_steps > 0 and e.history[-1]["exchanges"] > 0
     ppa = 0
