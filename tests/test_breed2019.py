@@ -155,6 +155,19 @@ def test_diversity25_uses_the_names_it_is_given():
     # NeighbourObjects), S = 8, divisor 9: 5 / 9 * 25 = 13.8888... -> 13.8889.
     assert diversity25(row[None, :], NAMES)[0] == 13.8889
     assert np.isnan(diversity25(np.zeros((1, len(BEHAVIOURS)), np.int64), NAMES)[0])  # no leaf
+    # One leaf is a tree too: S = 1, divisor 9: 1 / 9 * 25 = 2.7778.
+    assert diversity25(_row(Explore=1)[None, :], NAMES)[0] == 2.7778 == _div25({"Explore": 1}, NAMES)
+
+
+def test_a_name_the_kernel_lacks_counts_zero():
+    # A name of the list that is no behaviour here is never present: with the last behaviour
+    # (outside sf's list) counted too, the keys are not the names (branch 3).
+    last = BEHAVIOURS[-1]
+    assert last not in NAMES
+    names = sorted(NAMES + ["NotABehaviour"])
+    execution = {**dict.fromkeys(NAMES, 1), last: 1}
+    row = _row(**execution)
+    assert diversity25(row[None, :], names)[0] == _div25(execution, names) == 22.5  # 9 / 10 * 25
 
 
 @pytest.mark.parametrize("grammar", ["sf", "ct", "bt"])
@@ -314,6 +327,32 @@ def test_a_stored_genome_of_fitness_40_is_always_adopted():
     assert not res.from_child.any()
     assert np.array_equal(res.candidate, star) and (res.score == 40.0).all()
     assert np.nanmax(res.scores[:, :-1]) <= 25.0
+
+
+def test_mutation_within_used_keeps_each_child_s_own_tail():
+    # Crossover off: each pair's children are copies of its two parents, marked by entry in
+    # every codon. Mutation p = 1 within the used codons redraws each child's used codons and
+    # keeps its tail: the tail names the parent, and where it starts is that parent's used.
+    k, m = 40, 6
+    params = _params(crossover_p=0.0, mutation_p=1.0, mutation_within_used=True, codon_max=STEP * (m + 1) - 1)
+    codons, lengths, used = _population(k, m, seed=14)
+    count = np.ones((k, m), np.int64)
+    fitness = np.arange(k * m, dtype=float).reshape(k, m) % 7
+    res = _run(params, codons, lengths, used, fitness, count)
+    changed = drawn = 0
+    for a in range(k):
+        for c in range(res.children.shape[1]):
+            n = int(res.children_lengths[a, c])
+            child = res.children[a, c, :n]
+            j = int(child[n - 1] // STEP - 1)  # the last codon is a tail codon: unmutated
+            u = int(used[a, j])
+            assert n == lengths[a, j]
+            assert np.array_equal(child[u:], codons[a, j, u:n]), (a, c)
+            # Redrawn (a draw equals the old value once in codon_max + 1).
+            assert (child[:u] != codons[a, j, :u]).mean() >= 0.5, (a, c)
+            changed += int((child[:u] != codons[a, j, :u]).sum())
+            drawn += u
+    assert drawn > 1000 and changed / drawn > 0.98
 
 
 def test_of_two_tied_elites_the_later_stored_one_is_adopted():
