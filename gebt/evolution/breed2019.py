@@ -41,8 +41,8 @@ NAMES_2019 = {"sf": sorted(_DEFAULT_2019), "nm": sorted(_DEFAULT_2019), "ct": so
 # few rounds suffice unless the parents cannot make acceptable children at all. A mutation round
 # re-mutates only the failing children; with ``reject_invalid`` a child that uses all its codons
 # can need hundreds of attempts to map again, so that bound is larger.
-_CROSSOVER_ROUNDS = 64
-_MUTATION_ROUNDS = 2000
+_CROSSOVER_ROUNDS = 64  # pragma: no mutate
+_MUTATION_ROUNDS = 2000  # pragma: no mutate
 
 
 def names_2019(grammar_name, grammar=None):
@@ -107,7 +107,7 @@ def diversity25(counts, names):
     present = (v > 0).sum(axis=1)
     divisor = -(-total // b) * b  # math.ceil(S / B) * B
     with np.errstate(divide="ignore", invalid="ignore"):
-        third = (present * 1.0) / divisor
+        third = present / divisor  # true division: the float64 of 2019's (c * 1.0) / divisor
     # The same float operations as 2019, in the same order: (c * v[-2]) / 100.0, then 1.0 - that.
     raw = np.where(first, 1.0, np.where(second, 1.0 - (above * second_largest) / 100.0, third))
     raw = np.where(total > 0, raw * 25, np.nan)
