@@ -159,6 +159,24 @@ def test_diversity25_uses_the_names_it_is_given():
     assert diversity25(_row(Explore=1)[None, :], NAMES)[0] == 2.7778 == _div25({"Explore": 1}, NAMES)
 
 
+def test_two_names_use_the_second_largest_count():
+    # B = 2 (branch 2): A = 1, B = 3: S = 4, min 1 != 2; one above min, v[-2] = 1: 0.99 x 25.
+    names = sorted(["Explore", "MoveAway"])
+    execution = {"Explore": 1, "MoveAway": 3}
+    assert diversity25(_row(**execution)[None, :], names)[0] == _div25(execution, names) == 24.75
+
+
+def test_check_ind_keeps_a_child_of_exactly_the_length_limit():
+    import types
+
+    from gebt.evolution.breed2019 import _passes
+
+    params = _params(max_length=10, max_depth=5)
+    mapped = types.SimpleNamespace(invalid=np.array([False, False, False, True]), depth=np.array([5, 5, 6, 99]))
+    assert _passes(mapped, np.array([10, 11, 9, 10]), params, False).tolist() == [True, False, False, True]
+    assert _passes(mapped, np.array([10, 11, 9, 10]), params, True).tolist() == [True, False, False, False]
+
+
 def test_a_name_the_kernel_lacks_counts_zero():
     # A name of the list that is no behaviour here is never present: with the last behaviour
     # (outside sf's list) counted too, the keys are not the names (branch 3).

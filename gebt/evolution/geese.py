@@ -159,7 +159,8 @@ class Evolution:
         # details_2019 draws initial genomes with no length cap: room for them (at depth 10 the
         # shipped grammars never exceed 45 codons, so it is the cap itself that goes).
         width = max(ge.max_genome_length, 64) if cfg.compat.details_2019 else ge.max_genome_length
-        self.pool = GenomePool(max(1024, self.n_agents + self.n_agents // 4), max_length=width, codon_dtype=dtype)
+        room = max(1024, self.n_agents + self.n_agents // 4)  # pragma: no mutate (a starting size: it grows)
+        self.pool = GenomePool(room, max_length=width, codon_dtype=dtype)
         self.plan_settings = PlanSettings(
             grammar=self.grammar, mapper=self.mapper, child_mapper=self.child_mapper, params=self.params,
             max_depth=ge.max_depth, codon_max=ge.codon_max,
