@@ -43,6 +43,25 @@ def test_memory_bytes_counts_every_field_by_its_dtype_shape_and_components(ti_cp
         assert geese._dtype_bytes(dtype) == size
 
 
+def test_memory_bytes_walks_gebt_objects_three_levels_deep(ti_cpu):
+    ti = ti_cpu
+    # Objects of gebt's own classes are walked, attribute by attribute, three levels below
+    # each part; other objects are not (a SimpleNamespace here).
+    import types
+
+    Obj = type("Obj", (), {"__module__": "gebt.fake", "__init__": lambda self, **kw: self.__dict__.update(kw)})
+    f1, f2, f3, f4 = ti.field(ti.i32, 5), ti.field(ti.f64, 7), ti.field(ti.i16, 11), ti.field(ti.i32, 13)
+    hidden = ti.field(ti.i32, 17)
+    world = Obj(a=f1, inner=Obj(b=f2, inner=Obj(c=f3, inner=Obj(d=f4))))
+
+    class Fake:
+        geese, store, pool = [types.SimpleNamespace(x=hidden)], [], []
+
+    Fake.world = world
+    # f4 lies four levels down: past the limit.
+    assert memory_bytes(Fake()) == 5 * 4 + 7 * 8 + 11 * 2
+
+
 def test_an_arena_of_non_square_tiles_has_every_tile_s_agents(ti_cpu):
     e = _evo("arenas=2", "world.tiles=[3, 1]")
     assert e.agents_per_arena == 6 * 3

@@ -449,7 +449,7 @@ def memory_bytes(evo):
         if id(obj) in seen or depth > 3:
             return
         seen.add(id(obj))
-        if isinstance(obj, ti.Field) or type(obj).__name__ in ("ScalarField", "MatrixField"):
+        if isinstance(obj, ti.Field):
             shape = obj.shape
             size = int(np.prod(shape)) if shape else 1
             total += size * _dtype_bytes(obj.dtype) * (obj.n * obj.m if hasattr(obj, "n") else 1)
