@@ -54,12 +54,14 @@ def test_memory_bytes_walks_gebt_objects_three_levels_deep(ti_cpu):
     hidden = ti.field(ti.i32, 17)
     world = Obj(a=f1, inner=Obj(b=f2, inner=Obj(c=f3, inner=Obj(d=f4))))
 
+    f5, f6 = ti.field(ti.i32, 19), ti.field(ti.i32, 23)
+
     class Fake:
-        geese, store, pool = [types.SimpleNamespace(x=hidden)], [], []
+        geese, store, pool = [types.SimpleNamespace(x=hidden)], [[[f5]]], [[[[f6]]]]
 
     Fake.world = world
-    # f4 lies four levels down: past the limit.
-    assert memory_bytes(Fake()) == 5 * 4 + 7 * 8 + 11 * 2
+    # f4 and f6 lie four levels down: past the limit (lists count as levels too).
+    assert memory_bytes(Fake()) == 5 * 4 + 7 * 8 + 11 * 2 + 19 * 4
 
 
 def test_an_arena_of_non_square_tiles_has_every_tile_s_agents(ti_cpu):
@@ -99,7 +101,7 @@ def test_stamped_sampling_reads_each_arena_s_own_items_and_agents(ti_cpu):
     # A stamp on an item of arena 1 at fitness 9, one on an item of arena 0 at fitness 4.
     g = s.item_stamp_genome.to_numpy()
     f = s.item_stamp_fit.to_numpy()
-    g[:] = -1
+    g[:], f[:] = -1, 50.0  # unstamped items (-1): whatever fitness they hold is not read
     g[I + 1], f[I + 1] = int(ids[A + 2]), 9.0
     g[0], f[0] = int(ids[4]), 4.0
     s.item_stamp_genome.from_numpy(g)
@@ -111,6 +113,14 @@ def test_stamped_sampling_reads_each_arena_s_own_items_and_agents(ti_cpu):
     # ({**new, **old}), and the stable sort keeps that order among equal fitness.
     assert a0["genomes"][1] == e.pool.genome(int(ids[A - 1]))
     assert a1["genomes"][1] == e.pool.genome(int(ids[2 * A - 1]))
+    # Pool id 0 is a genome like any other.
+    zero = int(np.flatnonzero(ids == 0)[0]) if (ids == 0).any() else None
+    assert zero is not None and zero < A  # the first genomes stored are arena 0's
+    g[1], f[1] = 0, 6.0
+    s.item_stamp_genome.from_numpy(g)
+    s.item_stamp_fit.from_numpy(f)
+    a0, _ = e.sample("top")
+    assert a0["fitness"] == [6.0, 4.0] and a0["genomes"][0] == e.pool.genome(0)
 
 
 def test_an_adoption_under_the_2019_exchange_passes_the_writer_to_the_stamps(ti_cpu):
