@@ -114,7 +114,7 @@ def diversity25(counts, names):
     # Python's round() rounds the exact binary value to 4 decimals (numpy's np.round scales by
     # 1e4 first and can differ in the last place): apply it to the few distinct values.
     uniq, inv = np.unique(raw, return_inverse=True)
-    return np.array([round(x, 4) for x in uniq.tolist()], np.float64)[inv.reshape(-1)]
+    return np.array([round(x, 4) for x in uniq.tolist()], np.float64)[inv.ravel()]
 
 
 def _expanded_entry(cum, agent, pos):
@@ -123,7 +123,7 @@ def _expanded_entry(cum, agent, pos):
     each row offset past the previous one's total."""
     k, m = cum.shape
     step = int(cum[:, -1].max()) + 1
-    flat = (cum + (np.arange(k, dtype=np.int64) * step)[:, None]).reshape(-1)
+    flat = (cum + (np.arange(k, dtype=np.int64) * step)[:, None]).ravel()
     return np.searchsorted(flat, pos + agent * step, side="right") - agent * m
 
 
@@ -182,8 +182,8 @@ def breed_2019(rng, codons, lengths, used, fitness, count, valid, mapper, params
     kids, kid_len, kid_invalid, kid_used = _crossover_rounds(rng, codons, lengths, used, n_par, entry_at, mapper,
                                                              params, reject_invalid)
     n_kids = kids.shape[1]
-    flat, flat_len = kids.reshape(k * n_kids, -1), kid_len.reshape(-1)
-    flat, mapped = _mutation_rounds(rng, flat, flat_len, kid_invalid.reshape(-1), kid_used.reshape(-1), mapper,
+    flat, flat_len = kids.reshape(k * n_kids, -1), kid_len.ravel()
+    flat, mapped = _mutation_rounds(rng, flat, flat_len, kid_invalid.ravel(), kid_used.ravel(), mapper,
                                     params, reject_invalid)
 
     # evaluation.py ~38-41: invalid individuals get NaN, which sorts below every number; -inf
@@ -257,7 +257,7 @@ def _crossover_rounds(rng, codons, lengths, used, n_par, entry_at, mapper, param
                                        within_used=params.crossover_within_used, max_width=width)
         cand = np.zeros((2 * agent.size, width), np.int64)
         cand[0::2, : c0.shape[1]], cand[1::2, : c1.shape[1]] = c0, c1
-        cand_len = np.stack([n0, n1], axis=1).reshape(-1)
+        cand_len = np.stack([n0, n1], axis=1).ravel()
         fits = cand_len <= params.max_length if params.max_length else np.ones(cand_len.size, bool)
         mapped = map_some(mapper, cand, cand_len, fits)  # too long: rejected unmapped
         ok = _passes(mapped, cand_len, params, reject_invalid)
