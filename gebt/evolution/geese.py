@@ -133,7 +133,6 @@ class Evolution:
         self.trigger = ge.trigger if ge.trigger is not None else max(1, self.agents_per_arena // 10)
         from gebt.kernels.geese import RULE_2019, RULE_BETR, RULE_REPOSITORY
 
-        self.rule_2019 = ge.trigger_rule == "geese2019"
         rule = {"repository": RULE_REPOSITORY, "geese2019": RULE_2019, "betr": RULE_BETR}[ge.trigger_rule]
         # exchange_2019: an entry per distinct (sender, genome); the agents of an arena and the
         # genomes they switch to in one generation fit (a pair beyond is counted, not kept).
@@ -142,7 +141,7 @@ class Evolution:
         if storage and cfg.world.exchange_range > 0:
             raise GebtError("the storage exchange (ge.exchange: storage or compat.exchange_2019) stores cellmates "
                             "only: world.exchange_range must be 0")
-        if cfg.compat.exchange_2019 and not self.rule_2019:
+        if cfg.compat.exchange_2019 and rule != RULE_2019:
             raise GebtError("compat.exchange_2019 needs ge.trigger_rule: geese2019 (the 2019 triggers)")
         f = cfg.fitness
         self.geese = GenomeExchange(self.world.state, self.world.field, self.world.fitness, repo_size=self.trigger,
@@ -165,7 +164,7 @@ class Evolution:
             grammar=self.grammar, mapper=self.mapper, child_mapper=self.child_mapper, params=self.params,
             max_depth=ge.max_depth, codon_max=ge.codon_max,
             random_max_length=self.pool.max_length if cfg.compat.details_2019 else ge.max_genome_length,
-            stall_genomes=ge.stall_genomes, stalls=ge.trigger_rule in ("geese2019", "betr"),
+            stall_genomes=ge.stall_genomes, stalls=rule != RULE_REPOSITORY,
             adoption_2019=cfg.compat.adoption_2019,
             names_2019=self.names_2019)
         self.genetic_steps = 0
