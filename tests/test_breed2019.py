@@ -373,6 +373,49 @@ def test_mutation_within_used_keeps_each_child_s_own_tail():
     assert drawn > 1000 and changed / drawn > 0.98
 
 
+
+def test_mutation_spans_the_whole_genome_of_an_invalid_child_only():
+    # Each agent stores one valid genome A and one genome B that is invalid at the depth limit
+    # (its mapping stops early, so used < length for both). Crossover off: every pair is (A, B)
+    # or (B, A), so each pair has one child of each kind, told apart by length. Mutation p = 1
+    # within the used codons redraws A's used codons and keeps A's tail, but redraws all of B
+    # (2019: an invalid child's effective length is its whole genome): its tail changes too.
+    depth = 8
+    rng = np.random.default_rng(21)
+    shallow = ops.uniform_tree(rng, G, 60, max_depth=depth, codon_max=STEP - 1, max_length=WIDTH)
+    deep = ops.uniform_tree(rng, G, 60, max_depth=10, codon_max=STEP - 1, max_length=WIDTH)
+    c = np.zeros((120, WIDTH), np.int64)
+    c[:60, : shallow[0].shape[1]], c[60:, : deep[0].shape[1]] = shallow[0], deep[0]
+    n = np.concatenate([shallow[1], deep[1]])
+    maps = [map_genome(G, [int(x) for x in c[i, : n[i]]], max_depth=depth) for i in range(len(n))]
+    good = [i for i, r in enumerate(maps) if not r.invalid and r.used_codons < n[i]]
+    bad = [i for i, r in enumerate(maps) if r.invalid and 0 < r.used_codons < n[i] - 4]
+    pairs = [(a, b) for a, b in zip(good, bad) if n[a] != n[b]]
+    k = len(pairs)
+    assert k >= 20
+    codons = np.zeros((k, 2, WIDTH), np.int64)
+    lengths, used = np.zeros((k, 2), np.int64), np.zeros((k, 2), np.int64)
+    for a, (i, j) in enumerate(pairs):
+        for e, g in enumerate((i, j)):
+            codons[a, e, : n[g]] = c[g, : n[g]]
+            lengths[a, e], used[a, e] = n[g], maps[g].used_codons
+    params = _params(crossover_p=0.0, mutation_p=1.0, max_depth=depth, parent_fraction=1.0, codon_max=10**6)
+    count, fitness = np.ones((k, 2), np.int64), np.zeros((k, 2))
+    res = _run(params, codons, lengths, used, fitness, count)
+    seen = [0, 0]
+    for a in range(k):
+        for ch in range(res.children.shape[1]):
+            m = int(res.children_lengths[a, ch])
+            e = int(np.flatnonzero(lengths[a] == m)[0])
+            child, parent, u = res.children[a, ch, :m], codons[a, e, :m], int(used[a, e])
+            if e == 0:  # valid A: the tail is A's own
+                assert np.array_equal(child[u:], parent[u:]), (a, ch)
+            else:  # invalid B: the tail is redrawn as well (a draw repeats once in 10**6)
+                assert (child[u:] != parent[u:]).all(), (a, ch)
+            seen[e] += 1
+    assert min(seen) >= 10 * k
+
+
 def test_of_two_tied_elites_the_later_stored_one_is_adopted():
     # replacement.py inserts each of the ELITE_SIZE best at the front in turn, so they end up
     # reversed; the stable sort that follows keeps tied ones so, and agent.py takes the first.
