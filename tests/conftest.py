@@ -23,20 +23,48 @@ def pytest_configure(config):
         pytest.exit(f"{exc}: install the project editable to run its tests (pip install -e '.[dev]')", returncode=4)
 
 
-@pytest.fixture(scope="session")
-def ti_cpu():
-    """Initialise Taichi once for the whole test session (CPU, two threads)."""
+_TI_ARGS = {"cpu_max_num_threads": 2, "default_ip": "i32", "default_fp": "f32", "random_seed": 0}
+
+# A fresh Taichi for the next test file once this many field trees are used: Taichi 1.7 crashes
+# beyond 512 per process (gebt.sim.runtime.check_field_room), and the whole suite builds far more.
+FRESH_TAICHI_AFTER_TREES = 200
+
+
+def _init_taichi():
     import taichi as ti
 
-    ti.init(
-        arch=ti.cpu,
-        cpu_max_num_threads=2,
-        default_ip=ti.i32,
-        default_fp=ti.f32,
-        random_seed=0,
-        log_level=ti.WARN,
-    )
+    args = dict(_TI_ARGS, default_ip=ti.i32, default_fp=ti.f32)
+    ti.init(arch=ti.cpu, log_level=ti.WARN, **args)
     return ti
+
+
+@pytest.fixture(scope="session")
+def ti_cpu():
+    """Initialise Taichi once for the whole test session (CPU, two threads); see
+    :func:`fresh_taichi_between_files` for when it starts afresh."""
+    return _init_taichi()
+
+
+@pytest.fixture(scope="module", autouse=True)
+def fresh_taichi_between_files():
+    """Before a test file: when the session's Taichi has used many field trees, reset it and
+    initialise it again (the previous files' worlds and fields are gone by then; their
+    module-scoped fixtures are torn down), so that no file runs into Taichi's limit."""
+    import sys
+
+    if "taichi" in sys.modules:
+        from gebt.sim import runtime
+
+        if runtime.field_trees() > FRESH_TAICHI_AFTER_TREES:
+            import taichi as ti
+
+            runtime.WorldCache.clear_all()
+            if "_worlds" in sys.modules:  # the shared lab worlds die with this runtime
+                for cached in (sys.modules["_worlds"].lab_world, sys.modules["_worlds"].range_lab_world):
+                    cached.cache_clear()
+            ti.reset()
+            _init_taichi()
+    yield
 
 
 def require_tool(found, message):

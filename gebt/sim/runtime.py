@@ -10,7 +10,9 @@ Everything that sets Taichi up lives here, and nothing else calls ``ti.init``:
   :func:`taichi_init_args`, what it passed; :func:`probe_arch`: whether a backend really runs;
 - :func:`in_fresh_process`: a call in a fresh spawned process (its own ``ti.init``);
 - :class:`WorldCache`: test-phase worlds kept for reuse within the process (they die with the
-  runtime, so :func:`init_taichi` with ``reinit`` empties every cache).
+  runtime, so :func:`init_taichi` with ``reinit`` empties every cache);
+- :func:`field_trees`, :func:`check_field_room`: how many Taichi field trees this process holds,
+  and a clear error before it runs out of them (Taichi crashes beyond its limit).
 
 Importing this module imports neither taichi nor numpy.
 """
@@ -109,6 +111,39 @@ def in_fresh_process(fn, *args):
 
     with multiprocessing.get_context("spawn").Pool(1) as pool:
         return pool.apply(fn, args)
+
+
+# Taichi 1.7 keeps at most 512 SNode trees ("field trees") per program and crashes (a segfault in
+# the next launch, no error) once more are allocated; a tree is made for the fields allocated
+# between two kernel launches. A world builds about 6 and never frees them (measured: 12 for a
+# first protocol run, 6 more per further run in the same process), so a long-lived process that
+# builds hundreds of worlds runs out. ``init_taichi(reinit=True)`` frees them all.
+TAICHI_MAX_FIELD_TREES = 512
+FIELD_TREE_MARGIN = 64  # room kept for the trees one more world needs
+
+
+def field_trees():
+    """How many field-tree slots this process's Taichi program has used (freed slots are reused,
+    so this is the high-water mark of trees alive at once); 0 before ``ti.init``."""
+    from taichi.lang import impl
+
+    prog = impl.get_runtime().prog
+    return 0 if prog is None else int(prog.get_snode_tree_size())
+
+
+def check_field_room(what="a world"):
+    """Raise :class:`gebt.errors.GebtError` when this process is too close to Taichi's limit on
+    field trees to build ``what``, instead of letting Taichi crash in a later launch."""
+    used = field_trees()
+    if used > TAICHI_MAX_FIELD_TREES - FIELD_TREE_MARGIN:
+        from gebt.errors import GebtError
+
+        raise GebtError(
+            f"this process has allocated {used} Taichi field trees, near Taichi's limit of "
+            f"{TAICHI_MAX_FIELD_TREES} per process (it crashes beyond it), so {what} cannot be built here; "
+            "each world takes about 6: build fewer worlds per process (gebt batch gives every run a "
+            "process of its own) or reset Taichi between them (init_taichi(reinit=True))"
+        )
 
 
 def world_shape_key(cfg, n_arenas):

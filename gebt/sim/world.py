@@ -81,7 +81,9 @@ class World:
         from gebt.kernels.invariants import Invariants
         from gebt.kernels.resolve import Resolver
         from gebt.kernels.world_state import WORLD_COMPAT, Dims, WorldState
+        from gebt.sim.runtime import check_field_room
 
+        check_field_room()
         if phase not in ("test", "evolution"):
             raise InternalError(f"unknown phase {phase!r}")
         self.cfg = cfg
