@@ -45,6 +45,23 @@ def ti_cpu():
     return _init_taichi()
 
 
+@pytest.fixture(scope="session", autouse=True)
+def shared_kernel_cache(tmp_path_factory):
+    """Every batch of this test process keeps its workers' Taichi kernel caches in one folder
+    (``GEBT_KERNEL_CACHE``), so only the first batch compiles cold: by default each batch
+    folder has its own, and the suite's many small batches spent most of their time compiling
+    the same kernels again. One folder per test process (pytest-xdist workers do not share)."""
+    from gebt.experiments.batch import KERNEL_CACHE_ENV
+
+    old = os.environ.get(KERNEL_CACHE_ENV)
+    os.environ[KERNEL_CACHE_ENV] = str(tmp_path_factory.mktemp("kernel-cache"))
+    yield
+    if old is None:
+        os.environ.pop(KERNEL_CACHE_ENV, None)
+    else:
+        os.environ[KERNEL_CACHE_ENV] = old
+
+
 @pytest.fixture(scope="module", autouse=True)
 def fresh_taichi_between_files():
     """Before a test file: when the session's Taichi has used many field trees, reset it and

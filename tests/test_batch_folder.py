@@ -147,3 +147,57 @@ def test_list_and_job_index_run_exactly_one_job_each(tmp_path, capsys):
     assert (whole / "runs/ge.genome_selection=random/seed-5/test_scores.csv").read_text() == kept
     assert main(["batch", str(cfg), "--workers", "2", "-o", str(out)]) == 0
     assert len(_done_times(out)) == 2
+
+
+def test_kernel_caches_live_under_gebt_kernel_cache_else_in_the_batch_folder(tmp_path, monkeypatch):
+    from gebt.config import default_config, to_dict
+    from gebt.experiments.batch import KERNEL_CACHE_ENV, batch_jobs
+
+    base = to_dict(default_config("foraging"))
+    monkeypatch.delenv(KERNEL_CACHE_ENV, raising=False)
+    jobs, _ = batch_jobs(base, None, 2, tmp_path / "b")
+    assert [j.cache_root for j in jobs] == [str(tmp_path / "b" / ".ticache")] * 2
+    monkeypatch.setenv(KERNEL_CACHE_ENV, str(tmp_path / "kept"))
+    jobs, _ = batch_jobs(base, None, 2, tmp_path / "b")
+    assert [j.cache_root for j in jobs] == [str(tmp_path / "kept")] * 2
+
+
+def test_the_jobs_of_one_dask_worker_share_its_kernel_cache(tmp_path, monkeypatch):
+    # run_job_process (a Dask worker's side) names the worker for the job's process, and the
+    # job (execute) compiles into <root>/<that name>; a local pool's slot comes first.
+    import socket
+
+    from gebt.experiments import batch, protocol
+    from gebt.sim import runtime
+
+    seen = {}
+
+    class FakeProcess:
+        def __init__(self, cmd, preexec_fn=None, env=None):
+            seen["env"] = env
+
+        def wait(self, timeout=None):
+            return 0
+
+    monkeypatch.setattr(subprocess, "Popen", FakeProcess)
+    job = batch.Job(config={}, overrides=(), seed=1, out=str(tmp_path / "runs" / "seed-1"), point="",
+                    cache_root=str(tmp_path / "kc"))
+    batch.run_job_process(job)
+    slot = seen["env"]["GEBT_KERNEL_CACHE_SLOT"]
+    assert slot == f"{socket.gethostname()}-{os.getpid()}"
+
+    caches = []
+    monkeypatch.setattr(runtime, "set_offline_cache", lambda path: caches.append(str(path)))
+    monkeypatch.setattr(runtime, "init_taichi", lambda *a, **k: None)
+    monkeypatch.setattr(protocol, "run_protocol", lambda cfg, out, progress=False: {})
+    from gebt.config import default_config, to_dict
+
+    job = batch.Job(config=to_dict(default_config("foraging")), overrides=(), seed=1,
+                    out=str(tmp_path / "runs" / "seed-2"), point="", cache_root=str(tmp_path / "kc"))
+    monkeypatch.setenv("GEBT_KERNEL_CACHE_SLOT", slot)
+    batch.execute(job)
+    batch.execute(job, slot=1)
+    monkeypatch.delenv("GEBT_KERNEL_CACHE_SLOT")
+    batch.execute(job)
+    assert caches == [str(tmp_path / "kc" / slot), str(tmp_path / "kc" / "slot1"),
+                      str(tmp_path / "kc" / f"pid{os.getpid()}")]

@@ -131,3 +131,14 @@ def test_the_wheel_installs_one_package_gebt(tmp_path):
         proc = subprocess.run([python, "-c", f"import {bare}"], cwd=work, env=env, capture_output=True, text=True,
                               check=False)
         assert proc.returncode == 1 and f"No module named '{bare}'" in proc.stderr
+
+
+def test_ci_runs_exactly_the_readme_s_test_command():
+    import re
+
+    readme = (ROOT / "README.md").read_text()
+    (stated,) = re.findall(r"The test command is `([^`]+)`", readme)
+    assert f'pip install -e ".[dev]" && {stated}\n' in readme  # the one-line install and test
+    ci = [ln.strip() for ln in (ROOT / ".ci" / "run").read_text().splitlines() if "pytest" in ln and
+          not ln.lstrip().startswith("#")]
+    assert ci == [stated]

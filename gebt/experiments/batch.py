@@ -137,11 +137,14 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
 def execute(job, slot=None):
     """Run one job in this process (a pool or Dask worker); returns its summary.
 
-    Each worker compiles into its own Taichi offline cache (``<batch>/.ticache/<slot>``).
+    Each worker compiles into its own Taichi offline cache, ``<root>/<slot>``: the root is
+    ``$GEBT_KERNEL_CACHE`` when set (kept across batches: later batches of the same shapes
+    start warm), else ``<batch>/.ticache``; the slot is the local pool's slot, or the Dask
+    worker (host and pid) that started the job's process, so a worker's jobs share a cache.
     Segfaults inside Taichi were first seen here while two workers shared one cache; Taichi
-    locks its cache files, and rare crashes still happen with separate caches (see
-    :func:`run_local`), so this is caution, not a known fix. It costs a few seconds of
-    compiling per worker.
+    locks its cache files, and the crash was later found elsewhere (docs/RELIABILITY.md), so
+    this is caution, not a known fix. It costs a cold compile (about 15 s on the 2-core VM
+    for a small world) per worker and cache root.
     """
     from gebt.config import config_from_dict
     from gebt.experiments.protocol import run_protocol
@@ -154,7 +157,10 @@ def execute(job, slot=None):
         shutil.rmtree(out)  # a run that died midway: start it again
     cfg = config_from_dict(job.config, overrides=list(job.overrides) + [f"seed={job.seed}", f"threads={job.threads}"])
     if job.cache_root:
-        name = f"slot{slot}" if slot is not None else f"pid{os.getpid()}"
+        if slot is not None:
+            name = f"slot{slot}"
+        else:
+            name = os.environ.get(_CACHE_SLOT_ENV) or f"pid{os.getpid()}"
         set_offline_cache(pathlib.Path(job.cache_root) / name)
     init_taichi(cfg.arch, cfg.threads, reinit=True)  # a fresh runtime per job, also on Dask
     summary = run_protocol(cfg, out, progress=False)
@@ -267,6 +273,7 @@ def run_job_process(job, timeout=None):
     :class:`JobCrashed` if the process died of a signal or timed out (a Dask task that raises
     is retried). One run folder is written by one process at a time (a lock beside it)."""
     import pickle
+    import socket
     import subprocess
     import tempfile
 
@@ -279,8 +286,10 @@ def run_job_process(job, timeout=None):
         with tempfile.NamedTemporaryFile(suffix=".job", delete=False) as fh:
             pickle.dump(job, fh)
         try:
+            # The worker's jobs share one kernel cache (a fresh pid per job would compile cold every time).
+            env = dict(os.environ, **{_CACHE_SLOT_ENV: f"{socket.gethostname()}-{os.getpid()}"})
             proc = subprocess.Popen([sys.executable, "-m", "gebt.experiments.job", fh.name, str(fault_log(job))],
-                                    preexec_fn=_die_with_parent)
+                                    preexec_fn=_die_with_parent, env=env)
             try:
                 code = proc.wait(timeout=timeout)
             except subprocess.TimeoutExpired:
@@ -428,13 +437,22 @@ def folder_lock(out, path=None, what="batch folder", wait=False):
         fh.close()  # closing the file releases the lock
 
 
+KERNEL_CACHE_ENV = "GEBT_KERNEL_CACHE"  # a root for the workers' Taichi caches, kept across batches
+_CACHE_SLOT_ENV = "GEBT_KERNEL_CACHE_SLOT"  # set by a Dask worker for the job processes it starts
+
+
+def kernel_cache_root(out):
+    """Where a batch's workers keep their Taichi kernel caches (see :func:`execute`)."""
+    return os.environ.get(KERNEL_CACHE_ENV) or str(pathlib.Path(out) / ".ticache")
+
+
 def batch_jobs(config, sweep, runs, out, threads=None, overrides=(), workers=1):
     """The batch's jobs in their fixed order (the sweep's, seeds innermost) and its groups:
     ``gebt batch --list`` numbers them, ``--job-index I`` runs the I-th."""
     if threads is None:
         threads = max(1, (os.cpu_count() or 1) // max(1, workers))
     jobs, groups = expand(config, sweep, runs, pathlib.Path(out), threads, overrides)
-    return [dataclasses.replace(j, cache_root=str(pathlib.Path(out) / ".ticache")) for j in jobs], groups
+    return [dataclasses.replace(j, cache_root=kernel_cache_root(out)) for j in jobs], groups
 
 
 def _check_changed(jobs, rerun_changed):
