@@ -563,7 +563,7 @@ class Behaviours:
                 s.arena_items_dirty[s.arena_of(a)] = 1  # every writer stores the same 1
                 if s.item_credited[it] != 1 and self.fit.in_goal(it, x, y):
                     s.item_credited[it] = 1
-                    self.fit.task[a] += s.item_weight[it]
+                    self.fit.add_task(a, s.item_weight[it])
             # else: a claim made and dropped in the same tick is a no-op: the item stays put.
             ok = 1
         return self.status(ok)

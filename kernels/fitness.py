@@ -13,6 +13,10 @@ agent adopts a new genome):
                     heavy object it is attached to); filled on demand by
                     :meth:`compute_prospective` (kernels can call ``prospective_of(a)``).
 
+A world built without per-agent fitness (``Dims.agent_fitness`` false: the test phase, which
+only scores arenas) keeps one-entry stubs of these fields and leaves the accounting out of
+its kernels; goals and arena scores are the same either way.
+
 Goals: a Food item's goal is to be inside a hub's footprint; a Debris item's goal is to be
 farther than ``boundary`` from its home hub's centre. An arena's task score is the percentage
 of its item weight in goal (carried items count where their carrier stands).
@@ -34,8 +38,9 @@ class Fitness:
         self.s = state
         self.f = field
         d = state.dims
-        N = state.agent_x.shape[0]  # as allocated (at least 1)
-        self.W = d.explore_words
+        self.enabled = d.agent_fitness
+        N = state.agent_x.shape[0] if self.enabled else 1  # as allocated (at least 1)
+        self.W = d.explore_words if self.enabled else 1
         self.exact = d.explore_exact
         self.bits = d.explore_bits
         self.task = ti.field(ti.f32, N)
@@ -44,6 +49,12 @@ class Fitness:
         self.visited = ti.field(ti.u32, (N, self.W))
         # task_credit_state: O as a state, summed in fixed point each step.
         self.task_fx = ti.field(ti.i32, N if state.CREDIT_STATE else 1)
+
+    @ti.func
+    def add_task(self, a, weight):
+        """O of agent ``a`` += ``weight`` (a credited delivery)."""
+        if ti.static(self.enabled):
+            self.task[a] += weight
 
     @ti.func
     def in_goal(self, i, x, y):
@@ -62,15 +73,16 @@ class Fitness:
     @ti.func
     def account(self, a, cell):
         """Mark ``cell`` visited by agent ``a`` (E counts newly visited cells)."""
-        bit = self.f.local_cell(cell)
-        if ti.static(not self.exact):
-            bit = ti.cast(rng.mix32(bit) % ti.u32(self.bits), ti.i32)
-        w = bit >> 5
-        m = ti.u32(1) << ti.cast(bit & 31, ti.u32)
-        old = self.visited[a, w]
-        if (old & m) == ti.u32(0):
-            self.visited[a, w] = old | m
-            self.explore[a] += 1
+        if ti.static(self.enabled):
+            bit = self.f.local_cell(cell)
+            if ti.static(not self.exact):
+                bit = ti.cast(rng.mix32(bit) % ti.u32(self.bits), ti.i32)
+            w = bit >> 5
+            m = ti.u32(1) << ti.cast(bit & 31, ti.u32)
+            old = self.visited[a, w]
+            if (old & m) == ti.u32(0):
+                self.visited[a, w] = old | m
+                self.explore[a] += 1
 
     @ti.func
     def credit_state_loops(self):
@@ -80,20 +92,22 @@ class Fitness:
         carry no stamp (several agents detach at once), so they earn nobody anything, as in the
         2019 transport code."""
         s = self.s
-        for a in range(s.N):
-            self.task_fx[a] = 0
-        for i in range(s.M):
-            t = s.item_toucher[i]
-            if t >= 0 and s.item_carrier[i] < 0 and not s.is_heavy(i):
-                if s.item_stamp_pheno[i] == s.agent_pheno[t] and self.in_goal(i, s.item_x[i], s.item_y[i]):
-                    ti.atomic_add(self.task_fx[t], s.item_weight_fx[i])
-        for a in range(s.N):
-            self.task[a] = ti.cast(self.task_fx[a], ti.f32) / WEIGHT_SCALE
+        if ti.static(self.enabled):
+            for a in range(s.N):
+                self.task_fx[a] = 0
+            for i in range(s.M):
+                t = s.item_toucher[i]
+                if t >= 0 and s.item_carrier[i] < 0 and not s.is_heavy(i):
+                    if s.item_stamp_pheno[i] == s.agent_pheno[t] and self.in_goal(i, s.item_x[i], s.item_y[i]):
+                        ti.atomic_add(self.task_fx[t], s.item_weight_fx[i])
+            for a in range(s.N):
+                self.task[a] = ti.cast(self.task_fx[a], ti.f32) / WEIGHT_SCALE
 
     @ti.func
     def account_loop(self):
-        for a in range(self.s.N):
-            self.account(a, self.f.agent_cell[a])
+        if ti.static(self.enabled):
+            for a in range(self.s.N):
+                self.account(a, self.f.agent_cell[a])
 
     @ti.func
     def prospective_of(self, a):
@@ -106,11 +120,12 @@ class Fitness:
 
     @ti.func
     def reset_agent(self, a):
-        self.task[a] = 0.0
-        self.explore[a] = 0
-        for w in range(self.W):
-            self.visited[a, w] = ti.u32(0)
-        self.account(a, self.f.agent_cell[a])  # the cell it stands in is visited: E = 1
+        if ti.static(self.enabled):
+            self.task[a] = 0.0
+            self.explore[a] = 0
+            for w in range(self.W):
+                self.visited[a, w] = ti.u32(0)
+            self.account(a, self.f.agent_cell[a])  # the cell it stands in is visited: E = 1
 
     @ti.kernel
     def _reset(self, ids: ti.types.ndarray(dtype=ti.i32, ndim=1), n: ti.i32):
@@ -132,8 +147,9 @@ class Fitness:
 
     @ti.kernel
     def compute_prospective(self):
-        for a in range(self.s.N):
-            self.prospective[a] = self.prospective_of(a)
+        if ti.static(self.enabled):
+            for a in range(self.s.N):
+                self.prospective[a] = self.prospective_of(a)
 
     @ti.kernel
     def mark_initial_credit(self):

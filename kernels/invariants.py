@@ -45,7 +45,12 @@ _ARENA, _AGENT_OUTSIDE, _ITEM_OUTSIDE, _CARRIER, _WEIGHT, _ATTACH, _POSITION, _P
 class Invariants:
     def __init__(self, state):
         self.s = state
-        d = state.dims
+        # Allocated by the first check: a world that is never checked (a study's) does not
+        # carry the per-item scratch counts (8 bytes an item).
+        self.errors = self.first = self.refs = self.attach_count = self.arena_sum = None
+
+    def _allocate(self):
+        d = self.s.dims
         self.errors = ti.field(ti.i32, len(CHECKS))
         self.first = ti.field(ti.i32, len(CHECKS))  # an offending agent / item / arena index
         self.refs = ti.field(ti.i32, max(d.n_items, 1))
@@ -135,6 +140,8 @@ class Invariants:
 
     def check(self):
         """Violations as a list of ``(check name, count, first index)``; empty when all hold."""
+        if self.errors is None:
+            self._allocate()
         self.s.sync_carried()
         self._check()
         errors = self.errors.to_numpy()

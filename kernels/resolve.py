@@ -112,7 +112,7 @@ class Resolver:
                 s.agent_x[a] = s.item_x[att]
                 s.agent_y[a] = s.item_y[att]
                 if s.item_delivered_step[att] == step:
-                    self.fit.task[a] += s.item_weight[att]
+                    self.fit.add_task(a, s.item_weight[att])
         flags = s.agent_flags[a]
         if flags != 0:
             if flags & F_CLAIM:

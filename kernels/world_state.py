@@ -88,6 +88,7 @@ class Dims:
         heavy_possible=True,
         explore_bits=None,
         serial=None,
+        agent_fitness=True,
         compat=(),
     ):
         self.n_arenas = int(n_arenas)
@@ -126,6 +127,10 @@ class Dims:
         self.explore_exact = bits <= EXPLORE_BITS_MAX
         self.explore_bits = bits if self.explore_exact else EXPLORE_BITS_MAX
         self.explore_words = (self.explore_bits + 31) // 32
+        # Per-agent fitness (O, E, P and the visited bitset): the GEESE loop reads it; a
+        # test-phase world, which only scores arenas, leaves it out (28+ bytes an agent).
+        # Compile-time: without it the accounting is not in the kernels.
+        self.agent_fitness = bool(agent_fitness)
         # The 2019 code's semantics that live in the world (gebt.config.CompatConfig names);
         # compile-time switches: with none of them the kernels are the clean ones.
         compat = set(compat)

@@ -5,6 +5,16 @@ import pytest
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 
+# Taichi's kernel cache for this test process and the processes it starts: one folder per
+# pytest-xdist worker, kept between sessions (a rerun starts warm). Processes that share one
+# folder contend for its lock, and a process that cannot take it saves nothing ("Lock ...
+# failed"), so later processes compiled the same kernels cold again. GEBT_TEST_CACHE moves the
+# root (a fresh folder measures a cold start, as on a new CI machine).
+WORKER = os.environ.get("PYTEST_XDIST_WORKER", "main")
+CACHE_ROOT = pathlib.Path(os.environ.get("GEBT_TEST_CACHE")
+                          or pathlib.Path(os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache") / "gebt-tests")
+os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = str(CACHE_ROOT / WORKER / "taichi")
+
 DATA = pathlib.Path(__file__).parent / "data"
 
 
@@ -21,6 +31,21 @@ def pytest_configure(config):
         importlib.import_module("gebt.analysis")
     except ImportError as exc:
         pytest.exit(f"{exc}: install the project editable to run its tests (pip install -e '.[dev]')", returncode=4)
+
+
+# The slowest files first (pytest-xdist with --dist loadfile hands out whole files in this
+# order), so that the quick ones fill in at the end instead of one long file running alone
+# while the other worker idles. Measured with --durations on the 2-core VM, 2026-12-21.
+SLOW_FILES_FIRST = ("test_experiment.py", "test_golden.py", "test_batch_folder.py", "test_profile_scale.py",
+                    "test_dask_real.py", "test_compat.py", "test_runs_table.py", "test_geese.py", "test_replay.py",
+                    "test_betr.py", "test_determinism.py", "test_report.py")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """Run the files of SLOW_FILES_FIRST first, in that order; the rest keep pytest's order
+    (and every file its own order of tests)."""
+    rank = {name: i for i, name in enumerate(SLOW_FILES_FIRST)}
+    items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
 
 
 _TI_ARGS = {"cpu_max_num_threads": 2, "default_ip": "i32", "default_fp": "f32", "random_seed": 0}
@@ -46,15 +71,16 @@ def ti_cpu():
 
 
 @pytest.fixture(scope="session", autouse=True)
-def shared_kernel_cache(tmp_path_factory):
+def shared_kernel_cache():
     """Every batch of this test process keeps its workers' Taichi kernel caches in one folder
     (``GEBT_KERNEL_CACHE``), so only the first batch compiles cold: by default each batch
     folder has its own, and the suite's many small batches spent most of their time compiling
-    the same kernels again. One folder per test process (pytest-xdist workers do not share)."""
+    the same kernels again. One folder per test process (pytest-xdist workers do not share),
+    beside its own Taichi cache."""
     from gebt.experiments.batch import KERNEL_CACHE_ENV
 
     old = os.environ.get(KERNEL_CACHE_ENV)
-    os.environ[KERNEL_CACHE_ENV] = str(tmp_path_factory.mktemp("kernel-cache"))
+    os.environ[KERNEL_CACHE_ENV] = str(CACHE_ROOT / WORKER / "batches")
     yield
     if old is None:
         os.environ.pop(KERNEL_CACHE_ENV, None)

@@ -61,15 +61,15 @@ def _done_times(root):
 def test_batch_on_a_local_pool_skips_finished_runs_and_matches_dask(tmp_path, capsys):
     cfg = _tiny(tmp_path, SWEEP)
     local = tmp_path / "local"
-    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "-o", str(local)]) == 0
+    # One seed a point (the seeds of a point are covered by tests/test_batch_folder.py's --list).
+    assert main(["batch", str(cfg), "--runs", "1", "--workers", "2", "-o", str(local)]) == 0
     first = _done_times(local)
-    assert sorted(first) == sorted(f"runs/ge.genome_selection={s}/seed-{n}" for s in ("diversity", "random")
-                                   for n in (5, 6))
-    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "-o", str(local)]) == 0
+    assert sorted(first) == sorted(f"runs/ge.genome_selection={s}/seed-5" for s in ("diversity", "random"))
+    assert main(["batch", str(cfg), "--runs", "1", "--workers", "2", "-o", str(local)]) == 0
     assert "0 run(s) done now" in capsys.readouterr().out
     assert _done_times(local) == first
     dask = tmp_path / "dask"
-    assert main(["batch", str(cfg), "--runs", "2", "--workers", "2", "--dask", "local", "-o", str(dask)]) == 0
+    assert main(["batch", str(cfg), "--runs", "1", "--workers", "2", "--dask", "local", "-o", str(dask)]) == 0
     for rel in first:
         for name in ("test_scores.csv", "history.csv"):
             assert (local / rel / name).read_text() == (dask / rel / name).read_text(), (rel, name)

@@ -140,3 +140,33 @@ def test_the_lightest_item_scores_its_whole_weight(ti_cpu):
         {"type": "food", "count": 1, "weight": 0.001, "placement": "hub", "spread": 0}]}, "agents": {"count": 2}})
     assert int(w.state.item_weight_fx[0]) == 1
     assert w.scores().tolist() == [100.0]
+
+
+def test_a_world_without_agent_fitness_scores_the_same_and_holds_no_per_agent_fitness(ti_cpu):
+    # The protocol's test-phase worlds leave per-agent fitness out (agent_fitness=False). The
+    # hand-coded foraging tree delivers food, so O, E and the credit paths all run in the world
+    # with fitness; the arena scores and the agents' and items' state must be the same bits.
+    import pytest
+
+    from gebt.errors import InternalError
+    from gebt.sim.world import World
+    from gebt.tasks import handcoded_tree
+
+    cfg = config_from_dict({"task": "foraging", "seed": 3}, ["test.agents=20"])
+    worlds = [World(cfg, runs=[0, 1], agent_fitness=on) for on in (True, False)]
+    for w in worlds:
+        w.set_trees([handcoded_tree("foraging")])
+    runs = [w.run(600, 100) for w in worlds]
+    assert np.array_equal(runs[0][0], runs[1][0]) and runs[0][0][:, -1].max() > 0  # food was delivered
+    for name in ("agent_x", "agent_y", "agent_carried_fx", "item_x", "item_y", "item_credited", "item_carrier"):
+        a, b = (getattr(w.state, name).to_numpy() for w in worlds)
+        assert np.array_equal(a, b), name
+    task, explore, _ = worlds[0].fitness_numpy()
+    assert task.sum() > 0 and (explore > 1).all()
+    lean = worlds[1].fitness
+    assert all(f.shape[0] == 1 for f in (lean.task, lean.explore, lean.prospective, lean.visited))
+    with pytest.raises(InternalError, match="without per-agent fitness"):
+        worlds[1].fitness_numpy()
+    assert worlds[1].invariants.refs is None  # never checked: its scratch counts not allocated
+    worlds[1].check_invariants()  # allocated by the first check, and every invariant holds
+    assert worlds[1].invariants.refs.shape == (worlds[1].n_items,)

@@ -53,17 +53,21 @@ def test_handcoded_trees_are_the_2019_trees_in_canonical_json(task):
         assert leaf["behavior"] in bc.BEHAVIOURS and set(leaf) == {"type", "behavior", "object", "invert"}
 
 
-def _run(ti, task, runs, steps):
+def _run(ti, task, runs, steps, fitness=False):
     from gebt.sim.simulate import world_for_runs
+    from gebt.sim.world import World
 
-    w = world_for_runs(default_config(task), range(runs))  # shared with the simulate tests
+    if fitness:  # the test phase's worlds keep no per-agent fitness (O, E, P)
+        w = World(default_config(task), runs=range(runs))
+    else:
+        w = world_for_runs(default_config(task), range(runs))  # shared with the simulate tests
     w.set_trees([handcoded_tree(task)])
     scores, final = w.run(steps, 100)
     return w, scores, final
 
 
 def test_handcoded_foraging_delivers_food(ti_cpu):
-    w, scores, final = _run(ti_cpu, "foraging", 2, 1500)
+    w, scores, final = _run(ti_cpu, "foraging", 2, 1500, fitness=True)
     assert scores.shape == (2, 15) and np.array_equal(scores[:, -1], final)
     assert (np.diff(scores, axis=1) >= -5).all()  # food accumulates at the hub
     assert (final >= 40).all()
@@ -81,7 +85,7 @@ def test_handcoded_foraging_delivers_food(ti_cpu):
 
 
 def test_handcoded_transport_moves_heavy_objects_to_the_hub(ti_cpu):
-    w, scores, final = _run(ti_cpu, "transport", 1, 1500)
+    w, scores, final = _run(ti_cpu, "transport", 1, 1500, fitness=True)
     assert final[0] >= 10
     items = w.items_numpy()
     assert (items["weight"] >= 11).all() and (items["weight"] <= 14).all()

@@ -66,7 +66,7 @@ def _point(config, overrides, n, mode, phase, threads):
         from gebt.sim.world import World
         from gebt.tasks import handcoded_tree
 
-        world = World(cfg, phase="test")
+        world = World(cfg, phase="test", agent_fitness=False)  # as the protocol's test phase
         world.set_trees([handcoded_tree(cfg.task)])
         agents = world.n_agents
 

@@ -179,7 +179,7 @@ class WorldCache:
         key = (world_shape_key(cfg, len(runs)), int(parallel_slots))
         entry = self.entries.pop(key, None)
         if entry is None:
-            world = World(cfg, runs=runs, phase="test", seed=seed, parallel_slots=parallel_slots)
+            world = World(cfg, runs=runs, phase="test", seed=seed, parallel_slots=parallel_slots, agent_fitness=False)
             entry = (world, self.attach(world) if self.attach else None)
         else:
             entry[0].debug = cfg.debug

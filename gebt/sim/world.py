@@ -68,12 +68,15 @@ class World:
             same either way
         parallel_slots: the most children a tree's root Parallel may have in :meth:`set_trees`
             (a new program buffer keeps their state; 0: no Parallel)
+        agent_fitness: keep per-agent fitness (O, E, P; :meth:`fitness_numpy`). The GEESE
+            loop needs it; the protocol's test-phase worlds, which only score arenas, are built
+            without it (28 bytes an agent and more in large worlds; the same scores)
 
     Taichi must be initialised (:func:`gebt.sim.runtime.init_taichi`) before a World is built.
     """
 
     def __init__(self, cfg, *, runs=None, phase="test", agents=None, start=None, seed=None, programs=None, debug=None,
-                 binning=None, extra=None, serial=None, parallel_slots=0):
+                 binning=None, extra=None, serial=None, parallel_slots=0, agent_fitness=True):
         from gebt.kernels.behaviours import Behaviours
         from gebt.kernels.field import Field, static_cover
         from gebt.kernels.fitness import Fitness
@@ -122,6 +125,7 @@ class World:
             ppa_moves=cfg.world.ppa_moves,
             heavy_possible=any(g.weight[1] >= ag.capacity for g in L.items),
             serial=serial,
+            agent_fitness=agent_fitness,
             compat=[name for name in WORLD_COMPAT if getattr(cfg.compat, name)],
         )
         self.state = WorldState(self.dims)
@@ -319,6 +323,8 @@ class World:
     def fitness_numpy(self):
         """``(O, E, P)`` per agent as numpy arrays."""
         f = self.fitness
+        if not f.enabled:
+            raise InternalError("this world was built without per-agent fitness (agent_fitness=False)")
         f.compute_prospective()
         return f.task.to_numpy(), f.explore.to_numpy(), f.prospective.to_numpy()
 

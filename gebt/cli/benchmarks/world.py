@@ -42,7 +42,7 @@ def measure(task="foraging", sizes=DEFAULT_SIZES, steps=100, warmup=20, repeats=
         if n < per_arena or n % per_arena:
             raise GebtError(f"swarm size {n} is not a multiple of {per_arena} agents per arena")
         arenas = n // per_arena
-        world = World(cfg, runs=range(arenas), phase="test")
+        world = World(cfg, runs=range(arenas), phase="test", agent_fitness=False)  # as the protocol's test phase
         tree = handcoded_tree(task)
         rates = []
         for r in range(repeats):

@@ -35,7 +35,7 @@ def _state(arch, threads, steps, arenas):
 
     init_taichi(arch, threads)
     cfg = config_from_dict({"task": "foraging"}, [f"arenas={arenas}"])
-    w = World(cfg, phase="test")
+    w = World(cfg, phase="test", agent_fitness=False)
     w.set_trees([handcoded_tree("foraging")])
     w.step(steps)
     s = w.state
@@ -52,7 +52,7 @@ def _throughput(arch, n, steps=20):
 
     ti = init_taichi(arch, 0)
     cfg = config_from_dict({"task": "foraging"}, [f"arenas={max(1, n // 100)}"])
-    w = World(cfg, phase="test")
+    w = World(cfg, phase="test", agent_fitness=False)
     w.set_trees([handcoded_tree("foraging")])
     w.step(2)
     ti.sync()
