@@ -182,9 +182,18 @@ def test_the_jobs_of_one_dask_worker_share_its_kernel_cache(tmp_path, monkeypatc
     monkeypatch.setattr(subprocess, "Popen", FakeProcess)
     job = batch.Job(config={}, overrides=(), seed=1, out=str(tmp_path / "runs" / "seed-1"), point="",
                     cache_root=str(tmp_path / "kc"))
-    batch.run_job_process(job)
+    batch.run_job_process(job)  # outside a Dask worker: named by host and pid
     slot = seen["env"]["GEBT_KERNEL_CACHE_SLOT"]
-    assert slot == f"{socket.gethostname()}-{os.getpid()}"
+    assert slot == f"{socket.gethostname()}-pid{os.getpid()}"
+
+    class Worker:  # inside one: by host and worker name (a LocalCluster's are 0, 1, ...)
+        name = "tcp://127.0.0.1:4242"
+
+    import distributed
+
+    monkeypatch.setattr(distributed, "get_worker", lambda: Worker)
+    batch.run_job_process(job)
+    assert seen["env"]["GEBT_KERNEL_CACHE_SLOT"] == f"{socket.gethostname()}-tcp___127.0.0.1_4242"
 
     caches = []
     monkeypatch.setattr(runtime, "set_offline_cache", lambda path: caches.append(str(path)))

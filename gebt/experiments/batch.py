@@ -140,7 +140,7 @@ def execute(job, slot=None):
     Each worker compiles into its own Taichi offline cache, ``<root>/<slot>``: the root is
     ``$GEBT_KERNEL_CACHE`` when set (kept across batches: later batches of the same shapes
     start warm), else ``<batch>/.ticache``; the slot is the local pool's slot, or the Dask
-    worker (host and pid) that started the job's process, so a worker's jobs share a cache.
+    worker (host and worker name) that started the job's process, so a worker's jobs share a cache.
     Segfaults inside Taichi were first seen here while two workers shared one cache; Taichi
     locks its cache files, and the crash was later found elsewhere (docs/RELIABILITY.md), so
     this is caution, not a known fix. It costs a cold compile (about 15 s on the 2-core VM
@@ -267,13 +267,27 @@ def _die_with_parent():
         pass
 
 
+def _dask_cache_slot():
+    """The kernel-cache slot of the Dask worker this runs on: its host and name (a LocalCluster
+    names its workers 0, 1, ...: a later batch's workers find the caches warm), or its host
+    and pid outside a worker."""
+    import socket
+
+    try:
+        from distributed import get_worker
+
+        name = str(get_worker().name)
+    except (ImportError, ValueError):  # not inside a Dask worker
+        name = f"pid{os.getpid()}"
+    return re.sub(r"[^A-Za-z0-9._-]", "_", f"{socket.gethostname()}-{name}")
+
+
 def run_job_process(job, timeout=None):
     """Run one job in a fresh Python process (``python -m gebt.experiments.job``), as the local
     path does, and wait at most ``timeout`` seconds. Returns the job's result; raises
     :class:`JobCrashed` if the process died of a signal or timed out (a Dask task that raises
     is retried). One run folder is written by one process at a time (a lock beside it)."""
     import pickle
-    import socket
     import subprocess
     import tempfile
 
@@ -287,7 +301,7 @@ def run_job_process(job, timeout=None):
             pickle.dump(job, fh)
         try:
             # The worker's jobs share one kernel cache (a fresh pid per job would compile cold every time).
-            env = dict(os.environ, **{_CACHE_SLOT_ENV: f"{socket.gethostname()}-{os.getpid()}"})
+            env = dict(os.environ, **{_CACHE_SLOT_ENV: _dask_cache_slot()})
             proc = subprocess.Popen([sys.executable, "-m", "gebt.experiments.job", fh.name, str(fault_log(job))],
                                     preexec_fn=_die_with_parent, env=env)
             try:
