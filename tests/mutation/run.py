@@ -285,6 +285,12 @@ def main(argv=None):
     unknown = [m for m in names if m not in MODULES]
     if unknown:
         ap.error(f"unknown module(s) {unknown}; expected some of {list(MODULES)}")
+    import importlib.util
+
+    needed = ["cosmic_ray"] + ([] if args.no_select else ["coverage"])  # coverage: the test selection
+    missing = [m for m in needed if importlib.util.find_spec(m) is None]
+    if missing:
+        ap.error(f"missing {', '.join(missing)}: pip install cosmic-ray coverage")
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     # One snapshot of the tree for every module, taken now: later edits do not leak in.
