@@ -5,15 +5,15 @@ import pytest
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
 
-# Taichi's kernel cache for this test process and the processes it starts: one folder per
-# pytest-xdist worker, kept between sessions (a rerun starts warm). Processes that share one
-# folder contend for its lock, and a process that cannot take it saves nothing ("Lock ...
-# failed"), so later processes compiled the same kernels cold again. GEBT_TEST_CACHE moves the
-# root (a fresh folder measures a cold start, as on a new CI machine).
-WORKER = os.environ.get("PYTEST_XDIST_WORKER", "main")
-CACHE_ROOT = pathlib.Path(os.environ.get("GEBT_TEST_CACHE")
-                          or pathlib.Path(os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache") / "gebt-tests")
-os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = str(CACHE_ROOT / WORKER / "taichi")
+# One Taichi kernel cache for the whole session, kept between sessions (a rerun starts warm):
+# this process, the other pytest-xdist worker, the gebt processes they start and every worker
+# of every batch (GEBT_KERNEL_CACHE, below), so each kernel is compiled once. (Processes that
+# exit at the same moment contend for its lock, and the loser skips saving: seen once in a
+# suite run.) GEBT_TEST_CACHE moves it (a fresh folder measures a cold start, as on a new CI
+# machine).
+CACHE = pathlib.Path(os.environ.get("GEBT_TEST_CACHE")
+                     or pathlib.Path(os.environ.get("XDG_CACHE_HOME") or pathlib.Path.home() / ".cache") / "gebt-tests")
+os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = str(CACHE)
 
 DATA = pathlib.Path(__file__).parent / "data"
 
@@ -72,15 +72,13 @@ def ti_cpu():
 
 @pytest.fixture(scope="session", autouse=True)
 def shared_kernel_cache():
-    """Every batch of this test process keeps its workers' Taichi kernel caches in one folder
-    (``GEBT_KERNEL_CACHE``), so only the first batch compiles cold: by default each batch
-    folder has its own, and the suite's many small batches spent most of their time compiling
-    the same kernels again. One folder per test process (pytest-xdist workers do not share),
-    beside its own Taichi cache."""
+    """Every batch's workers use the session's Taichi cache (``GEBT_KERNEL_CACHE``): by
+    default each batch folder has its own, and the suite's many small batches spent most of
+    their time compiling the same kernels again."""
     from gebt.experiments.batch import KERNEL_CACHE_ENV
 
     old = os.environ.get(KERNEL_CACHE_ENV)
-    os.environ[KERNEL_CACHE_ENV] = str(CACHE_ROOT / WORKER / "batches")
+    os.environ[KERNEL_CACHE_ENV] = str(CACHE)
     yield
     if old is None:
         os.environ.pop(KERNEL_CACHE_ENV, None)

@@ -156,15 +156,16 @@ def test_kernel_caches_live_under_gebt_kernel_cache_else_in_the_batch_folder(tmp
     base = to_dict(default_config("foraging"))
     monkeypatch.delenv(KERNEL_CACHE_ENV, raising=False)
     jobs, _ = batch_jobs(base, None, 2, tmp_path / "b")
-    assert [j.cache_root for j in jobs] == [str(tmp_path / "b" / ".ticache")] * 2
+    assert [(j.cache_root, j.cache_shared) for j in jobs] == [(str(tmp_path / "b" / ".ticache"), False)] * 2
     monkeypatch.setenv(KERNEL_CACHE_ENV, str(tmp_path / "kept"))
     jobs, _ = batch_jobs(base, None, 2, tmp_path / "b")
-    assert [j.cache_root for j in jobs] == [str(tmp_path / "kept")] * 2
+    assert [(j.cache_root, j.cache_shared) for j in jobs] == [(str(tmp_path / "kept"), True)] * 2
 
 
 def test_the_jobs_of_one_dask_worker_share_its_kernel_cache(tmp_path, monkeypatch):
     # run_job_process (a Dask worker's side) names the worker for the job's process, and the
     # job (execute) compiles into <root>/<that name>; a local pool's slot comes first.
+    import dataclasses
     import socket
 
     from gebt.experiments import batch, protocol
@@ -208,5 +209,6 @@ def test_the_jobs_of_one_dask_worker_share_its_kernel_cache(tmp_path, monkeypatc
     batch.execute(job, slot=1)
     monkeypatch.delenv("GEBT_KERNEL_CACHE_SLOT")
     batch.execute(job)
+    batch.execute(dataclasses.replace(job, cache_shared=True), slot=1)  # GEBT_KERNEL_CACHE: the root itself
     assert caches == [str(tmp_path / "kc" / slot), str(tmp_path / "kc" / "slot1"),
-                      str(tmp_path / "kc" / f"pid{os.getpid()}")]
+                      str(tmp_path / "kc" / f"pid{os.getpid()}"), str(tmp_path / "kc")]

@@ -38,6 +38,7 @@ class Job:
     point: str
     threads: int = 1
     cache_root: str = ""  # Taichi kernel caches, one per worker (see execute)
+    cache_shared: bool = False  # every worker uses cache_root itself ($GEBT_KERNEL_CACHE)
     cost: float = 0.0  # estimated work (see job_cost): the longest jobs start first
 
 
@@ -137,14 +138,15 @@ def expand(config, sweep, runs, out, threads=1, overrides=()):
 def execute(job, slot=None):
     """Run one job in this process (a pool or Dask worker); returns its summary.
 
-    Each worker compiles into its own Taichi offline cache, ``<root>/<slot>``: the root is
-    ``$GEBT_KERNEL_CACHE`` when set (kept across batches: later batches of the same shapes
-    start warm), else ``<batch>/.ticache``; the slot is the local pool's slot, or the Dask
-    worker (host and worker name) that started the job's process, so a worker's jobs share a cache.
-    Segfaults inside Taichi were first seen here while two workers shared one cache; Taichi
-    locks its cache files, and the crash was later found elsewhere (docs/RELIABILITY.md), so
-    this is caution, not a known fix. It costs a cold compile (about 15 s on the 2-core VM
-    for a small world) per worker and cache root.
+    Taichi's offline kernel cache: with ``$GEBT_KERNEL_CACHE`` set, every worker of every
+    batch uses that one folder (kept across batches: later batches of the same shapes start
+    warm; Taichi locks its files, and a process that cannot take the lock at exit only skips
+    saving). By default each worker compiles into its own folder, ``<batch>/.ticache/<slot>``,
+    the slot being the local pool's slot or the Dask worker (host and worker name) that started
+    the job's process, so a worker's jobs share a cache. Segfaults inside Taichi were first seen
+    while two workers shared one cache, and the crash was later found elsewhere
+    (docs/RELIABILITY.md), so the default is caution, not a known fix. It costs a cold compile
+    (about 15 s on the 2-core VM for a small world) per worker and batch.
     """
     from gebt.config import config_from_dict
     from gebt.experiments.protocol import run_protocol
@@ -156,7 +158,9 @@ def execute(job, slot=None):
     if out.exists():
         shutil.rmtree(out)  # a run that died midway: start it again
     cfg = config_from_dict(job.config, overrides=list(job.overrides) + [f"seed={job.seed}", f"threads={job.threads}"])
-    if job.cache_root:
+    if job.cache_root and job.cache_shared:
+        set_offline_cache(pathlib.Path(job.cache_root))
+    elif job.cache_root:
         if slot is not None:
             name = f"slot{slot}"
         else:
@@ -451,7 +455,7 @@ def folder_lock(out, path=None, what="batch folder", wait=False):
         fh.close()  # closing the file releases the lock
 
 
-KERNEL_CACHE_ENV = "GEBT_KERNEL_CACHE"  # a root for the workers' Taichi caches, kept across batches
+KERNEL_CACHE_ENV = "GEBT_KERNEL_CACHE"  # one Taichi cache for every worker of every batch
 _CACHE_SLOT_ENV = "GEBT_KERNEL_CACHE_SLOT"  # set by a Dask worker for the job processes it starts
 
 
@@ -466,7 +470,8 @@ def batch_jobs(config, sweep, runs, out, threads=None, overrides=(), workers=1):
     if threads is None:
         threads = max(1, (os.cpu_count() or 1) // max(1, workers))
     jobs, groups = expand(config, sweep, runs, pathlib.Path(out), threads, overrides)
-    return [dataclasses.replace(j, cache_root=kernel_cache_root(out)) for j in jobs], groups
+    shared = bool(os.environ.get(KERNEL_CACHE_ENV))
+    return [dataclasses.replace(j, cache_root=kernel_cache_root(out), cache_shared=shared) for j in jobs], groups
 
 
 def _check_changed(jobs, rerun_changed):
