@@ -416,6 +416,26 @@ def test_mutation_spans_the_whole_genome_of_an_invalid_child_only():
     assert min(seen) >= 10 * k
 
 
+
+def test_a_top_fraction_of_one_genome_still_pairs_two_parents_in_either_order():
+    # Two stored genomes, parent fraction 0.5: the top half is one genome, but 2019's
+    # sample(parents, 2) needs two, so both are parents (at least 2), drawn in either order.
+    # Crossover and mutation off: every pair is one copy of each, and the fitter one comes
+    # first in about half of the pairs, not in all of them.
+    k, m = 60, 2
+    params = _params(crossover_p=0.0, mutation_p=0.0)
+    codons, lengths, used = _population(k, m, seed=23)
+    count, fitness = np.ones((k, m), np.int64), np.tile([2.0, 1.0], (k, 1))
+    res = _run(params, codons, lengths, used, fitness, count)
+    first_is_fitter = []
+    for a in range(k):
+        for c in range(0, res.children.shape[1], 2):
+            pair = [_marks(res.children[a, c + j], int(res.children_lengths[a, c + j])) for j in (0, 1)]
+            assert pair in ([{0}, {1}], [{1}, {0}]), (a, c)
+            first_is_fitter.append(pair[0] == {0})
+    assert 0.35 < np.mean(first_is_fitter) < 0.65
+
+
 def test_of_two_tied_elites_the_later_stored_one_is_adopted():
     # replacement.py inserts each of the ELITE_SIZE best at the front in turn, so they end up
     # reversed; the stable sort that follows keeps tied ones so, and agent.py takes the first.
