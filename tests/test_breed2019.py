@@ -436,6 +436,20 @@ def test_a_top_fraction_of_one_genome_still_pairs_two_parents_in_either_order():
     assert 0.35 < np.mean(first_is_fitter) < 0.65
 
 
+
+def test_an_empty_or_invalid_slot_may_hold_a_nan_fitness_but_a_stored_genome_may_not():
+    k, m = 4, 3
+    params = _params(crossover_p=0.0, mutation_p=0.0)
+    codons, lengths, used = _population(k, m, seed=29)
+    fitness = np.array([[3.0, 2.0, np.nan]] * k)
+    for count, valid in ((np.array([[1, 1, 0]] * k), None),  # an empty slot
+                         (np.ones((k, m), np.int64), np.array([[True, True, False]] * k))):  # an invalid one
+        res = _run(params, codons, lengths, used, fitness, count, valid=valid)
+        assert res.children.shape[0] == k
+    with pytest.raises(ValueError, match="without a fitness"):
+        _run(params, codons, lengths, used, fitness, np.ones((k, m), np.int64))
+
+
 def test_of_two_tied_elites_the_later_stored_one_is_adopted():
     # replacement.py inserts each of the ELITE_SIZE best at the front in turn, so they end up
     # reversed; the stable sort that follows keeps tied ones so, and agent.py takes the first.
