@@ -450,6 +450,21 @@ def test_an_empty_or_invalid_slot_may_hold_a_nan_fitness_but_a_stored_genome_may
         _run(params, codons, lengths, used, fitness, np.ones((k, m), np.int64))
 
 
+
+def test_without_a_length_limit_children_may_be_as_long_as_two_parents():
+    # max_length 0: no limit (2019's MAX_GENOME_LENGTH None); a child of a crossover is at most
+    # both parents together, so the children's rows are twice the stored width.
+    k, m = 20, 4
+    params = _params(max_length=0, crossover_p=1.0, mutation_p=0.0, crossover_within_used=False)
+    codons, lengths, used = _population(k, m, seed=31)
+    res = _run(params, codons, lengths, used, np.ones((k, m)), np.ones((k, m), np.int64))
+    assert res.children.shape == (k, 24, 2 * WIDTH)
+    n = res.children_lengths
+    assert (n >= 1).all() and (n < lengths.max() * 2).all()
+    for a in range(k):  # each child's codons past its length are padding
+        assert not res.children[a][np.arange(2 * WIDTH)[None, :] >= n[a][:, None]].any()
+
+
 def test_of_two_tied_elites_the_later_stored_one_is_adopted():
     # replacement.py inserts each of the ELITE_SIZE best at the front in turn, so they end up
     # reversed; the stable sort that follows keeps tied ones so, and agent.py takes the first.
