@@ -48,8 +48,6 @@ def pytest_collection_modifyitems(session, config, items):
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
 
 
-_TI_ARGS = {"cpu_max_num_threads": 2, "default_ip": "i32", "default_fp": "f32", "random_seed": 0}
-
 # A fresh Taichi for the next test file once this many field trees are used: Taichi 1.7 crashes
 # beyond 512 per process (gebt.sim.runtime.check_field_room), and the whole suite builds far more.
 FRESH_TAICHI_AFTER_TREES = 200
@@ -58,8 +56,7 @@ FRESH_TAICHI_AFTER_TREES = 200
 def _init_taichi():
     import taichi as ti
 
-    args = dict(_TI_ARGS, default_ip=ti.i32, default_fp=ti.f32)
-    ti.init(arch=ti.cpu, log_level=ti.WARN, **args)
+    ti.init(arch=ti.cpu, cpu_max_num_threads=2, default_ip=ti.i32, default_fp=ti.f32, random_seed=0, log_level=ti.WARN)
     return ti
 
 

@@ -158,14 +158,11 @@ def execute(job, slot=None):
     if out.exists():
         shutil.rmtree(out)  # a run that died midway: start it again
     cfg = config_from_dict(job.config, overrides=list(job.overrides) + [f"seed={job.seed}", f"threads={job.threads}"])
-    if job.cache_root and job.cache_shared:
-        set_offline_cache(pathlib.Path(job.cache_root))
-    elif job.cache_root:
-        if slot is not None:
-            name = f"slot{slot}"
-        else:
-            name = os.environ.get(_CACHE_SLOT_ENV) or f"pid{os.getpid()}"
-        set_offline_cache(pathlib.Path(job.cache_root) / name)
+    if job.cache_root:
+        folder = pathlib.Path(job.cache_root)
+        if not job.cache_shared:
+            folder /= f"slot{slot}" if slot is not None else os.environ.get(_CACHE_SLOT_ENV) or f"pid{os.getpid()}"
+        set_offline_cache(folder)
     init_taichi(cfg.arch, cfg.threads, reinit=True)  # a fresh runtime per job, also on Dask
     summary = run_protocol(cfg, out, progress=False)
     return {"out": str(out), "skipped": False, "point": job.point, "seed": job.seed, "summary": summary}
