@@ -35,6 +35,7 @@ ITEM_COLOURS = {"food": "#f0a020", "debris": "#6f5b4b", "food_goal": "#2f8f3a", 
 HUB_COLOURS = ("#d5efcf", "#2f8f3a")  # fill, edge
 SITE_COLOURS = ("#fde6bf", "#c98a2b")
 OBSTACLE_COLOURS = ("#a0a0a0", "#5a5a5a")
+TRAP_COLOURS = ("#e06666", "#990000")
 BOUNDARY_COLOUR = "#8e44ad"
 TRAIL_COLOUR = (0.25, 0.35, 0.55, 0.25)
 TREE_CMAP = "tab10"
@@ -79,7 +80,7 @@ class Painter:
         ax.set_xticks([])
         ax.set_yticks([])
         ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fc="white", ec="0.3", lw=1.0, zorder=0))
-        colours = {"hub": HUB_COLOURS, "site": SITE_COLOURS, "obstacle": OBSTACLE_COLOURS}
+        colours = {"hub": HUB_COLOURS, "site": SITE_COLOURS, "obstacle": OBSTACLE_COLOURS, "trap": TRAP_COLOURS}
         for kind, x, y, rad in replay.statics:
             fc, ec = colours[kind]
             ax.add_patch(Circle((x, y), rad, fc=fc, ec=ec, lw=1.2, zorder=1))
@@ -153,6 +154,8 @@ class Painter:
         if any(s[0] == "obstacle" for s in replay.statics):
             handles.append(Line2D([], [], ls="", marker="o", ms=9, mfc=OBSTACLE_COLOURS[0], mec=OBSTACLE_COLOURS[1],
                                   label="obstacle"))
+        if any(s[0] == "trap" for s in replay.statics):
+            handles.append(Line2D([], [], ls="", marker="o", ms=9, mfc=TRAP_COLOURS[0], mec=TRAP_COLOURS[1], label="trap"))
         if replay.boundary is not None:
             handles.append(Line2D([], [], color=BOUNDARY_COLOUR, ls=(0, (4, 3)), label="drop boundary"))
         fig.legend(handles=handles, loc="lower center", ncol=min(4, len(handles)), fontsize=8, frameon=False,
@@ -317,7 +320,7 @@ def live(recorder, steps, *, title="gebt replay", colour="carry", on_frame=None,
                 break
             step, axy, acode, ixy, icode, score = frame
             for kind, x, y, r in st["statics"]:
-                c = {"hub": HUB_COLOURS, "site": SITE_COLOURS, "obstacle": OBSTACLE_COLOURS}[kind]
+                c = {"hub": HUB_COLOURS, "site": SITE_COLOURS, "obstacle": OBSTACLE_COLOURS, "trap": TRAP_COLOURS}[kind]
                 gui.circle(norm([[x, y]])[0], color=hexint(c[0]), radius=max(1.0, r * px_per_unit))
                 if st["boundary"] is not None and kind == "hub":
                     n = 64

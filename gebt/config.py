@@ -9,7 +9,7 @@ overriding the one before:
 4. the keys in the file;
 5. ``--set dotted.key=value`` overrides (values parsed with ``yaml.safe_load``).
 
-Mappings merge key by key; lists (hubs, sites, obstacles, items) replace as a whole, but a
+Mappings merge key by key; lists (hubs, sites, obstacles, traps, items) replace as a whole, but a
 dotted override may index into one (``world.hubs.0.radius=5``).
 
 Every problem raises :class:`gebt.errors.GebtError` with a one-line message: an unknown key
@@ -40,6 +40,11 @@ GRAMMAR_BETR = {"foraging": "ppa_foraging", "maintenance": "ppa_nest"}
 # maintenance world (200 x 200, boundary 40 from the hub's centre) the analogous object is a
 # site wholly beyond the boundary, on the same diagonal: (40, 40) r 10, 46.6-66.6 from the hub.
 BETR_NEST_SITE = {"position": [40, 40], "radius": 10}
+# BeTr-GEESE's world holds an obstacle at (45, 45) r 5 and a trap at (-45, -45) r 5
+# (../shared/BETR.md). The nest world here keeps the trap and moves the obstacle to the free
+# quadrant, (-45, 45): (45, 45) would overlap its Boundary site.
+BETR_OBSTACLE = {"foraging": {"position": [45, 45], "radius": 5}, "maintenance": {"position": [-45, 45], "radius": 5}}
+BETR_TRAP = {"position": [-45, -45], "radius": 5}
 ARCHS = ("cpu", "cuda", "vulkan")
 STARTS = ("hub", "uniform")
 ITEM_TYPES = ("food", "debris")
@@ -48,6 +53,9 @@ GENOME_SELECTIONS = ("diversity", "random", "simplified")
 SAMPLINGS = ("top", "best")
 COMBINES = ("deal", "parallel")
 TRIGGER_RULES = ("repository", "geese2019", "betr")
+# What BT feedback B counts (BeTr-GEESE, ../shared/BETR.md): the successful Selectors only, as
+# released, or also + postconditions that succeeded - 2 x constraints that failed, as intended.
+FEEDBACKS = ("selectors", "intended")
 EXCHANGES = ("repository", "storage")
 
 
@@ -369,7 +377,9 @@ class WorldConfig:
     cell_size: float = _f(10.0, Float(0, lo_open=True), "side of a square grid cell (sensing, proximity, exploration)")
     hubs: tuple = _f((), Records(Disc), "hubs of a tile (agents know their home hub from the start)")
     sites: tuple = _f((), Records(Disc), "sites of a tile")
-    obstacles: tuple = _f((), Records(Disc), "obstacles of a tile (accept drops, do not block)")
+    obstacles: tuple = _f((), Records(Disc), "obstacles of a tile (accept drops; block moves only with solid_obstacles)")
+    solid_obstacles: bool = _f(False, Bool(), "obstacles block moves: an agent never enters a cell an obstacle covers (BeTr-GEESE: not passable)")
+    traps: tuple = _f((), Records(Disc), "traps of a tile: an agent whose move ends in a cell a trap covers is caught there for good (CanMove fails; BeTr-GEESE)")
     items: tuple = _f((), Records(ItemGroup), "item groups of a tile")
     boundary: float = _f(40.0, Float(0), "debris counts as cleared farther than this from its home hub's centre")
     sensing_radius: int = _f(0, Int(0, 8), "cells sensed around the agent's own cell (0 = own cell only)")
@@ -431,7 +441,8 @@ class FitnessConfig:
     task_weight: float = _f(1.0, Float(0), "wO: weight of the task fitness O")
     exploration_weight: float = _f(1.0, Float(0), "wE: weight of the exploration fitness E")
     prospective_weight: float = _f(1.0, Float(0), "wP: weight of the prospective fitness P")
-    feedback_weight: float = _f(0.0, Float(0), "wB: weight of BT feedback B, the Selectors that returned SUCCESS in the agent's last tick (BeTr-GEESE, as released; 0 = off)")
+    feedback_weight: float = _f(0.0, Float(0), "wB: weight of BT feedback B, from the agent's last tick (BeTr-GEESE; 0 = off)")
+    feedback: str = _f("selectors", Choice(FEEDBACKS), "B counts: selectors = the Selectors that returned SUCCESS (BeTr-GEESE as released); intended = also +1 per postcondition leaf that succeeded and -2 per constraint leaf that failed (the grammar's roles)")
 
 
 @dataclass(frozen=True)
@@ -559,7 +570,8 @@ def preset_defaults(preset, task):
             "evolution": {"agents": 50, "steps": 12000},
             "sampling": {"combine": "parallel"},
             "test": {"steps": 5000},
-            "world": {"ppa_moves": True, **({"sites": [BETR_NEST_SITE]} if task == "maintenance" else {})},
+            "world": {"ppa_moves": True, "solid_obstacles": True, "obstacles": [BETR_OBSTACLE[task]], "traps": [BETR_TRAP],
+                      **({"sites": [BETR_NEST_SITE]} if task == "maintenance" else {})},
         }
     raise GebtError(f"unknown preset {preset!r}")
 
@@ -745,7 +757,7 @@ def _resolve(raw, overrides=(), source="config"):
 
 def _cross_checks(cfg, source):
     w = cfg.world
-    for kind in ("hubs", "sites", "obstacles"):
+    for kind in ("hubs", "sites", "obstacles", "traps"):
         for i, d in enumerate(getattr(w, kind)):
             x, y = d.position
             if abs(x) > w.size[0] / 2 or abs(y) > w.size[1] / 2:

@@ -22,8 +22,8 @@ Conditions
     IsVisitedBefore X      the agent remembers an X (every agent knows its home hub).
     IsCarrying X           the agent carries (single carry) an item of type X.
     IsInPartialAttached X  the agent is attached to a heavy item of type X.
-    CanMove                the agent can move (BeTr-GEESE's constraint; there it fails for an
-                           agent caught in a trap, and this world has no traps: it succeeds).
+    CanMove                the agent can move: it is not caught in a trap (BeTr-GEESE's
+                           constraint; it always succeeds in a world without traps).
     IsCarryable X          a sensed free item of type X fits the agent's remaining capacity
                            and the agent could take it (not attached, a carry slot free):
                            what CompositeSingleCarry X would find; nothing is claimed.
@@ -39,6 +39,13 @@ Actions
                            corner, never entering the hub's cell.)
     Explore                heading += normal(0, 0.1) (inversion from a 4096-level table of the
                            normal's quantiles), move.
+    With ``ppa_moves`` in a world with solid obstacles or traps, the three moves are
+    BeTr-GEESE's small PPA trees (swarms/behaviors/scbehaviors.py): after setting the heading
+    (MoveTowards / MoveAway only when X is remembered) they fail for a caught agent (CanMove);
+    when the move would enter a cell that a solid obstacle or a trap covers, the agent turns
+    parallel to the cell edge it would cross (BeTr's AvoidSObjects turns along the obstacle's
+    bounding box) and moves, and succeeds; otherwise it moves as above (MoveTowards / MoveAway
+    fail when nothing is remembered and nothing is in the way).
     CompositeSingleCarry X picks a sensed free item of type X that fits (remaining capacity >
                            its weight), chosen by a per-agent hash so that agents at one pile
                            pick different items; claims it. Fails when none fits, when
@@ -63,7 +70,10 @@ Actions
 
 A move advances the agent by force / (own weight + carried weight) along its heading; an agent
 that would leave the world is put back 2 units inside and turned by pi. An attached agent does
-not move by itself: its heading steers the heavy item, which it then follows.
+not move by itself: its heading steers the heavy item, which it then follows. With
+``world.solid_obstacles`` a move that would end in another cell covered by an obstacle does not
+happen (the agent stays); a move that ends in a cell a trap covers catches the agent there: it
+never moves again (``world.traps``; heavy items are not stopped by either).
 
 Claims (pick-ups, cues) take effect on the agent's own state at once (the item counts as
 carried for the rest of the tick); the resolve kernel revokes those that lost to a lower
@@ -78,6 +88,8 @@ import taichi as ti
 from gebt.kernels import bytecode as bc
 from gebt.kernels import rng
 from gebt.kernels.world_state import (
+    BLOCK_SOLID,
+    BLOCK_TRAP,
     F_CLAIM,
     F_CUE,
     F_SIGNAL,
@@ -145,7 +157,9 @@ class Behaviours:
             st = self.is_carrying(agent, obj)
         elif behaviour == bc.B_IS_IN_PARTIAL_ATTACHED:
             st = self.is_in_partial_attached(agent, obj)
-        elif behaviour == bc.B_CAN_MOVE or behaviour == bc.B_DUMMY_NODE:
+        elif behaviour == bc.B_CAN_MOVE:
+            st = self.status(self.caught(agent) == 0)
+        elif behaviour == bc.B_DUMMY_NODE:
             st = bc.SUCCESS
         elif behaviour == bc.B_MOVE_TOWARDS:
             st = self.ppa_move(agent, obj, 1.0, step)
@@ -215,19 +229,73 @@ class Behaviours:
         return st
 
     @ti.func
+    def step_len(self, a):
+        s = self.s
+        return s.force / (s.weight + ti.cast(s.agent_carried_fx[a], ti.f32) * (1.0 / WEIGHT_SCALE))
+
+    @ti.func
+    def caught(self, a):
+        """1 when the agent stands in a cell a trap covers (caught for good), else 0."""
+        c = 0
+        if ti.static(self.f.BLOCKING):
+            c = ti.cast((self.f.block_at(self.s.agent_x[a], self.s.agent_y[a]) & BLOCK_TRAP) != 0, ti.i32)
+        return c
+
+    @ti.func
     def move(self, a):
         s = self.s
-        if s.agent_attached[a] < 0:
-            step_len = s.force / (s.weight + ti.cast(s.agent_carried_fx[a], ti.f32) * (1.0 / WEIGHT_SCALE))
+        free = s.agent_attached[a] < 0
+        if ti.static(self.f.BLOCKING):
+            free = free & (self.caught(a) == 0)
+        if free:
+            step_len = self.step_len(a)
             hx = s.agent_hx[a]
             hy = s.agent_hy[a]
             x, y = s.moved(s.agent_x[a] + step_len * hx, s.agent_y[a] + step_len * hy)
             x, y, bounced = s.keep_inside(x, y)
-            s.agent_x[a] = x
-            s.agent_y[a] = y
-            if bounced:  # turned by pi
-                s.agent_hx[a] = -hx
-                s.agent_hy[a] = -hy
+            enter = 1
+            if ti.static(self.f.BLOCKING):
+                # Another cell that a solid obstacle covers is not entered: the agent stays.
+                if (self.f.block_at(x, y) & BLOCK_SOLID) != 0:
+                    if self.f.cell_of(s.arena_of(a), x, y) != self.here(a):
+                        enter = 0
+            if enter:
+                s.agent_x[a] = x
+                s.agent_y[a] = y
+                if bounced:  # turned by pi
+                    s.agent_hx[a] = -hx
+                    s.agent_hy[a] = -hy
+
+    @ti.func
+    def ppa_step(self, a, go):
+        """What BeTr-GEESE's PPA moves do once their heading is set (``go``: their target is
+        known; see the module doc): (status, whether it moved)."""
+        s = self.s
+        st = bc.FAILURE
+        if self.caught(a) == 0:
+            step_len = self.step_len(a)
+            x = s.agent_x[a] + step_len * s.agent_hx[a]
+            y = s.agent_y[a] + step_len * s.agent_hy[a]
+            cx0, cy0 = self.f.cell_xy(s.agent_x[a], s.agent_y[a])
+            cx1, cy1 = self.f.cell_xy(x, y)
+            ahead = 0
+            if cx1 != cx0 or cy1 != cy0:
+                ahead = self.f.block_at(x, y) & (BLOCK_SOLID | BLOCK_TRAP)
+            if ahead != 0:
+                # Turn parallel to the edge the move would cross, keeping the sign of the
+                # heading's component along it.
+                if cx1 != cx0:
+                    s.agent_hx[a] = 0.0
+                    s.agent_hy[a] = ti.select(s.agent_hy[a] < 0.0, -1.0, 1.0)
+                else:
+                    s.agent_hx[a] = ti.select(s.agent_hx[a] < 0.0, -1.0, 1.0)
+                    s.agent_hy[a] = 0.0
+                self.move(a)
+                st = bc.SUCCESS
+            elif go:
+                self.move(a)
+                st = bc.SUCCESS
+        return st
 
     @ti.func
     def head_to(self, a, tx, ty, sign):
@@ -449,12 +517,17 @@ class Behaviours:
     @ti.func
     def move_relative(self, a, obj, sign):
         sid = self.remembered(a, obj)
-        ok = 0
-        if sid >= 0:
-            self.head_to(a, self.s.static_anchor_x[sid], self.s.static_anchor_y[sid], sign)
-            self.move(a)
-            ok = 1
-        return self.status(ok)
+        st = bc.FAILURE
+        if ti.static(self.s.dims.ppa_moves and self.f.BLOCKING):
+            if sid >= 0:
+                self.head_to(a, self.s.static_anchor_x[sid], self.s.static_anchor_y[sid], sign)
+            st = self.ppa_step(a, sid >= 0)
+        else:
+            if sid >= 0:
+                self.head_to(a, self.s.static_anchor_x[sid], self.s.static_anchor_y[sid], sign)
+                self.move(a)
+                st = bc.SUCCESS
+        return st
 
     @ti.func
     def explore(self, a, ordinal, step):
@@ -469,8 +542,12 @@ class Behaviours:
         k = 1.5 - 0.5 * (nx * nx + ny * ny)  # one Newton step keeps the heading a unit vector
         s.agent_hx[a] = nx * k
         s.agent_hy[a] = ny * k
-        self.move(a)
-        return bc.SUCCESS
+        st = bc.SUCCESS
+        if ti.static(self.s.dims.ppa_moves and self.f.BLOCKING):
+            st = self.ppa_step(a, 1)
+        else:
+            self.move(a)
+        return st
 
     @ti.func
     def single_carry(self, a, obj, step, claim):

@@ -24,11 +24,15 @@ A program is the preorder list of a tree's nodes, two ``int32`` words per node:
 
 ``word1`` (the links), program-relative node indices::
 
-    control: bits 0-15 = end         one past the last node of this node's subtree
-             bits 16-31 = first leaf the first leaf of this node's subtree
-    leaf:    bits 0-15 = on_success, bits 16-31 = on_failure
+    control: bits 0-14 = end         one past the last node of this node's subtree
+             bits 16-30 = first leaf the first leaf of this node's subtree
+    leaf:    bits 0-14 = on_success, bits 16-30 = on_failure
              where execution goes next, as the *first leaf* of the node it goes to;
              TARGET_SUCCESS / TARGET_FAILURE end the tick
+             bit 15 = POSTCONDITION_FLAG, bit 31 = CONSTRAINT_FLAG: the leaf's role in a
+             PPA tree (BeTr-GEESE's [PostCnd] / [Cnstr] tags), read only by the intended BT
+             feedback: +1 when a postcondition's own status is SUCCESS, -2 when a
+             constraint's is FAILURE; 0 on control nodes
 
 Because a tick is a short-circuit walk, each leaf carries its successor for each status
 (already swapped when inverted), so the interpreter is a flat loop: no stack, no recursion.
@@ -146,9 +150,9 @@ WORDS_PER_NODE = 2
 WORD_DTYPE = np.int32
 
 # Link targets that end the tick with the root's status.
-TARGET_SUCCESS = 0xFFFF
-TARGET_FAILURE = 0xFFFE
-MAX_NODES = 0xFFFD  # program-relative indices must stay below the two end targets
+TARGET_SUCCESS = 0x7FFF
+TARGET_FAILURE = 0x7FFE
+MAX_NODES = 0x7FFD  # program-relative indices must stay below the two end targets
 # The per-agent running-leaf slot when the previous tick did not end RUNNING.
 NO_LEAF = -1
 
@@ -167,8 +171,13 @@ MAX_SELECTORS = SELECTORS_MASK
 CHAIN_SHIFT = 27
 CHAIN_MASK = 0x1F
 MAX_CHAIN = CHAIN_MASK  # at most this many control nodes in a row without a leaf
-LINK_MASK = 0xFFFF
+LINK_MASK = 0x7FFF
 FAILURE_SHIFT = 16
+# Leaf roles (word1's two top bits of each half), as the tree model names them.
+ROLES = (None, "postcondition", "constraint")
+ROLE_NONE, ROLE_POSTCONDITION, ROLE_CONSTRAINT = 0, 1, 2
+POSTCONDITION_FLAG = 1 << 15
+CONSTRAINT_FLAG = 1 << 31
 FIRST_LEAF_SHIFT = 16  # control nodes' word1
 PARALLEL_FLAG = 1 << INVERT_SHIFT  # on a control node: a Parallel
 MAX_PARALLEL_CHILDREN = ORDINAL_MASK
@@ -195,10 +204,15 @@ def pack_node(kind, invert=0, behaviour=0, obj=OBJ_NONE, ordinal=0, chain=0, sel
     )
 
 
-def pack_links(on_success, on_failure=0):
-    """word1 of a node: a leaf's two successors, or a control node's (end, first leaf)."""
-    value = (np.asarray(on_success, np.int64) & LINK_MASK) | (
-        (np.asarray(on_failure, np.int64) & LINK_MASK) << FAILURE_SHIFT
+def pack_links(on_success, on_failure=0, role=ROLE_NONE):
+    """word1 of a node: a leaf's two successors and its role (ROLE_*), or a control node's
+    (end, first leaf)."""
+    role = np.asarray(role, np.int64)
+    value = (
+        (np.asarray(on_success, np.int64) & LINK_MASK)
+        | ((np.asarray(on_failure, np.int64) & LINK_MASK) << FAILURE_SHIFT)
+        | np.where(role == ROLE_POSTCONDITION, POSTCONDITION_FLAG, 0)
+        | np.where(role == ROLE_CONSTRAINT, CONSTRAINT_FLAG, 0)
     )
     return _as_word(value)
 
@@ -233,6 +247,12 @@ def unpack_links(word1):
     """(on_success or end, on_failure or first leaf) of a word1 value or array."""
     w = np.asarray(word1, np.int64) & 0xFFFFFFFF
     return w & LINK_MASK, (w >> FAILURE_SHIFT) & LINK_MASK
+
+
+def unpack_role(word1):
+    """A leaf's role (ROLE_*) from its word1 value or array."""
+    w = np.asarray(word1, np.int64) & 0xFFFFFFFF
+    return np.where(w & CONSTRAINT_FLAG, ROLE_CONSTRAINT, np.where(w & POSTCONDITION_FLAG, ROLE_POSTCONDITION, ROLE_NONE))
 
 
 def parallel_children(code, offsets):

@@ -42,7 +42,7 @@ reference implementation (it counts such ordered pairs) used by the tests.
 import numpy as np
 import taichi as ti
 
-from gebt.kernels.world_state import CLAIM_NONE, N_ITEM_TYPES, N_MEM, NO_ID
+from gebt.kernels.world_state import BLOCK_SOLID, BLOCK_TRAP, CLAIM_NONE, N_ITEM_TYPES, N_MEM, NO_ID
 
 SCAN_BLOCK = 1024
 
@@ -85,12 +85,25 @@ class Field:
         self.block_items = ti.field(ti.i32, self.NB)
         # Static footprints per local cell (shared by all arenas): lowest covering id per type.
         self.cover = ti.field(ti.i32, (self.CPA, N_MEM))
+        # BLOCK_* bits per local cell (a 1-cell stub in worlds without solid obstacles or traps).
+        self.BLOCKING = d.blocking
+        self.block = ti.field(ti.i32, self.CPA if self.BLOCKING else 1)
 
     # ---- host side ---------------------------------------------------------------------------
 
     def load_cover(self, cover):
         """Upload the (cells_per_arena, 3) int32 cover table (see :func:`static_cover`)."""
         self.cover.from_numpy(np.ascontiguousarray(cover, dtype=np.int32))
+
+    def load_block(self, block):
+        """Upload the cells_per_arena BLOCK_* bits (see :func:`block_table`); a world built
+        without ``blocking`` has no table and takes none."""
+        block = np.ascontiguousarray(block, dtype=np.int32)
+        if not self.BLOCKING:
+            if block.any():
+                raise ValueError("a world built without blocking cannot hold solid obstacles or traps")
+            return
+        self.block.from_numpy(block)
 
     @ti.kernel
     def clear_cues(self):
@@ -179,6 +192,15 @@ class Field:
             span = 2 * r + 1
             out = self.neighbour_cell_rt(cell, j % span - r, j // span - r)
         return out
+
+    @ti.func
+    def block_at(self, x, y):
+        """BLOCK_* bits of the cell holding (x, y) (always 0 in a world without blocking)."""
+        bits = 0
+        if ti.static(self.BLOCKING):
+            cx, cy = self.cell_xy(x, y)
+            bits = self.block[cy * self.nx + cx]
+        return bits
 
     @ti.func
     def covers(self, cell, mem_slot):
@@ -354,6 +376,36 @@ class Field:
         return total
 
 
+def footprint(x, y, r, *, nx, ny, cell_size, x_min, y_min):
+    """(local cells covered, anchor cell (cx, cy)) of a disc at (x, y) of radius r: the cell
+    holding its centre and, when r > cell_size, the (2k+1)^2 block around it, k = floor(r /
+    cell_size), cut at the grid's edges (a block wholly outside: the clamped centre cell)."""
+    cx = int(np.floor((x - x_min) / cell_size))
+    cy = int(np.floor((y - y_min) / cell_size))
+    k = int(np.floor(r / cell_size)) if r > cell_size else 0
+    ccx, ccy = min(max(cx, 0), nx - 1), min(max(cy, 0), ny - 1)
+    x0, x1 = max(cx - k, 0), min(cx + k, nx - 1)
+    y0, y1 = max(cy - k, 0), min(cy + k, ny - 1)
+    if k == 0 or x0 > x1 or y0 > y1:  # one cell, or a block entirely outside: clamp
+        x0 = x1 = ccx
+        y0 = y1 = ccy
+    rows = np.arange(y0, y1 + 1)[:, None] * nx + np.arange(x0, x1 + 1)[None, :]
+    return rows.ravel(), (ccx, ccy)
+
+
+def block_table(cover_obstacles, trap_x, trap_y, trap_r, *, solid, nx, ny, cell_size, x_min, y_min):
+    """BLOCK_* bits per local cell: BLOCK_SOLID where an obstacle covers it (``cover_obstacles``:
+    the obstacle column of :func:`static_cover`'s table) if obstacles are ``solid``, BLOCK_TRAP
+    where a trap's footprint (as a static object's) covers it."""
+    block = np.zeros(nx * ny, np.int32)
+    if solid:
+        block[np.asarray(cover_obstacles) != NO_ID] |= BLOCK_SOLID
+    for x, y, r in zip(trap_x, trap_y, trap_r):
+        cells, _ = footprint(x, y, r, nx=nx, ny=ny, cell_size=cell_size, x_min=x_min, y_min=y_min)
+        block[cells] |= BLOCK_TRAP
+    return block
+
+
 def static_cover(kinds, xs, ys, radii, *, nx, ny, cell_size, x_min, y_min):
     """Footprints of static objects: (cover, anchor_x, anchor_y).
 
@@ -367,17 +419,9 @@ def static_cover(kinds, xs, ys, radii, *, nx, ny, cell_size, x_min, y_min):
     ax = np.zeros(n, np.float32)
     ay = np.zeros(n, np.float32)
     for sid in range(n - 1, -1, -1):  # descending, so the lowest id is written last
-        cx = int(np.floor((xs[sid] - x_min) / cell_size))
-        cy = int(np.floor((ys[sid] - y_min) / cell_size))
-        k = int(np.floor(radii[sid] / cell_size)) if radii[sid] > cell_size else 0
-        ccx, ccy = min(max(cx, 0), nx - 1), min(max(cy, 0), ny - 1)
-        x0, x1 = max(cx - k, 0), min(cx + k, nx - 1)
-        y0, y1 = max(cy - k, 0), min(cy + k, ny - 1)
-        if k == 0 or x0 > x1 or y0 > y1:  # one cell, or a block entirely outside: clamp
-            x0 = x1 = ccx
-            y0 = y1 = ccy
-        rows = np.arange(y0, y1 + 1)[:, None] * nx + np.arange(x0, x1 + 1)[None, :]
-        cover[rows.ravel(), kinds[sid]] = sid
+        cells, (ccx, ccy) = footprint(xs[sid], ys[sid], radii[sid], nx=nx, ny=ny, cell_size=cell_size,
+                                      x_min=x_min, y_min=y_min)
+        cover[cells, kinds[sid]] = sid
         ax[sid] = x_min + (ccx + 0.5) * cell_size
         ay[sid] = y_min + (ccy + 0.5) * cell_size
     return cover, ax, ay

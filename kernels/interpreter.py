@@ -8,8 +8,11 @@ Device state (:class:`ProgramBuffer`), struct of arrays, one entry per agent exc
     running_leaf[a]  int32   the leaf at which a's previous tick ended RUNNING, else NO_LEAF
     visited[a]       int32   nodes visited (control nodes entered + leaves ticked), cumulative
     status[a]        int32   root status of a's last tick (INVALID before the first one)
-    selectors[a]     int32   Selectors that returned SUCCESS in a's last tick (kept by an
-                             Interpreter built with ``count_selectors``: BT feedback)
+    selectors[a]     int32   BT feedback B of a's last tick, kept by an Interpreter built with
+                             ``count_selectors``: the Selectors that returned SUCCESS; with
+                             ``count_roles`` also + 1 per postcondition leaf whose own status
+                             was SUCCESS and - 2 per constraint leaf whose own status was
+                             FAILURE (BeTr-GEESE's intended terms)
     child_leaf[a, i], child_status[a, i]
                      int32   a root Parallel's child i: its running leaf and last status
                              (``parallel_slots`` children per agent; a 1 x 1 stub without)
@@ -212,12 +215,16 @@ class Interpreter:
             :data:`SERIAL_TICK_BELOW` on the CPU, 0 elsewhere); both kernels compile on first use
         count_selectors: keep ``programs.selectors``, the number of Selectors that returned
             SUCCESS in each agent's last tick (BeTr-GEESE's BT feedback; compiled in only then)
+        count_roles: with ``count_selectors``, add the leaves' role terms to it (a
+            postcondition that succeeded +1, a constraint that failed -2: the feedback
+            BeTr-GEESE intended, which its released code never counted)
     """
 
-    def __init__(self, programs, leaves, serial_below=None, count_selectors=False):
+    def __init__(self, programs, leaves, serial_below=None, count_selectors=False, count_roles=False):
         self.programs = programs
         self.leaves = leaves
         self.count_selectors = bool(count_selectors)
+        self.count_roles = bool(count_roles) and self.count_selectors
         if serial_below is None:
             serial_below = SERIAL_TICK_BELOW if _on_cpu() else 0
         self.serial_below = int(serial_below)
@@ -353,6 +360,11 @@ class Interpreter:
                                 # the Selectors its selectors field counts.
                                 won = (leaf_st == bc.SUCCESS) != (((w0 >> bc.INVERT_SHIFT) & 1) == 1)
                                 sels += ti.select(won, (w0 >> bc.SELECTORS_SHIFT) & bc.SELECTORS_MASK, 0)
+                                if ti.static(self.count_roles):
+                                    # The leaf's own status (before an Inverter); the
+                                    # constraint flag is word1's sign bit.
+                                    sels += ti.select((leaf_st == bc.SUCCESS) & ((w1 & bc.POSTCONDITION_FLAG) != 0), 1, 0)
+                                    sels -= ti.select((leaf_st == bc.FAILURE) & (w1 < 0), 2, 0)
                             # A select, not a branch: leaf statuses are unpredictable.
                             pc = ti.select(leaf_st == bc.SUCCESS, w1, w1 >> bc.FAILURE_SHIFT) & _LINK_MASK
                             if pc >= _END:

@@ -56,6 +56,9 @@ SERIAL_STEP_BELOW = 25_000
 F_CLAIM = 1  # pick-up claims were made (agent_claims)
 F_CUE = 2  # a cue claim was made
 F_SIGNAL = 4  # a signal was started
+# Per-cell blocking bits (Field.block; world.solid_obstacles and world.traps).
+BLOCK_SOLID = 1  # an obstacle covers the cell and obstacles are solid: moves do not enter it
+BLOCK_TRAP = 2  # a trap covers the cell: an agent there is caught for good
 
 
 # Compat switches of gebt.config.CompatConfig that change the world's kernels.
@@ -85,6 +88,7 @@ class Dims:
         boundary=40.0,
         sensing_radius=0,
         ppa_moves=False,
+        blocking=False,
         heavy_possible=True,
         explore_bits=None,
         serial=None,
@@ -114,6 +118,9 @@ class Dims:
         # BeTr-GEESE's moves: MoveTowards / MoveAway X first sense X ("already there": success,
         # no move). Compile-time: without it the kernels are the paper's.
         self.ppa_moves = bool(ppa_moves)
+        # Solid obstacles or traps (BeTr-GEESE's world): moves check the cell they enter, and
+        # with ppa_moves the moves steer around them. Compile-time: without, no check at all.
+        self.blocking = bool(blocking)
         # Whether some item may be heavy (weight >= capacity): without heavy items the resolve
         # loops that move them are left out of the kernels altogether.
         self.heavy_possible = bool(heavy_possible)

@@ -240,6 +240,80 @@ def test_ppa_moves_succeed_without_moving_where_the_object_is_sensed(ti_cpu):
     assert probe(w, [3], "MoveTowards", "Sites") == [F] and pos(w, 3) == (-25.0, 25.0)
 
 
+TRAP = "[{position: [-5, 25], radius: 3}]"  # cell (2, 5): x in [-10, 0), y in [20, 30)
+
+
+def _towards_obstacle(w, a, moves):
+    """Agent a, remembering the obstacle (cells x 4..5, y 0..1), heads for it from (15, -5)
+    ``moves`` times: (statuses, positions, headings) after each move."""
+    w.state.agent_memory[a, MEM_OBSTACLES] = OBSTACLE
+    put_agent(w, a, 15, -5)
+    settle(w)
+    out = []
+    for step in range(moves):
+        st = probe(w, [a], "MoveTowards", "Obstacles", step)
+        out.append((st[0], pos(w, a), (float(w.state.agent_hx[a]), float(w.state.agent_hy[a]))))
+    return out
+
+
+def test_a_solid_obstacle_is_not_entered_and_a_trap_catches_for_good(ti_cpu):
+    # world.solid_obstacles: a move that would end in another cell an obstacle covers does not
+    # happen; world.traps: a move into a trap's cell catches the agent (CanMove fails, no move).
+    free = _towards_obstacle(fresh_lab(), 0, 6)
+    assert free[-1][1][1] < -10  # without solid obstacles it walks in
+    w = fresh_lab(world__solid_obstacles="true", world__traps=TRAP)
+    moves = _towards_obstacle(w, 0, 6)
+    ys = [m[1][1] for m in moves]
+    assert all(m[0] == S for m in moves) and ys[1] < -8 and min(ys) > -10  # moved, then stopped at the edge
+    assert moves[-1][1] == moves[2][1]
+    # A trap: Explore east from cell (1, 5) into cell (2, 5).
+    put_agent(w, 1, -13, 25)
+    settle(w)
+    assert probe(w, [1, 2], "CanMove") == [S, S]
+    for step in range(2):
+        assert probe(w, [1], "Explore", step=step) == [S]
+    x, y = pos(w, 1)
+    assert -10 <= x < 0 and 20 <= y < 30
+    assert probe(w, [1, 2], "CanMove") == [F, S]
+    for step in range(2, 5):
+        probe(w, [1], "Explore", step=step)
+        probe(w, [1], "MoveTowards", "Hub", step=step)
+    assert pos(w, 1) == (x, y)
+    # The same Explores without the trap walk on.
+    free = fresh_lab()
+    put_agent(free, 1, -13, 25)
+    settle(free)
+    for step in range(5):
+        probe(free, [1], "Explore", step=step)
+    assert pos(free, 1)[0] > x + 4
+
+
+def test_ppa_moves_steer_around_solid_obstacles_and_traps(ti_cpu):
+    # With ppa_moves, BeTr-GEESE's MoveTowards / Explore turn parallel to the edge of a
+    # blocked cell ahead and move on; a caught agent's moves fail (their CanMove).
+    w = fresh_lab(world__ppa_moves="true", world__solid_obstacles="true", world__traps=TRAP)
+    moves = _towards_obstacle(w, 0, 6)
+    assert all(m[0] == S for m in moves) and min(m[1][1] for m in moves) > -10
+    # Blocked from the third move on, it turns east along the edge each time: +2 (its step) in x.
+    assert moves[1][2] != (1.0, 0.0) and all(m[2] == (1.0, 0.0) for m in moves[2:])
+    for k in range(2, 6):
+        assert moves[k][1] == pytest.approx((moves[k - 1][1][0] + 2.0, moves[k - 1][1][1]), abs=1e-5)
+    # Explore toward the trap turns along the cell edge instead of stepping in.
+    put_agent(w, 1, -13, 25)
+    settle(w)
+    for step in range(2):
+        assert probe(w, [1], "Explore", step=step) == [S]
+    x, y = pos(w, 1)
+    hx, hy = float(w.state.agent_hx[1]), float(w.state.agent_hy[1])
+    assert x < -10 and hx == 0.0 and abs(hy) == 1.0 and abs(y - 25) > 1.9
+    assert probe(w, [1], "CanMove") == [S]
+    # An agent standing in the trap is caught: its moves fail and it stays.
+    put_agent(w, 2, -5, 25)
+    settle(w)
+    assert probe(w, [2], "Explore") == [F] and probe(w, [2], "MoveTowards", "Hub") == [F]
+    assert probe(w, [2], "CanMove") == [F] and pos(w, 2) == (-5.0, 25.0)
+
+
 def test_paper_moves_move_even_where_the_object_is_sensed(w):
     put_agent(w, 1, 2, 5)  # in the hub's cell, west of its anchor (5, 5)
     settle(w)

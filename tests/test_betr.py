@@ -76,6 +76,9 @@ def test_the_betr_preset_sets_beTr_parameters():
     assert (f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, f.feedback_weight) == (0.1, 0, 1, 0, 1)
     assert cfg.sampling.combine == "parallel" and cfg.evolution_agents() == 50 and not cfg.compat.any()
     assert cfg.world.ppa_moves and not config_from_dict({"task": "foraging"}).world.ppa_moves
+    # BeTr's world: a solid obstacle at (45, 45) r 5 and a trap at (-45, -45) r 5.
+    assert cfg.world.solid_obstacles and [(d.position, d.radius) for d in cfg.world.obstacles] == [((45, 45), 5)]
+    assert [(d.position, d.radius) for d in cfg.world.traps] == [((-45, -45), 5)]
     # Explicit keys override the preset.
     assert config_from_dict({"task": "foraging", "preset": "betr", "ge": {"mutation_p": 0.2}}).ge.mutation_p == 0.2
     with pytest.raises(GebtError, match="no PPA grammar for task 'transport'"):
@@ -85,6 +88,8 @@ def test_the_betr_preset_sets_beTr_parameters():
     assert nest.ge.grammar == "ppa_nest" and len(nest.world.sites) == 1
     (site,) = nest.world.sites
     assert (site.position[0] ** 2 + site.position[1] ** 2) ** 0.5 - site.radius > nest.world.boundary
+    # Its obstacle moves to the free quadrant (BeTr's (45, 45) would overlap the site); the trap stays.
+    assert [d.position for d in nest.world.obstacles] == [(-45, 45)] and nest.world.traps == cfg.world.traps
 
 
 def test_the_nest_grammar_derives_ppa_trees_over_hub_boundary_and_debris():

@@ -212,3 +212,17 @@ def test_chain_limit():
     for _ in range(bc.MAX_CHAIN):
         ok = Sequence(ok)
     assert bc.unpack_chain(compile_tree(Tree(ok))[2 * bc.MAX_CHAIN]) == bc.MAX_CHAIN
+
+
+def test_a_leaf_s_role_rides_on_its_links_and_changes_nothing_else():
+    with_roles = Tree(Selector(Condition("NeighbourObjects", "Food", role="postcondition"),
+                               Sequence(Condition("CanMove", role="constraint"), Action("Explore"))))
+    plain = Tree(Selector(Condition("NeighbourObjects", "Food"), Sequence(Condition("CanMove"), Action("Explore"))))
+    code, bare = compile_tree(with_roles), compile_tree(plain)
+    assert bc.unpack_role(code[1::2]).tolist() == [0, bc.ROLE_POSTCONDITION, 0, bc.ROLE_CONSTRAINT, 0]
+    assert not bc.unpack_role(bare[1::2]).any()
+    assert np.array_equal(code[0::2], bare[0::2])
+    assert [x.tolist() for x in bc.unpack_links(code[1::2])] == [x.tolist() for x in bc.unpack_links(bare[1::2])]
+    assert code[7] < 0 and code[3] & bc.POSTCONDITION_FLAG  # the constraint flag is the sign bit
+    assert decompile(code) == with_roles and decompile(bare) == plain
+    assert "CanMove  S->4 F->FAILURE chain=1 constraint" in disassemble(code)

@@ -100,6 +100,8 @@ OVERRIDES = [
     ("world.items.0.count=12", lambda c: c.world.items[0].count, 12),
     ("world.hubs=[{position: [10, 10], radius: 3}]", lambda c: [(d.position, d.radius) for d in c.world.hubs],
      [((10.0, 10.0), 3.0)]),
+    ("world.traps=[{position: [-20, 5], radius: 2}]", lambda c: [(d.position, d.radius) for d in c.world.traps],
+     [((-20.0, 5.0), 2.0)]),
     # A preset or task chosen by override brings its defaults (docs/MODEL.md §2 and 3 tables).
     ("preset=geese2019", lambda c: (c.preset, c.ge.mutation_p, c.ge.codon_max, c.ge.grammar, c.evolution_agents()),
      ("geese2019", 0.1, 2000, "sf", 50)),
@@ -176,6 +178,7 @@ def test_unknown_key_names_the_closest_valid_key():
         ({"world": {"hubs": []}}, (), "at least one hub"),
         ({"world": {"sites": []}}, (), "placement is 'site' but world.sites is empty"),
         ({"world": {"hubs": [{"position": [90, 0]}]}}, (), "is outside the 100 x 100 tile"),
+        ({"world": {"traps": [{"position": [0, -51]}]}}, (), "world.traps[0].position [0.0, -51.0] is outside the 100 x 100 tile"),
         ({}, ("noequals",), "expected dotted.key=value"),
         ({}, ("world.hubs.5.radius=3",), "no element 5"),
         ({"sweep": {"test.stepz": [1, 2]}}, (), "unknown key 'test.stepz'"),
@@ -358,7 +361,7 @@ def test_every_leaf_key_is_settable_by_override():
     d = to_dict(cfg)
     checked = 0
     for key, *_ in schema_rows():
-        if ".N." in key or key == "sweep" or key.endswith(("hubs", "sites", "obstacles", "items")):
+        if ".N." in key or key == "sweep" or key.endswith(("hubs", "sites", "obstacles", "traps", "items")):
             continue  # list entries: rows of OVERRIDES
         *path, last = key.split(".")
         node, section = d, cfg

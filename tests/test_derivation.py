@@ -8,7 +8,7 @@ from gebt.ge.grammar import parse_grammar
 from gebt.ge.mapper import map_batch
 
 
-@pytest.mark.parametrize("grammar", ["bt", "sf", "ct", "nm"])
+@pytest.mark.parametrize("grammar", ["bt", "sf", "ct", "nm", "ppa_foraging", "ppa_nest"])
 def test_vectorised_trees_equal_the_parsed_phenotypes(grammar):
     rng = np.random.default_rng(17)
     codons, lengths, _ = ops.uniform_tree(rng, grammar, 1500)
@@ -36,3 +36,23 @@ def test_rows_that_are_not_a_tree_are_flagged():
     forest.validate()
     for i in np.flatnonzero(~ok):
         assert batch.result(int(i)).tree is None
+
+
+def test_a_role_follows_its_leaf_and_nothing_else():
+    from gebt.kernels import bytecode as bc
+
+    g = parse_grammar(
+        "<s> ::= Sequence(IsCarrying Food invert postcondition CanMove constraint Explore)"
+        " | Sequence(constraint Explore) | Sequence(CanMove constraint invert Explore)"
+        " | Sequence(CanMove constraint constraint Explore) | Selector(IsDropable Hub postcondition)\n"
+    )
+    batch = map_batch(g, [[0], [1], [2], [3], [4]])
+    forest, ok = forest_from_batch(batch)
+    # a role without its leaf, invert after a role, two roles: not a tree
+    assert ok.tolist() == [True, False, False, False, True]
+    P, C = bc.ROLE_POSTCONDITION, bc.ROLE_CONSTRAINT
+    assert forest.role.tolist() == [0, P, C, 0, 0, P]
+    assert forest.invert.tolist() == [0, 1, 0, 0, 0, 0]
+    # The phenotype parser reads them the same way, and refuses the same rows.
+    assert Forest.from_trees([batch.result(0).tree, batch.result(4).tree]).role.tolist() == forest.role.tolist()
+    assert [batch.result(i).tree is None for i in range(5)] == [False, True, True, True, False]

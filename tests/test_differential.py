@@ -34,11 +34,12 @@ FROM_PT = {v: k for k, v in PT.items()}
 
 
 class ScriptLeaf(py_trees.behaviour.Behaviour):
-    """Returns the scripted status of (its ordinal, the current tick) and logs its ticks."""
+    """Returns the scripted status of (its ordinal, the current tick) and logs its ticks;
+    ``role`` is the tree leaf's (BeTr-GEESE's postcondition / constraint tag)."""
 
-    def __init__(self, ordinal, table, clock, log):
+    def __init__(self, ordinal, table, clock, log, role=None):
         super().__init__(f"leaf{ordinal}")
-        self.ordinal, self.table, self.clock, self.log = ordinal, table, clock, log
+        self.ordinal, self.table, self.clock, self.log, self.role = ordinal, table, clock, log, role
 
     def update(self):
         self.log.append(self.ordinal)
@@ -55,7 +56,7 @@ def build_py_trees(node, table, clock, log, counter):
             policy = py_trees.common.ParallelPolicy.SuccessOnAll(synchronise=True)
             return py_trees.composites.Parallel(name="par", policy=policy, children=kids)
         return py_trees.composites.Selector(name="sel", memory=False, children=kids)
-    leaf = ScriptLeaf(counter[0], table, clock, log)
+    leaf = ScriptLeaf(counter[0], table, clock, log, node.get("role"))
     counter[0] += 1
     return py_trees.decorators.Inverter(name="inv", child=leaf) if node["invert"] else leaf
 
@@ -95,10 +96,13 @@ def _depth(node):
     return 1
 
 
-def _py_trees_ticks(trees, table):
-    """Per tree, per tick: (root status, leaves ticked in order, nodes ticked, Selectors that
-    returned SUCCESS) in py_trees. A Selector's return is its status when the tick yields it
-    (a Parallel that finishes may set a still RUNNING child's subtree INVALID afterwards)."""
+def _py_trees_ticks(trees, table, roles=False):
+    """Per tree, per tick: (root status, leaves ticked in order, nodes ticked, BT feedback) in
+    py_trees. The feedback is the Selectors that returned SUCCESS; with ``roles`` also +1 per
+    postcondition leaf that returned SUCCESS and -2 per constraint leaf that returned FAILURE
+    (BeTr-GEESE's intended terms; a leaf's own status, under any Inverter). A node's return is
+    its status when the tick yields it (a Parallel that finishes may set a still RUNNING
+    child's subtree INVALID afterwards)."""
     clock = [0]
     expected = []
     for i, t in enumerate(trees):
@@ -112,24 +116,27 @@ def _py_trees_ticks(trees, table):
             for node in root.tick():
                 count += not isinstance(node, py_trees.decorators.Inverter)
                 won += isinstance(node, py_trees.composites.Selector) and node.status == py_trees.common.Status.SUCCESS
+                if roles and isinstance(node, ScriptLeaf):
+                    won += (node.role == "postcondition") * (node.status == py_trees.common.Status.SUCCESS)
+                    won -= 2 * (node.role == "constraint") * (node.status == py_trees.common.Status.FAILURE)
             ticks.append((FROM_PT[root.status], list(log), count, won))
         expected.append(ticks)
     return expected
 
 
-def _compare(trees, table, parallel_slots=0):
+def _compare(trees, table, parallel_slots=0, roles=False):
     """Tick the trees in py_trees and in the interpreter (every tree an agent, one launch per
     tick, the parallel kernel on 2 threads); fail at the first difference. Returns py_trees'
-    ticks."""
+    ticks. ``roles``: the feedback counts the leaves' roles too (``count_roles``)."""
     from gebt.kernels.interpreter import Interpreter
     from gebt.kernels.scripted import ScriptedLeaves
 
-    expected = _py_trees_ticks(trees, table)
+    expected = _py_trees_ticks(trees, table, roles)
     n = len(trees)
     store = ProgramStore(n, parallel_slots=parallel_slots)
     store.set_programs(np.arange(n), compile_many(trees))
     leaves = ScriptedLeaves(table, record=True)
-    interp = Interpreter(store.programs, leaves, serial_below=0, count_selectors=True)
+    interp = Interpreter(store.programs, leaves, serial_below=0, count_selectors=True, count_roles=roles)
     got_status, got_count, got_trace, got_sels = [], [], [], []
     for tick in range(N_TICKS):
         before = store.programs.visited.to_numpy()
@@ -213,3 +220,28 @@ def test_a_store_without_parallel_slots_refuses_a_parallel(ti_cpu):
     with pytest.raises(GebtError, match="root parallel has 3 children; this program buffer keeps the state of 2 per agent"):
         ProgramStore(2, parallel_slots=2).set_programs([0], compile_many([tree]))
     ProgramStore(2, parallel_slots=3).set_programs([0], compile_many([tree]))
+
+
+def _with_roles(node, rng):
+    """The tree with a random role on each leaf (a third each: none, postcondition, constraint)."""
+    if node["type"] in ("sequence", "selector", "parallel"):
+        return {**node, "children": [_with_roles(c, rng) for c in node["children"]]}
+    role = (None, "postcondition", "constraint")[int(rng.integers(3))]
+    return {**node, **({"role": role} if role else {})}
+
+
+def test_differential_py_trees_intended_feedback(ti_cpu):
+    """BT feedback with the leaves' roles (fitness.feedback: intended) on random trees with
+    random roles and RUNNING leaves: the same feedback as counted over py_trees' tick."""
+    rng = np.random.default_rng(SEED + 2)
+    n = max(300, N_TREES // 3)
+    forest = random_forest(rng, n, max_depth=MAX_DEPTH, children=(1, 4), leaf_prob=(0.0, 0.3, 0.45, 0.6, 0.75),
+                           p_invert=0.35, node_range=(1, MAX_NODES))
+    trees = [_with_roles(forest.tree(i).to_json(), rng) for i in range(n)]
+    n_leaves = max(_leaves(t) for t in trees)
+    table = rng.choice([S, F, R], p=[0.45, 0.35, 0.2], size=(n, n_leaves, N_TICKS)).astype(np.int32)
+    expected = _compare(trees, table, roles=True)
+    plain = _py_trees_ticks(trees, table)
+    # Not vacuous: the role terms change the feedback in many ticks, both ways.
+    diff = [e[3] - p[3] for es, ps in zip(expected, plain) for e, p in zip(es, ps)]
+    assert sum(d > 0 for d in diff) > n and sum(d < 0 for d in diff) > n

@@ -117,18 +117,41 @@ def test_bt_feedback_adds_the_selectors_of_the_last_tick(ti_cpu):
     from gebt.config import config_from_dict
     from gebt.evolution.geese import Evolution
 
-    cfg = config_from_dict({"task": "foraging", "world": {"size": [60, 60]}},
-                           ["evolution.agents=30", "fitness.feedback_weight=2.5", "fitness.beta=0.25",
-                            "fitness.task_weight=3", "fitness.exploration_weight=0.5", "fitness.prospective_weight=2",
-                            "ge.grammar=ppa_foraging", "ge.max_depth=17"])
+    sets = ["evolution.agents=30", "fitness.feedback_weight=2.5", "fitness.beta=0.25", "fitness.task_weight=3",
+            "fitness.exploration_weight=0.5", "fitness.prospective_weight=2", "ge.grammar=ppa_foraging", "ge.max_depth=17"]
+    cfg = config_from_dict({"task": "foraging", "world": {"size": [60, 60]}}, sets)
     evo = Evolution(cfg)
-    assert evo.world.interpreter.count_selectors
-    evo.run(40)
+    assert evo.world.interpreter.count_selectors and not evo.world.interpreter.count_roles
+    evo.run(1)
+    first = evo.store.programs.selectors.to_numpy()[: evo.n_agents].astype(np.int64)
+    evo.run(39)
     O, E, P = evo.world.fitness_numpy()
     B = evo.store.programs.selectors.to_numpy()[: evo.n_agents].astype(np.float64)
     prev = evo.geese.fit_prev.to_numpy()[: evo.n_agents]
     want = 0.25 * prev + 3 * O + 0.5 * E + 2 * P + 2.5 * B
     assert np.allclose(evo.fitness(), want, rtol=1e-5) and B.max() >= 2 and (B == 0).any()
+
+    # fitness.feedback=intended: B also gains +1 per postcondition leaf that returned SUCCESS
+    # and -2 per constraint leaf that returned FAILURE (exactly: tests/test_differential.py).
+    # Same seed, so the same first trees: after one tick the two counts differ by the role
+    # terms alone, within what each agent's tree holds, and the fitness reads the new count.
+    from gebt.bt.compiler import decompile
+
+    intended = Evolution(config_from_dict({"task": "foraging", "world": {"size": [60, 60]}}, [*sets, "fitness.feedback=intended"]))
+    assert intended.world.interpreter.count_roles
+    intended.run(1)
+    B1 = intended.store.programs.selectors.to_numpy()[: intended.n_agents].astype(np.int64)
+    d = B1 - first
+    assert (d > 0).any() and (d < 0).any()
+    programs = intended.store.read(np.arange(intended.n_agents))
+    for a in range(intended.n_agents):
+        leaves = decompile(programs[a]).leaves()  # the tree the agent ran, roles read from its code
+        post = sum(leaf.role == "postcondition" for leaf in leaves)
+        cons = sum(leaf.role == "constraint" for leaf in leaves)
+        assert -2 * cons <= d[a] <= post
+    O, E, P = intended.world.fitness_numpy()
+    want = 0.25 * intended.geese.fit_prev.to_numpy()[: intended.n_agents] + 3 * O + 0.5 * E + 2 * P + 2.5 * B1
+    assert np.allclose(intended.fitness(), want, rtol=1e-5)
     off = Evolution(config_from_dict({"task": "foraging"}, ["evolution.agents=8"]))
     assert not off.world.interpreter.count_selectors
 

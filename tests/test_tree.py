@@ -107,12 +107,44 @@ def test_forest_round_trip_take_and_concat():
     ("behaviour", 2, bc.B_EXPLORE, "behaviour id does not match"),
     ("invert", 3, 1, "only conditions can be inverted"),
     ("obj", 2, 9, "unknown object id"),
+    ("role", 0, bc.ROLE_CONSTRAINT, "a role on a control node"),
+    ("role", 2, 3, "unknown role"),
 ])
 def test_forest_validation(field, index, value, message):
     f = Forest.from_trees([FORAGING])
     getattr(f, field)[index] = value
     with pytest.raises(InternalError, match=message):
         f.validate()
+
+
+ROLES = Tree(Selector(Condition("NeighbourObjects", "Food", role="postcondition"),
+                     Sequence(Condition("CanMove", role="constraint"), Action("Explore"))))
+
+
+def test_a_leaf_role_round_trips_and_counts_in_equality():
+    d = ROLES.to_json()
+    assert d["children"][0]["role"] == "postcondition" and d["children"][1]["children"][0]["role"] == "constraint"
+    assert "role" not in d["children"][1]["children"][1]  # written only when set
+    assert "role" not in json.dumps(FORAGING.to_json())
+    assert from_json(d) == ROLES and from_json(json.dumps(d)) == ROLES
+    plain = Tree(Selector(Condition("NeighbourObjects", "Food"),
+                          Sequence(Condition("CanMove", role="constraint"), Action("Explore"))))
+    assert plain != ROLES and hash(plain) != hash(ROLES)
+    assert "(C) CanMove [constraint]" in ROLES.to_ascii()
+    from gebt.bt.btcpp import from_btcpp_xml
+
+    xml = ROLES.to_btcpp_xml()
+    assert '<Condition ID="CanMove" object="None" _role="constraint"/>' in xml and from_btcpp_xml(xml) == ROLES
+    inverted = Tree(Selector(Condition("IsCarrying", "Food", invert=True, role="postcondition"), Action("Explore")))
+    assert from_btcpp_xml(inverted.to_btcpp_xml()) == inverted
+    f = Forest.from_trees([ROLES, FORAGING]).validate()
+    assert f.role[:5].tolist() == [0, bc.ROLE_POSTCONDITION, 0, bc.ROLE_CONSTRAINT, 0] and not f.role[5:].any()
+    assert f.trees() == [ROLES, FORAGING] and f.take([1, 0]).trees() == [FORAGING, ROLES]
+    assert Forest.concat([f.take([1]), f.take([0])]).trees() == [FORAGING, ROLES]
+    with pytest.raises(GebtError, match="role of CanMove must be one of postcondition, constraint or null"):
+        Condition("CanMove", role="precondition")
+    with pytest.raises(GebtError, match="role of CanMove"):
+        from_json({"type": "condition", "behavior": "CanMove", "role": "Constraint"})
 
 
 def test_random_forest_shape():

@@ -48,7 +48,10 @@ def _leaf(el, ident, path):
     obj = el.get("object", bc.OBJECTS[bc.OBJ_NONE])
     if obj not in bc.OBJECTS:
         raise GebtError(f"{where}: unknown object {obj!r} (one of {', '.join(bc.OBJECTS)})")
-    return kind(ident, None if obj == bc.OBJECTS[bc.OBJ_NONE] else obj)
+    role = el.get("_role")  # the export's editor attribute for a PPA leaf's role
+    if role is not None and role not in bc.ROLES[1:]:
+        raise GebtError(f"{where}: unknown _role {role!r} (one of {', '.join(bc.ROLES[1:])})")
+    return kind(ident, None if obj == bc.OBJECTS[bc.OBJ_NONE] else obj, role=role)
 
 
 def _node(el, path):
@@ -73,7 +76,7 @@ def _node(el, path):
         inner = _node(el[0], where)
         if not isinstance(inner, Condition) or inner.invert:
             raise GebtError(f"{where}: this grammar inverts only conditions (an Inverter around one condition)")
-        return Condition(inner.behaviour, inner.object, invert=True)
+        return Condition(inner.behaviour, inner.object, invert=True, role=inner.role)
     if el.tag in LEAF_TAGS:
         if not el.get("ID"):
             raise GebtError(f"{where}: a <{el.tag}> needs an ID")

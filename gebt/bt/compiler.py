@@ -52,8 +52,7 @@ def compile_forest(forest):
         cuts = np.append(cuts[cuts < f.n_trees], f.n_trees)
         code = np.empty(bc.WORDS_PER_NODE * f.n_nodes, bc.WORD_DTYPE)
         for a, b in zip(cuts[:-1], cuts[1:]):
-            part = Forest(*(getattr(f, k)[f.starts[a]:f.starts[b]] for k in Forest.__slots__[:5]),
-                          f.starts[a:b + 1] - f.starts[a])
+            part = f.nodes(np.arange(f.starts[a], f.starts[b]), f.starts[a:b + 1] - f.starts[a])
             w = bc.WORDS_PER_NODE * f.starts[a]
             code[w:w + bc.WORDS_PER_NODE * part.n_nodes] = _compile_piece(part)
         return code, bc.WORDS_PER_NODE * f.starts[:-1], f.sizes.astype(np.int64)
@@ -134,7 +133,7 @@ def _compile_piece(f):
         raise GebtError(f"a parallel has more than {bc.MAX_PARALLEL_CHILDREN} children")
     word0 = bc.pack_node(kind, inv, np.where(leaf, f.behaviour, 0), np.where(leaf, f.obj, bc.OBJ_NONE),
                          np.where(leaf | (kind == bc.KIND_PARALLEL), ordinal, 0), chain, np.where(leaf, sels, 0))
-    word1 = np.where(leaf, bc.pack_links(on_s, on_f), bc.pack_links(end - start, first_leaf - start))
+    word1 = np.where(leaf, bc.pack_links(on_s, on_f, f.role), bc.pack_links(end - start, first_leaf - start))
     code = np.empty(2 * n, bc.WORD_DTYPE)
     code[0::2] = word0
     code[1::2] = word1
@@ -182,7 +181,8 @@ def decompile(code):
             open_ends.append(int(end[i]))
     if depth[1:].min(initial=1) == 0:
         raise InternalError("a program holds more than one tree")
-    tree = Forest(kind, inv, beh, obj, depth, [0, n]).validate().tree(0)
+    role = np.where(kind >= bc.KIND_CONDITION, bc.unpack_role(code[1::2]), bc.ROLE_NONE)
+    tree = Forest(kind, inv, beh, obj, depth, [0, n], role).validate().tree(0)
     if not np.array_equal(compile_tree(tree), code.astype(np.uint32).view(np.int32)):
         raise InternalError("a program whose links, ordinals or chains are not the compiler's")
     return tree
@@ -194,6 +194,7 @@ def disassemble(code):
     kind, inv, beh, obj, ordl = bc.unpack_node(code[0::2])
     chain = bc.unpack_chain(code[0::2])
     a, b = bc.unpack_links(code[1::2])
+    role = bc.unpack_role(code[1::2])
 
     def target(t):
         return {bc.TARGET_SUCCESS: "SUCCESS", bc.TARGET_FAILURE: "FAILURE"}.get(int(t), str(int(t)))
@@ -209,5 +210,6 @@ def disassemble(code):
             lines.append(
                 f"{i:4d}  {bc.KIND_NAMES[kind[i]]:<9} #{int(ordl[i])} {'NOT ' if inv[i] else ''}"
                 f"{bc.BEHAVIOURS[beh[i]]}{o}  S->{target(a[i])} F->{target(b[i])} chain={int(chain[i])}"
+                + (f" {bc.ROLES[role[i]]}" if role[i] else "")
             )
     return "\n".join(lines) + "\n"

@@ -9,7 +9,7 @@ sampled trees (BeTr-GEESE); the grammar never derives one. Its canonical JSON fo
 
     {"type": "sequence" | "selector" | "parallel", "children": [...]}
     {"type": "condition" | "action", "behavior": "IsCarrying", "object": "Food" | null,
-     "invert": false}
+     "invert": false, "role": "postcondition" | "constraint"}   (role: optional)
 
 Behaviour and object names, and their numeric ids, come from :mod:`gebt.kernels.bytecode`, the one
 owner of the bytecode format. Besides single :class:`Tree` objects this module has a
@@ -107,12 +107,17 @@ class Parallel(Composite):
 
 
 class Leaf(Node):
-    """An execution node: a behaviour name and an optional object type."""
+    """An execution node: a behaviour name and an optional object type.
 
-    __slots__ = ("behaviour", "object", "invert")
+    ``role`` is its part in a PPA tree (BeTr-GEESE's grammar tags): ``"postcondition"``,
+    ``"constraint"`` or None. Only the intended BT feedback (``fitness.feedback: intended``)
+    reads it; ticks, exports and equality of behaviour are otherwise the same.
+    """
+
+    __slots__ = ("behaviour", "object", "invert", "role")
     names = ()
 
-    def __init__(self, behaviour, object=None, invert=False):
+    def __init__(self, behaviour, object=None, invert=False, role=None):
         if behaviour not in self.names:
             raise GebtError(
                 f"unknown {self.kind} {behaviour!r} (known: {', '.join(self.names)})"
@@ -125,9 +130,12 @@ class Leaf(Node):
             raise GebtError(f"invert of {behaviour} must be true or false, not {invert!r}")
         if invert and self.kind != "condition":
             raise GebtError(f"only conditions can be inverted, not the action {behaviour}")
+        if role not in bc.ROLES:
+            raise GebtError(f"role of {behaviour} must be one of {', '.join(map(str, bc.ROLES[1:]))} or null, not {role!r}")
         _set(self, "behaviour", behaviour)
         _set(self, "object", object)
         _set(self, "invert", bool(invert))
+        _set(self, "role", role)
 
     def __setattr__(self, name, value):
         raise AttributeError("tree nodes are immutable")
@@ -144,9 +152,11 @@ class Leaf(Node):
 
     @property
     def label(self):
-        """``"IsCarrying Food"``, with ``"NOT "`` in front when inverted."""
+        """``"IsCarrying Food"``, with ``"NOT "`` in front when inverted and the role, if any,
+        after it (``"CanMove [constraint]"``)."""
         text = self.behaviour if self.object is None else f"{self.behaviour} {self.object}"
-        return f"NOT {text}" if self.invert else text
+        text = f"NOT {text}" if self.invert else text
+        return f"{text} [{self.role}]" if self.role else text
 
     def __eq__(self, other):
         return (
@@ -154,14 +164,16 @@ class Leaf(Node):
             and self.behaviour == other.behaviour
             and self.object == other.object
             and self.invert == other.invert
+            and self.role == other.role
         )
 
     def __hash__(self):
-        return hash((self.kind, self.behaviour, self.object, self.invert))
+        return hash((self.kind, self.behaviour, self.object, self.invert, self.role))
 
     def __repr__(self):
         extra = f", {self.object!r}" if self.object is not None else ""
         extra += ", invert=True" if self.invert else ""
+        extra += f", role={self.role!r}" if self.role else ""
         return f"{type(self).__name__}({self.behaviour!r}{extra})"
 
 
@@ -215,13 +227,13 @@ def _node_from_json(d, path, nesting):
             *(_node_from_json(c, f"{path}.children[{i}]", nesting + 1) for i, c in enumerate(children))
         )
     if kind in LEAF_TYPES:
-        extra = set(d) - {"type", "behavior", "object", "invert"}
+        extra = set(d) - {"type", "behavior", "object", "invert", "role"}
         if extra:
             raise GebtError(f"{path}: unexpected key(s) {', '.join(sorted(extra))} in a {kind}")
         if "behavior" not in d:
             raise GebtError(f"{path}: a {kind} needs a \"behavior\"")
         try:
-            return _LEAF_CLASS[kind](d["behavior"], d.get("object"), d.get("invert", False))
+            return _LEAF_CLASS[kind](d["behavior"], d.get("object"), d.get("invert", False), d.get("role"))
         except GebtError as exc:
             raise GebtError(f"{path}: {exc}") from None
     raise GebtError(
@@ -233,7 +245,10 @@ def node_to_json(node):
     """The canonical JSON dict of a node (and its subtree)."""
     if isinstance(node, Composite):
         return {"type": node.kind, "children": [node_to_json(c) for c in node.children]}
-    return {"type": node.kind, "behavior": node.behaviour, "object": node.object, "invert": node.invert}
+    out = {"type": node.kind, "behavior": node.behaviour, "object": node.object, "invert": node.invert}
+    if node.role:  # written only when set: trees without roles keep their JSON
+        out["role"] = node.role
+    return out
 
 
 def from_json(data):
@@ -415,7 +430,8 @@ class Tree:
         memory) a ``Sequence``; an inverted condition an ``Inverter`` around it. Leaves are
         written ``<Condition ID="IsCarrying" object="Food"/>`` / ``<Action ID=... />``: an
         application registers one node per behaviour name with an input port ``object``
-        (``"None"`` when the leaf has no object). The ``<TreeNodesModel>`` declares those
+        (``"None"`` when the leaf has no object); a leaf's role, when it has one, is the editor
+        attribute ``_role``, which BT.CPP ignores. The ``<TreeNodesModel>`` declares those
         nodes and ports for Groot2. Ticked in BT.CPP 4 itself (``tests/test_btcpp_real.py``,
         through ``behaviortreepy``), the export gives the same root status and the same leaves
         ticked as this project, also when a ``ReactiveFallback``'s RUNNING child changes
@@ -450,7 +466,8 @@ class Tree:
             else:
                 obj = node.object if node.object is not None else bc.OBJECTS[bc.OBJ_NONE]
                 tag = "Condition" if node.kind == "condition" else "Action"
-                leaf = f"<{tag} ID={quoteattr(node.behaviour)} object={quoteattr(obj)}/>"
+                role = f" _role={quoteattr(node.role)}" if node.role else ""  # an editor attribute: BT.CPP ignores it
+                leaf = f"<{tag} ID={quoteattr(node.behaviour)} object={quoteattr(obj)}{role}/>"
                 if node.invert:
                     out.append(f"{pad}<Inverter>")
                     out.append(f"{pad}  {leaf}")
@@ -581,20 +598,28 @@ class Forest:
         obj: ``int8[N]`` OBJECTS index (OBJ_NONE for control nodes and argument-less leaves)
         depth: ``int32[N]`` node depth, 0 for each tree's root
         starts: ``int64[T+1]`` tree ``t`` is nodes ``starts[t]:starts[t+1]``
+        role: ``int8[N]`` a leaf's ROLE_* (0: none; all 0 when not given)
 
     The structure is fully given by ``depth`` (preorder with depths), which is what lets the
     compiler work on all trees at once with a handful of numpy operations per tree level.
     """
 
-    __slots__ = ("kind", "invert", "behaviour", "obj", "depth", "starts")
+    __slots__ = ("kind", "invert", "behaviour", "obj", "depth", "starts", "role")
+    NODE_ARRAYS = ("kind", "invert", "behaviour", "obj", "depth", "role")  # one entry per node
 
-    def __init__(self, kind, invert, behaviour, obj, depth, starts):
+    def __init__(self, kind, invert, behaviour, obj, depth, starts, role=None):
         self.kind = np.ascontiguousarray(kind, np.int8)
         self.invert = np.ascontiguousarray(invert, np.int8)
         self.behaviour = np.ascontiguousarray(behaviour, np.int8)
         self.obj = np.ascontiguousarray(obj, np.int8)
         self.depth = np.ascontiguousarray(depth, np.int32)
         self.starts = np.ascontiguousarray(starts, np.int64)
+        self.role = np.zeros(len(self.depth), np.int8) if role is None else np.ascontiguousarray(role, np.int8)
+
+    def nodes(self, index, starts):
+        """A forest of the nodes ``index`` (an array of node positions) with tree ``starts``."""
+        return Forest(*(getattr(self, a)[index] for a in ("kind", "invert", "behaviour", "obj", "depth")), starts,
+                      self.role[index])
 
     @property
     def n_trees(self):
@@ -618,7 +643,7 @@ class Forest:
         """Check that the arrays describe well-formed trees (InternalError otherwise: a
         Forest is built by gebt, from trees or derivations, never read from a user's file)."""
         n = len(self.depth)
-        for name in ("kind", "invert", "behaviour", "obj"):
+        for name in ("kind", "invert", "behaviour", "obj", "role"):
             if len(getattr(self, name)) != n:
                 raise InternalError(f"forest: {name} has {len(getattr(self, name))} entries, depth has {n}")
         s = self.starts
@@ -653,12 +678,14 @@ class Forest:
             raise InternalError("forest: unknown object id")
         if np.any((self.invert != 0) & ~cond):
             raise InternalError("forest: only conditions can be inverted")
+        if np.any((self.role < 0) | (self.role >= len(bc.ROLES)) | ((self.role != 0) & ~leaf)):
+            raise InternalError("forest: a role on a control node, or an unknown role")
         return self
 
     @classmethod
     def from_trees(cls, trees):
         """Flatten trees (:class:`Tree`, nodes or canonical JSON dicts) into one forest."""
-        kind, inv, beh, obj, depth, starts = [], [], [], [], [], [0]
+        kind, inv, beh, obj, role, depth, starts = [], [], [], [], [], [], [0]
         for t in trees:
             t = t if isinstance(t, Tree) else Tree(t) if isinstance(t, Node) else from_json(t)
             for node, d in t.walk():
@@ -668,19 +695,22 @@ class Forest:
                     inv.append(node.invert)
                     beh.append(node.behaviour_id)
                     obj.append(node.object_id)
+                    role.append(bc.ROLES.index(node.role))
                 else:
                     inv.append(0)
                     beh.append(0)
                     obj.append(bc.OBJ_NONE)
+                    role.append(bc.ROLE_NONE)
             starts.append(len(depth))
-        return cls(kind, inv, beh, obj, depth, starts)
+        return cls(kind, inv, beh, obj, depth, starts, role)
 
     @classmethod
     def concat(cls, forests):
         forests = list(forests)
         offsets = np.cumsum([0] + [f.n_nodes for f in forests[:-1]])
         starts = np.concatenate([[0]] + [f.starts[1:] + o for f, o in zip(forests, offsets)])
-        return cls(*(np.concatenate([getattr(f, a) for f in forests]) for a in cls.__slots__[:5]), starts)
+        return cls(*(np.concatenate([getattr(f, a) for f in forests]) for a in ("kind", "invert", "behaviour", "obj", "depth")),
+                   starts, np.concatenate([f.role for f in forests]))
 
     def take(self, index):
         """A forest of the trees ``index`` (an array of tree numbers), in that order."""
@@ -689,7 +719,7 @@ class Forest:
         starts = np.concatenate([[0], np.cumsum(sizes)])
         # The node positions of the chosen trees, without a Python loop over trees.
         src = np.repeat(self.starts[index] - starts[:-1], sizes) + np.arange(starts[-1])
-        return Forest(*(getattr(self, a)[src] for a in self.__slots__[:5]), starts)
+        return self.nodes(src, starts)
 
     def tree(self, t):
         """Tree ``t`` as a :class:`Tree` object."""
@@ -703,7 +733,7 @@ class Forest:
                 cls = Condition if k == bc.KIND_CONDITION else Action
                 o = int(self.obj[i])
                 node = cls(bc.BEHAVIOURS[self.behaviour[i]], None if o == bc.OBJ_NONE else bc.OBJECTS[o],
-                           bool(self.invert[i]))
+                           bool(self.invert[i]), bc.ROLES[self.role[i]])
             else:
                 children = []
                 while stack and stack[-1][1] == d + 1:

@@ -17,6 +17,7 @@ from gebt.kernels import bytecode as bc
 
 # Token codes.
 T_NONE, T_OPEN_SEQ, T_OPEN_SEL, T_CLOSE, T_INVERT = 0, 1, 2, 3, 4
+T_ROLE = 5  # + ROLE_POSTCONDITION or ROLE_CONSTRAINT (a leaf's last modifier)
 T_BEHAVIOUR = 16  # + behaviour id
 T_OBJECT = 48  # + object id
 T_BAD = 99  # a word that is not part of the BT language
@@ -36,6 +37,8 @@ def _tokens_of(text):
             out.append(T_CLOSE)
         elif w == "invert":
             out.append(T_INVERT)
+        elif w in bc.ROLES[1:]:
+            out.append(T_ROLE + bc.ROLES.index(w))
         elif w in bc.BEHAVIOUR_ID:
             out.append(T_BEHAVIOUR + bc.BEHAVIOUR_ID[w])
         elif w in bc.OBJECT_ID and w != "None":
@@ -135,6 +138,7 @@ def forest_from_tokens(tok):
     is_beh = (tok >= T_BEHAVIOUR) & (tok < T_OBJECT)
     is_obj = (tok >= T_OBJECT) & (tok < T_BAD)
     is_inv = tok == T_INVERT
+    is_role = (tok > T_ROLE) & (tok <= T_ROLE + bc.ROLE_CONSTRAINT)
     level = np.cumsum(is_open.astype(np.int64) - is_close, axis=1)
     depth = level - is_open  # an opening token's node sits at the level before it
     starts_node = is_open | is_beh
@@ -147,7 +151,10 @@ def forest_from_tokens(tok):
     cond_prev2 = prev2_beh & (prev2 < T_BEHAVIOUR + len(bc.CONDITIONS))
     obj_ok = is_obj & prev_beh
     inv_ok = is_inv & (cond_prev | (prev_obj & cond_prev2))
-    bad = (tok == T_BAD) | (is_obj & ~obj_ok) | (is_inv & ~inv_ok) | (level < 0)
+    # A role comes last: right after the behaviour, its object or its invert (those are
+    # checked on their own).
+    role_ok = is_role & (prev_beh | prev_obj | (prev == T_INVERT))
+    bad = (tok == T_BAD) | (is_obj & ~obj_ok) | (is_inv & ~inv_ok) | (is_role & ~role_ok) | (level < 0)
     n_nodes = starts_node.sum(axis=1)
     roots = (starts_node & (depth == 0)).sum(axis=1)
     ok = ~bad.any(axis=1) & (level[:, -1] == 0) & (roots == 1) & (n_nodes > 0)
@@ -160,13 +167,22 @@ def forest_from_tokens(tok):
     obj = np.where(is_beh & nxt_obj, nxt - T_OBJECT, bc.OBJ_NONE)
     inv = is_beh & ((nxt == T_INVERT) | (nxt_obj & (nxt2 == T_INVERT)))
     beh = np.where(is_beh, tok - T_BEHAVIOUR, 0)
+    # The role of each leaf: the role token's value, moved to the leaf it follows (the last
+    # behaviour token before it, in its row).
+    role = np.zeros_like(tok)
+    rr, rc = np.nonzero(is_role)
+    if rr.size:
+        last_beh = np.maximum.accumulate(np.where(is_beh, np.arange(width)[None, :], -1), axis=1)
+        at = last_beh[rr, rc]
+        keep = at >= 0
+        role[rr[keep], at[keep]] = tok[rr[keep], rc[keep]] - T_ROLE
     kind = np.where(tok == T_OPEN_SEQ, bc.KIND_SEQUENCE,
                     np.where(tok == T_OPEN_SEL, bc.KIND_SELECTOR,
                              np.where(beh < len(bc.CONDITIONS), bc.KIND_CONDITION, bc.KIND_ACTION)))
     take = starts_node & ok[:, None]
     counts = take.sum(axis=1)[ok]
     starts = np.concatenate([[0], np.cumsum(counts)])
-    forest = Forest(kind[take], inv[take], beh[take], obj[take], depth[take], starts)
+    forest = Forest(kind[take], inv[take], beh[take], obj[take], depth[take], starts, role[take])
     return forest, ok
 
 

@@ -69,6 +69,12 @@ class Layout:
         self.static_r = np.tile(np.array([p[2].radius for p in per_tile], np.float64), T)
         self.n_static = len(self.static_type)
         self.hub_rel = np.stack([rel_x[: self.n_hubs], rel_y[: self.n_hubs]], 1)
+        # Traps are not static objects (nothing senses, remembers or drops at them): only
+        # their footprints, per tile, which catch agents (WorldConfig.traps).
+        self.trap_x = (self.tile_cx[:, None] + np.array([d.position[0] for d in w.traps])[None, :]).ravel()
+        self.trap_y = (self.tile_cy[:, None] + np.array([d.position[1] for d in w.traps])[None, :]).ravel()
+        self.trap_r = np.tile(np.array([d.radius for d in w.traps], np.float64), T)
+        self.solid_obstacles = bool(w.solid_obstacles and w.obstacles)
         self.site_rel = np.stack([rel_x[self.n_hubs : self.n_hubs + self.n_sites], rel_y[self.n_hubs : self.n_hubs + self.n_sites]], 1)
         self.items = w.items
 

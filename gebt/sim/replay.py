@@ -43,7 +43,7 @@ class Replay:
         item_food: ``[I]`` bool, food (else debris); item_weight: ``[I]``
         agent_tree: ``[A]`` which tree each agent runs (index into the trees dealt out)
         n_trees: how many trees were dealt out
-        statics: list of ``(kind, x, y, r)`` with kind ``hub``, ``site`` or ``obstacle``
+        statics: list of ``(kind, x, y, r)`` with kind ``hub``, ``site``, ``obstacle`` or ``trap``
         bounds: ``(x_min, x_max, y_min, y_max)``
         boundary: the maintenance drop boundary (radius around each hub), or None when the
             world has no debris (it means nothing there)
@@ -211,6 +211,7 @@ class Recorder:
             kinds = {bc.OBJ_HUB: "hub", bc.OBJ_SITES: "site", bc.OBJ_OBSTACLES: "obstacle"}
             statics = [(kinds[int(t)], float(x), float(y), float(r))
                        for t, x, y, r in zip(L.static_type, L.static_x, L.static_y, L.static_r)]
+            statics += [("trap", float(x), float(y), float(r)) for x, y, r in zip(L.trap_x, L.trap_y, L.trap_r)]
             s = w.state
             sl = slice(self.arena * self.I, (self.arena + 1) * self.I)
             food = s.item_type.to_numpy()[sl] == bc.OBJ_FOOD if self.I else np.zeros(0, bool)

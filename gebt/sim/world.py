@@ -78,7 +78,7 @@ class World:
     def __init__(self, cfg, *, runs=None, phase="test", agents=None, start=None, seed=None, programs=None, debug=None,
                  binning=None, extra=None, serial=None, parallel_slots=0, agent_fitness=True):
         from gebt.kernels.behaviours import Behaviours
-        from gebt.kernels.field import Field, static_cover
+        from gebt.kernels.field import Field, block_table, static_cover
         from gebt.kernels.fitness import Fitness
         from gebt.kernels.interpreter import Interpreter, ProgramBuffer
         from gebt.kernels.invariants import Invariants
@@ -123,6 +123,7 @@ class World:
             boundary=cfg.world.boundary,
             sensing_radius=cfg.world.sensing_radius,
             ppa_moves=cfg.world.ppa_moves,
+            blocking=L.solid_obstacles or len(L.trap_r) > 0,
             heavy_possible=any(g.weight[1] >= ag.capacity for g in L.items),
             serial=serial,
             agent_fitness=agent_fitness,
@@ -140,12 +141,17 @@ class World:
             nx=L.nx, ny=L.ny, cell_size=L.cell, x_min=L.x_min, y_min=L.y_min,
         )
         self.field.load_cover(cover)
+        self.field.load_block(block_table(
+            cover[:, MEM_OBSTACLES], L.trap_x, L.trap_y, L.trap_r, solid=L.solid_obstacles,
+            nx=L.nx, ny=L.ny, cell_size=L.cell, x_min=L.x_min, y_min=L.y_min,
+        ))
         self._load_static(ax, ay)
         # Built once: the programs' buffer, the interpreter over it and the step's resolver (only
         # set_extra builds the resolver again, to fuse other loops into the step).
         self.programs = ProgramBuffer(64, self.n_agents, parallel_slots) if programs is None else programs
         # BT feedback (fitness.feedback_weight) needs each tick's successful Selectors counted.
-        self.interpreter = Interpreter(self.programs, self.behaviours, count_selectors=cfg.fitness.feedback_weight > 0)
+        self.interpreter = Interpreter(self.programs, self.behaviours, count_selectors=cfg.fitness.feedback_weight > 0,
+                                       count_roles=cfg.fitness.feedback == "intended")
         self._resolver_cls = Resolver
         self.resolver = Resolver(self.state, self.field, self.fitness, self.interpreter, extra)
         self.step_index = 0
