@@ -33,18 +33,22 @@ from gebt.errors import GebtError, read_text
 from gebt.tasks import GRAMMAR_2019, TASK_DEFAULTS, TASKS
 
 PRESETS = ("paper", "geese2019", "geese2019-exact", "betr")
-# BeTr-GEESE's PPA grammar per task (transport has none: the authors' code has no transport
-# task). The nest grammar's Boundary is a site beyond the boundary (BETR_NEST_SITE).
-GRAMMAR_BETR = {"foraging": "ppa_foraging", "maintenance": "ppa_nest"}
+# BeTr-GEESE's PPA grammar per task. The nest grammar's Boundary is a site beyond the boundary
+# (BETR_NEST_SITE); the authors' code has no transport task, so ppa_transport is designed here
+# by analogy (heavy-item carry actions in the foraging grammar's PPA shape).
+GRAMMAR_BETR = {"foraging": "ppa_foraging", "maintenance": "ppa_nest", "transport": "ppa_transport"}
 # BeTr-GEESE's nest world has a Boundary object at (30, 30) r 10 in a 100 x 100 world; in this
 # maintenance world (200 x 200, boundary 40 from the hub's centre) the analogous object is a
 # site wholly beyond the boundary, on the same diagonal: (40, 40) r 10, 46.6-66.6 from the hub.
 BETR_NEST_SITE = {"position": [40, 40], "radius": 10}
 # BeTr-GEESE's world holds an obstacle at (45, 45) r 5 and a trap at (-45, -45) r 5
 # (../shared/BETR.md). The nest world here keeps the trap and moves the obstacle to the free
-# quadrant, (-45, 45): (45, 45) would overlap its Boundary site.
-BETR_OBSTACLE = {"foraging": {"position": [45, 45], "radius": 5}, "maintenance": {"position": [-45, 45], "radius": 5}}
-BETR_TRAP = {"position": [-45, -45], "radius": 5}
+# quadrant, (-45, 45): (45, 45) would overlap its Boundary site; the transport world keeps the
+# obstacle and moves the trap to (45, -45), clear of its site at (-40, -40) r 20.
+BETR_OBSTACLE = {"foraging": {"position": [45, 45], "radius": 5}, "maintenance": {"position": [-45, 45], "radius": 5},
+                 "transport": {"position": [45, 45], "radius": 5}}
+BETR_TRAP = {"foraging": {"position": [-45, -45], "radius": 5}, "maintenance": {"position": [-45, -45], "radius": 5},
+             "transport": {"position": [45, -45], "radius": 5}}
 ARCHS = ("cpu", "cuda", "vulkan")
 STARTS = ("hub", "uniform")
 ITEM_TYPES = ("food", "debris")
@@ -414,7 +418,7 @@ class EvolutionConfig:
 
 @dataclass(frozen=True)
 class GEConfig:
-    grammar: str = _f("bt", Str(), "grammar: a shipped name (bt = the paper's full grammar, sf, ct, nm; ppa_foraging, ppa_nest = BeTr-GEESE's PPA grammars) or a BNF file path")
+    grammar: str = _f("bt", Str(), "grammar: a shipped name (bt = the paper's full grammar, sf, ct, nm; ppa_foraging, ppa_nest = BeTr-GEESE's PPA grammars, ppa_transport = one by analogy) or a BNF file path")
     codon_max: int = _f(1000, Int(1), "codon values are 0..codon_max")
     max_genome_length: int = _f(50, Int(1), "children longer than this many codons are rejected")
     max_depth: int = _f(10, Int(1), "derivations deeper than this are invalid (start symbol = level 1)")
@@ -478,7 +482,7 @@ COMPAT_SWITCHES = tuple(f.name for f in dataclasses.fields(CompatConfig))
 @dataclass(frozen=True)
 class Config:
     task: str = _f("foraging", Choice(TASKS), "the swarm task; selects the task's world defaults")
-    preset: str = _f("paper", Choice(PRESETS), "paper (Table 1), geese2019 (the 2019 code's parameters and triggers), geese2019-exact (also every compat switch and the 2019 script's setup) or betr (BeTr-GEESE, 2022: PPA grammar, storage exchange, its triggers, BT-feedback fitness, Parallel test; foraging and maintenance); explicit keys override it")
+    preset: str = _f("paper", Choice(PRESETS), "paper (Table 1), geese2019 (the 2019 code's parameters and triggers), geese2019-exact (also every compat switch and the 2019 script's setup) or betr (BeTr-GEESE, 2022: PPA grammar, storage exchange, its triggers, BT-feedback fitness, Parallel test; transport by analogy); explicit keys override it")
     seed: int = _f(0, Int(0, 2**31 - 1), "master seed; every random draw derives from it")
     threads: int = _f(0, Int(0), "CPU threads for Taichi (cpu_max_num_threads); 0 = all cores")
     arch: str = _f("cpu", Choice(ARCHS), "Taichi backend")
@@ -558,8 +562,6 @@ def preset_defaults(preset, task):
         # ../shared/BETR.md: parameters/forge.txt and examples/resilience_goal/agent.py. Its
         # fitness f = (1 - 0.9) R_prev + E + B is Eq. 1 with beta = 0.1, no task or
         # prospective term, and B as released (the Selectors that succeeded).
-        if task not in GRAMMAR_BETR:
-            raise GebtError(f"preset betr: no PPA grammar for task {task!r} yet (only {sorted(GRAMMAR_BETR)})")
         return {
             "ge": {"grammar": GRAMMAR_BETR[task], "codon_max": 2000, "max_genome_length": 100, "max_depth": 10,
                    "mutation_p": 0.1, "crossover_p": 0.9, "children": 24, "elite_size": 1, "parent_fraction": 0.5,
@@ -570,7 +572,7 @@ def preset_defaults(preset, task):
             "evolution": {"agents": 50, "steps": 12000},
             "sampling": {"combine": "parallel"},
             "test": {"steps": 5000},
-            "world": {"ppa_moves": True, "solid_obstacles": True, "obstacles": [BETR_OBSTACLE[task]], "traps": [BETR_TRAP],
+            "world": {"ppa_moves": True, "solid_obstacles": True, "obstacles": [BETR_OBSTACLE[task]], "traps": [BETR_TRAP[task]],
                       **({"sites": [BETR_NEST_SITE]} if task == "maintenance" else {})},
         }
     raise GebtError(f"unknown preset {preset!r}")

@@ -81,8 +81,9 @@ def test_the_betr_preset_sets_beTr_parameters():
     assert [(d.position, d.radius) for d in cfg.world.traps] == [((-45, -45), 5)]
     # Explicit keys override the preset.
     assert config_from_dict({"task": "foraging", "preset": "betr", "ge": {"mutation_p": 0.2}}).ge.mutation_p == 0.2
-    with pytest.raises(GebtError, match="no PPA grammar for task 'transport'"):
-        config_from_dict({"task": "transport", "preset": "betr"})
+    # Transport, designed by analogy: its PPA grammar, and the trap clear of its site.
+    tr = config_from_dict({"task": "transport", "preset": "betr"})
+    assert tr.ge.grammar == "ppa_transport" and [d.position for d in tr.world.traps] == [(45, -45)]
     # Nest maintenance: the nest grammar, and its Boundary as a site wholly beyond the boundary.
     nest = config_from_dict({"task": "maintenance", "preset": "betr"})
     assert nest.ge.grammar == "ppa_nest" and len(nest.world.sites) == 1
@@ -92,25 +93,39 @@ def test_the_betr_preset_sets_beTr_parameters():
     assert [d.position for d in nest.world.obstacles] == [(-45, 45)] and nest.world.traps == cfg.world.traps
 
 
-def test_the_nest_grammar_derives_ppa_trees_over_hub_boundary_and_debris():
+@pytest.mark.parametrize("grammar, objects, carry", [
+    ("ppa_nest", {"Hub", "Sites", "Debris"}, {"CompositeSingleCarry", "CompositeDrop", "IsCarrying", "IsCarryable"}),
+    ("ppa_transport", {"Hub", "Sites", "Food"}, {"CompositeMultipleCarry", "CompositeDropPartial", "IsInPartialAttached"}),
+])
+def test_the_nest_and_transport_grammars_derive_ppa_trees_with_their_objects_and_carries(grammar, objects, carry):
     from gebt.ge.mapper import map_batch
 
     rng = np.random.default_rng(5)
     genomes = [list(rng.integers(0, 2000, int(rng.integers(20, 100)))) for _ in range(2000)]
-    trees = [r.tree for r in map_batch("ppa_nest", genomes, max_depth=12).results() if not r.invalid]
+    trees = [r.tree for r in map_batch(grammar, genomes, max_depth=12).results() if not r.invalid]
     assert len(trees) > 300
-    objects = set()
+    seen, behaviours, roles = set(), set(), set()
 
     def walk(node):
         if node["type"] in ("sequence", "selector"):
             for c in node["children"]:
                 walk(c)
-        elif node.get("object"):
-            objects.add(node["object"])
+            return
+        behaviours.add(node["behavior"])
+        roles.add((node["behavior"], node.get("role")))
+        if node.get("object"):
+            seen.add(node["object"])
 
     for tree in trees:
         walk(tree)
-    assert objects == {"Hub", "Sites", "Debris"}
+    assert seen == objects and carry <= behaviours
+    other = {"CompositeMultipleCarry", "CompositeDropPartial", "IsInPartialAttached", "CompositeSingleCarry",
+             "CompositeDrop", "IsCarrying", "IsCarryable"} - carry
+    assert not behaviours & other
+    # Roles as the grammar's tags: CanMove only ever a constraint, DummyNode a postcondition,
+    # actions none.
+    assert {r for b, r in roles if b == "CanMove"} == {"constraint"} and {r for b, r in roles if b == "DummyNode"} == {"postcondition"}
+    assert {r for b, r in roles if b in ("Explore", "MoveTowards", "MoveAway")} == {None}
     assert sum(_count_ppa(tree) for tree in trees) >= len(trees)
 
 

@@ -8,7 +8,7 @@ from gebt.ge.grammar import parse_grammar
 from gebt.ge.mapper import map_batch
 
 
-@pytest.mark.parametrize("grammar", ["bt", "sf", "ct", "nm", "ppa_foraging", "ppa_nest"])
+@pytest.mark.parametrize("grammar", ["bt", "sf", "ct", "nm", "ppa_foraging", "ppa_nest", "ppa_transport"])
 def test_vectorised_trees_equal_the_parsed_phenotypes(grammar):
     rng = np.random.default_rng(17)
     codons, lengths, _ = ops.uniform_tree(rng, grammar, 1500)

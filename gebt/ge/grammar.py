@@ -26,7 +26,7 @@ import numpy as np
 from gebt.errors import GrammarError, read_text
 from gebt.kernels.bytecode import BEHAVIOURS
 
-SHIPPED = ("bt", "sf", "ct", "nm", "ppa_foraging", "ppa_nest")
+SHIPPED = ("bt", "sf", "ct", "nm", "ppa_foraging", "ppa_nest", "ppa_transport")
 UNREACHABLE = 10**9  # min_depth of a rule that can never terminate
 
 _TOKEN = re.compile(
