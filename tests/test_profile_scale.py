@@ -56,10 +56,6 @@ def test_scale_points_in_both_modes(tmp_path, capsys):
             assert r[key] >= 0
         assert r["agent_steps_per_s"] == r["steps_per_s"] * r["agents"] or abs(
             r["agent_steps_per_s"] / (r["steps_per_s"] * r["agents"]) - 1) < 1e-9
-    assert main(["scale", "configs/foraging.yaml", "--agents", "400", "--mode", "world", "--phase", "test",
-                 "--json", "--plot", ""]) == 0
-    (row,) = json.loads(capsys.readouterr().out)
-    assert row["tiles"] == [2, 2] and row["arenas"] == 1 and row["agents"] == 400
 
 
 def test_json_writes_nothing_into_the_cwd(tmp_path, monkeypatch, capsys):
@@ -76,11 +72,13 @@ def test_json_writes_nothing_into_the_cwd(tmp_path, monkeypatch, capsys):
     # Without --json too, nothing is written unless asked.
     assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--set", "world.size=[60,60]"]) == 0
     assert "wrote" not in capsys.readouterr().out and sorted(cwd.iterdir()) == []
-    # Asked with -o/--out DIR: a result folder.
+    # Asked with -o/--out DIR: a result folder (here of a point in one large world: --mode world
+    # tiles the world instead of adding arenas).
     out = tmp_path / "scale"
-    assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--json", "-o", str(out),
+    assert main(["scale", cfg, "--agents", "400", "--mode", "world", "--phase", "test", "--json", "-o", str(out),
                  "--set", "world.size=[60,60]"]) == 0
     (row,) = json.loads(capsys.readouterr().out)
+    assert row["tiles"] == [2, 2] and row["arenas"] == 1 and row["agents"] == 400
     assert sorted(p.name for p in out.iterdir()) == ["meta.json", "scale.csv", "scale.png"]
     lines = (out / "scale.csv").read_text().splitlines()
     assert len(lines) == 2 and lines[0].split(",")[:2] == list(row)[:2]
