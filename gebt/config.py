@@ -739,22 +739,33 @@ def _resolve(raw, overrides=(), source="config"):
     except GebtError as exc:
         raise GebtError(f"{source}: {exc}") from None
     _cross_checks(cfg, source)
-    # The sweep's values must each be valid on this config.
-    pairs = [(k, list(vs.values()) if isinstance(vs, dict) else vs) for g in sweep_groups(cfg.sweep)
-             for k, vs in list(g["vary"].items()) + [(k, [v]) for k, v in g["set"].items()]]
-    for key, values in pairs:
-        for v in values:
-            probe = copy.deepcopy(layered)
-            probe.pop("sweep", None)
-            try:
-                _set_dotted(probe, key, v, strict=True, what="sweep")
-            except GebtError as exc:
-                raise GebtError(f"{source}: {exc}") from None
-            try:
-                _cross_checks(_build(Config, probe, ""), source)
-            except GebtError as exc:
-                raise GebtError(f"{source}: sweep {key}={v!r}: {exc}") from None
+    # The sweep's values must each be valid on this config: a group's `set` keys together
+    # (they may depend on each other, as a world's size and its sites), then each `vary` value
+    # on top of them.
+    for g in sweep_groups(cfg.sweep):
+        base = copy.deepcopy(layered)
+        base.pop("sweep", None)
+        _check_sweep_point(base, list(g["set"].items()), source)
+        for key, vs in g["vary"].items():
+            for v in list(vs.values()) if isinstance(vs, dict) else vs:
+                _check_sweep_point(copy.deepcopy(base), [(key, v)], source)
     return cfg
+
+
+def _check_sweep_point(probe, assignment, source):
+    """Set the (key, value) pairs of ``assignment`` on the layered mapping ``probe`` (in
+    place) and check the config they make."""
+    for key, v in assignment:
+        try:
+            _set_dotted(probe, key, v, strict=True, what="sweep")
+        except GebtError as exc:
+            raise GebtError(f"{source}: {exc}") from None
+    if assignment:
+        try:
+            _cross_checks(_build(Config, probe, ""), source)
+        except GebtError as exc:
+            what = ", ".join(f"{k}={v!r}" for k, v in assignment)
+            raise GebtError(f"{source}: sweep {what}: {str(exc).removeprefix(f'{source}: ')}") from None
 
 
 def _cross_checks(cfg, source):

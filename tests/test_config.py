@@ -390,3 +390,18 @@ def test_a_command_line_error_exits_2_with_one_line(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.strip() == "gebt simulate: error: " + str(bad) + ": unknown key 'world.sise' (did you mean 'world.size'?)"
     assert isinstance(Config(), Config)
+
+
+def test_a_sweep_group_s_set_keys_are_checked_together():
+    # A world's size and its sites depend on each other: a group that sets both is valid,
+    # although the size alone would leave the task's site outside the tile.
+    group = {"name": "small", "set": {"world.size": [50, 50], "world.sites": [{"position": [15, -15], "radius": 5}]},
+             "vary": {"seed": [1, 2]}}
+    cfg = config_from_dict({"task": "foraging", "sweep": [group]})
+    assert cfg.sweep[0]["set"]["world.size"] == [50, 50]
+    with pytest.raises(GebtError, match=r"sweep world.size=\[50, 50\]: world.sites\[0\].position \[30.0, -30.0\] is outside"):
+        config_from_dict({"task": "foraging", "sweep": [{"name": "a", "set": {"world.size": [50, 50]}}]})
+    # Each vary value is checked on top of the group's set keys, and names itself.
+    bad = {**group, "vary": {"world.sites.0.position": [[0, 0], [40, 0]]}}
+    with pytest.raises(GebtError, match=r"sweep world.sites.0.position=\[40, 0\]: world.sites\[0\].position \[40.0, 0.0\]"):
+        config_from_dict({"task": "foraging", "sweep": [bad]})

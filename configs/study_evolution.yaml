@@ -1,0 +1,65 @@
+# yaml-language-server: $schema=../docs/config.schema.json
+# Issue 17, "What makes decentralised evolution work": how often a learning trial succeeds.
+# Every arena is one learning trial with a seed of its own (derived from `seed`); a trial
+# succeeds when its evolving swarm's task score at the end of evolution is above 5 %
+# (summary.json evolution.arenas[*].learning_success). 64 trials a point on foraging and nest
+# maintenance, 32 on transport; the static test compares the sampled trees with the
+# hand-coded tree in the same worlds.
+#   gebt batch configs/study_evolution.yaml -o results/study && gebt plot results/study
+#
+# The seed was fixed on 2026-12-22, before any run of this file. NOT RUN YET: a pilot on
+# the 2-core VM (gebt evolve configs/foraging.yaml --steps 2000 --arenas 8 --set preset=betr)
+# took 151 s for 176,231 genetic steps, so one 64-arena betr point of 12,000 steps would take
+# about 2 hours by itself (the paper preset: 46 s, 47 genetic steps). The batch fits issue
+# 17's 2 hours only once BeTr's genetic step is about 10x cheaper (issue 18, item 2).
+# Variants still to build (new code): adoption of the fittest genome met (social learning),
+# fitness for progress along the delivery chain.
+seed: 20261222
+record_every: 500
+sweep:
+  - name: presets
+    title: "The paper, the 2019 code, its exact replica and BeTr-GEESE (both feedback switches)"
+    vary:
+      task: [foraging, maintenance]
+      preset: [paper, geese2019, geese2019-exact, betr]
+    set: {arenas: 64}
+    runs: 1
+  - name: betr_intended
+    title: "BeTr-GEESE with the feedback it intended (postconditions, constraints)"
+    vary:
+      task: [foraging, maintenance]
+    set: {arenas: 64, preset: betr, fitness.feedback: intended}
+    runs: 1
+  - name: transport
+    title: "Cooperative transport (betr: by analogy)"
+    vary:
+      preset: [paper, geese2019, geese2019-exact, betr]
+    set: {task: transport, arenas: 32}
+    runs: 1
+  - name: exchange_range
+    title: "The paper's exchange within 1 or 2 cells"
+    vary:
+      task: [foraging, maintenance]
+      world.exchange_range: [1, 2]
+    set: {arenas: 64}
+    runs: 1
+  - name: trigger
+    title: "The paper's trigger: 2 or 20 genomes received"
+    vary:
+      task: [foraging, maintenance]
+      ge.trigger: [2, 20]
+    set: {arenas: 64}
+    runs: 1
+  - name: generation_lifetime
+    title: "The 2019 code's minimum generation lifetime: none or 800 steps"
+    vary:
+      task: [foraging, maintenance]
+      ge.min_generation_steps: [0, 800]
+    set: {arenas: 64, preset: geese2019}
+    runs: 1
+  - name: density
+    title: "The paper's swarm in a quarter of the area (4x the density)"
+    vary:
+      task: [foraging]
+    set: {arenas: 64, world.size: [50, 50], world.sites: [{position: [15, -15], radius: 5}]}
+    runs: 1
