@@ -298,6 +298,17 @@ def test_ppa_moves_steer_around_solid_obstacles_and_traps(ti_cpu):
     assert moves[1][2] != (1.0, 0.0) and all(m[2] == (1.0, 0.0) for m in moves[2:])
     for k in range(2, 6):
         assert moves[k][1] == pytest.approx((moves[k - 1][1][0] + 2.0, moves[k - 1][1][1]), abs=1e-5)
+    # MoveAway Hub from (12, -5) runs into the obstacle's top edge: it turns east along it.
+    put_agent(w, 3, 12, -5)
+    settle(w)
+    away = []
+    for step in range(6):
+        assert probe(w, [3], "MoveAway", "Hub", step) == [S]
+        away.append((pos(w, 3), (float(w.state.agent_hx[3]), float(w.state.agent_hy[3]))))
+    assert min(p[1] for p, _ in away) > -10
+    turned = [k for k in range(1, 6) if away[k][1] == (1.0, 0.0)]
+    assert turned and all(away[k][0] == pytest.approx((away[k - 1][0][0] + 2.0, away[k - 1][0][1]), abs=1e-5)
+                          for k in turned)
     # Explore toward the trap turns along the cell edge instead of stepping in.
     put_agent(w, 1, -13, 25)
     settle(w)
