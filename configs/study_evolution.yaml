@@ -12,8 +12,7 @@
 # took 151 s for 176,231 genetic steps, so one 64-arena betr point of 12,000 steps would take
 # about 2 hours by itself (the paper preset: 46 s, 47 genetic steps). The batch fits issue
 # 17's 2 hours only once BeTr's genetic step is about 10x cheaper (issue 18, item 2).
-# Variants still to build (new code): adoption of the fittest genome met (social learning),
-# fitness for progress along the delivery chain.
+# A variant still to build (new code): fitness for progress along the delivery chain.
 seed: 20261222
 record_every: 500
 sweep:
@@ -35,6 +34,13 @@ sweep:
     vary:
       preset: [paper, geese2019, geese2019-exact, betr]
     set: {task: transport, arenas: 32}
+    runs: 1
+  - name: fittest_met
+    title: "Social learning: adopt the fittest genome met, mutated (ge.adoption: fittest; added after the seed was fixed, no run yet)"
+    vary:
+      task: [foraging, maintenance]
+      ge.exchange: [repository, storage]
+    set: {arenas: 64, ge.adoption: fittest}
     runs: 1
   - name: exchange_range
     title: "The paper's exchange within 1 or 2 cells"

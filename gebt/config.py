@@ -60,6 +60,8 @@ TRIGGER_RULES = ("repository", "geese2019", "betr")
 # What BT feedback B counts (BeTr-GEESE, ../shared/BETR.md): the successful Selectors only, as
 # released, or also + postconditions that succeeded - 2 x constraints that failed, as intended.
 FEEDBACKS = ("selectors", "intended")
+# How a genetic step picks the genome an agent adopts: GEESE's breeding, or social learning.
+ADOPTIONS = ("breed", "fittest")
 EXCHANGES = ("repository", "storage")
 
 
@@ -437,6 +439,7 @@ class GEConfig:
     elite_size: int = _f(1, Int(1), "best parents kept unchanged (candidates for adoption)")
     parent_fraction: float = _f(0.5, Float(0, 1, lo_open=True), "fraction of the repository kept as parents (truncation)")
     genome_selection: str = _f("diversity", Choice(GENOME_SELECTIONS), "how the adopted genome is chosen among the new population")
+    adoption: str = _f("breed", Choice(ADOPTIONS), "breed: a genetic step breeds a new population and adopts by genome_selection (GEESE); fittest: social learning as in embodied evolution (mEDEA, odNEAT): adopt the candidate of highest fitness (own genome included), mutated with mutation_p (an invalid mutant: the candidate itself)")
 
 
 @dataclass(frozen=True)
@@ -777,6 +780,9 @@ def _cross_checks(cfg, source):
                 raise GebtError(f"{source}: world.{kind}[{i}].position {list(d.position)} is outside the {w.size[0]:g} x {w.size[1]:g} tile")
     if not w.hubs:
         raise GebtError(f"{source}: world.hubs: at least one hub is needed (every agent knows its home hub)")
+    if cfg.ge.adoption == "fittest" and cfg.compat.adoption_2019:
+        raise GebtError(f"{source}: ge.adoption 'fittest' replaces the genetic step that compat.adoption_2019 "
+                        "changes: set one of them")
     for i, g in enumerate(w.items):
         if g.placement == "site" and not w.sites:
             raise GebtError(f"{source}: world.items[{i}].placement is 'site' but world.sites is empty")

@@ -129,3 +129,52 @@ def test_an_evolution_with_large_codons_stores_them_exactly(ti_cpu):
 
 def test_diversity_of_a_one_behaviour_grammar():
     assert selection_score(np.random.default_rng(0), np.array([1, 0]), 1, "diversity").tolist() == [1.0, 0.0]
+
+
+def test_fittest_adoption_takes_the_fittest_valid_candidate_mutated_or_as_it_is():
+    from gebt.evolution.breed import adopt_fittest
+
+    rng = np.random.default_rng(23)
+    k, m = 400, 7
+    codons, lengths, used, _ = _population(rng, k, m)
+    fitness = rng.random((k, m))
+    valid = rng.random((k, m)) < 0.7
+    valid[:, -1] = True
+    fitness[:, 2] = np.where(valid[:, 2], 5.0, fitness[:, 2])  # column 2 wins wherever it is filled
+    fitness[~valid] = 10.0  # empty slots' values must not count
+    params = _params(mutation_p=0.3, mutation_within_used=True)
+    res = adopt_fittest(rng, codons, lengths, used, fitness, valid, Mapper("bt"), params)
+    rows = np.arange(k)
+    masked = np.where(valid, fitness, -np.inf)
+    best = masked.argmax(axis=1)
+    assert np.array_equal(best[valid[:, 2]], np.full(valid[:, 2].sum(), 2))
+    mutant, kept = res.from_child, ~res.from_child
+    assert mutant.any() and kept.any()
+    # A kept genome is the fittest candidate itself; a mutant differs from it only inside its
+    # used codons, at about mutation_p of them, and maps to a valid tree within the limits.
+    assert np.array_equal(res.candidate[kept], best[kept]) and (res.candidate[mutant] == -1).all()
+    src = codons[rows, best]
+    changed = res.child_codons != src
+    inside = np.arange(codons.shape[2])[None, :] < np.minimum(used, lengths)[rows, best][:, None]
+    assert not (changed & ~inside).any()
+    share = changed[mutant].sum() / inside[mutant].sum()
+    assert 0.2 < share < 0.3  # flips draw the same value 1 in 1,000 times
+    again = map_batch("bt", res.child_codons[mutant], res.child_lengths[mutant], max_depth=0)
+    assert not again.invalid.any() and again.depth.max() <= 10
+    assert np.array_equal(res.child_lengths, lengths[rows, best])
+    # Mutation off: every agent adopts a mapped copy of its fittest candidate.
+    same = adopt_fittest(rng, codons, lengths, used, fitness, valid, Mapper("bt"), _params(mutation_p=0.0))
+    assert same.from_child.all() and np.array_equal(same.child_codons, src)
+    # Without within_used the flips reach the whole genome, tail included.
+    whole = adopt_fittest(rng, codons, lengths, used, fitness, valid, Mapper("bt"), _params(mutation_p=0.3))
+    tail = (np.arange(codons.shape[2])[None, :] < lengths[rows, best][:, None]) & ~inside
+    assert (whole.child_codons != src)[tail].any()
+
+
+def test_fittest_adoption_cannot_be_combined_with_the_2019_adoption():
+    from gebt.config import config_from_dict
+    from gebt.errors import GebtError
+
+    assert config_from_dict({"task": "foraging", "ge": {"adoption": "fittest"}}).ge.adoption == "fittest"
+    with pytest.raises(GebtError, match="ge.adoption 'fittest' replaces the genetic step"):
+        config_from_dict({"task": "foraging", "ge": {"adoption": "fittest"}, "compat": {"adoption_2019": True}})

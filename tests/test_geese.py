@@ -85,11 +85,13 @@ def test_receivers_pick_by_priority_not_by_cell_order(ti_cpu):
     assert np.array_equal(got[0], got[1])
 
 
-def test_an_evolution_only_adopts_valid_genomes_within_the_limits(ti_cpu):
+@pytest.mark.parametrize("adoption", ["breed", "fittest"])
+def test_an_evolution_only_adopts_valid_genomes_within_the_limits(ti_cpu, adoption):
     e = Evolution(_cfg("preset=geese2019", "ge.mutation_p=0.3", "ge.stall_steps=15", "ge.min_generation_steps=10",
-                       "ge.max_genome_length=40"))
+                       "ge.max_genome_length=40", f"ge.adoption={adoption}"))
+    start = set(e.genomes().tolist())
     e.run(120)
-    assert e.genetic_steps > 20
+    assert e.genetic_steps > 20 and set(e.genomes().tolist()) - start  # new genomes were adopted
     ids = e.genomes()
     codons, lengths, used, _ = e.pool.get(ids)
     mapped = map_batch(e.grammar, codons, lengths, max_depth=0)

@@ -157,6 +157,38 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
     )
 
 
+def adopt_fittest(rng, codons, lengths, used, fitness, valid, mapper, params):
+    """Social learning instead of breeding (``ge.adoption: fittest``), as embodied evolution
+    does it (mEDEA, odNEAT; Bredeche, Haasdijk and Prieto 2018): each agent takes the
+    candidate of highest fitness (its own genome is one; ties by a seeded draw), mutated by
+    integer flips (``mutation_p``, within its used codons when ``mutation_within_used``). A
+    mutant that is invalid or breaks a limit is dropped and the candidate itself adopted.
+
+    Same shapes as :func:`breed` ([k, M] candidates), same result type: the mutant is the
+    one "child" of each agent.
+    """
+    k = codons.shape[0]
+    rows = np.arange(k)
+    best = ops.rank(rng, fitness, valid)[:, 0]
+    if not np.asarray(valid, bool)[rows, best].all():
+        raise ValueError("an agent adopting with no valid candidate (its own genome is always one)")
+    n = lengths[rows, best]
+    mutant = ops.mutate(rng, codons[rows, best], n, params.mutation_p, params.codon_max,
+                        used=used[rows, best] if params.mutation_within_used else None)
+    mapped = mapper.map_batch(mutant, n)
+    ok = ops.within_limits(mapped.invalid, n, mapped.depth, params.max_length, params.max_depth)
+    return BreedResult(
+        from_child=ok,
+        candidate=np.where(ok, -1, best).astype(np.int64),
+        child_codons=mutant,
+        child_lengths=n,
+        child_used=mapped.used_codons,
+        child_mask=mapped.behaviour_mask,
+        mapped=mapped,
+        score=np.asarray(fitness, np.float64)[rows, best],
+    )
+
+
 def map_some(mapper, codons, lengths, which):
     """Map the rows in ``which``; the others come back invalid."""
     idx = np.flatnonzero(which)

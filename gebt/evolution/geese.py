@@ -166,7 +166,7 @@ class Evolution:
             random_max_length=self.pool.max_length if cfg.compat.details_2019 else ge.max_genome_length,
             stall_genomes=ge.stall_genomes, stalls=rule != RULE_REPOSITORY,
             adoption_2019=cfg.compat.adoption_2019,
-            names_2019=self.names_2019)
+            names_2019=self.names_2019, fittest=ge.adoption == "fittest")
         self.genetic_steps = 0
         self.history = []
         self.host_seconds = 0.0

@@ -18,7 +18,7 @@ import dataclasses
 
 import numpy as np
 
-from gebt.evolution.breed import BreedParams, breed
+from gebt.evolution.breed import BreedParams, adopt_fittest, breed
 from gebt.evolution.breed2019 import behaviour_counts, breed_2019, diversity25
 from gebt.ge.mapper import BatchResult
 from gebt.ge.operators import uniform_tree
@@ -35,7 +35,8 @@ class PlanSettings:
     ``max_depth``, ``codon_max``, ``random_max_length``: random genomes' limits;
     ``stall_genomes``: random candidates per stalled agent (where the rule has stalls,
     ``stalls``: geese2019 and betr);
-    ``adoption_2019``: the 2019 genetic step, with ``names_2019`` its behaviour names."""
+    ``adoption_2019``: the 2019 genetic step, with ``names_2019`` its behaviour names;
+    ``fittest``: social learning instead of breeding (:func:`gebt.evolution.breed.adopt_fittest`)."""
 
     grammar: object
     mapper: object
@@ -48,6 +49,7 @@ class PlanSettings:
     stalls: bool = False
     adoption_2019: bool = False
     names_2019: object = None
+    fittest: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -134,7 +136,9 @@ def plan_genetic_step(gathered, rng, settings):
     if settings.stalls and stalled.size:
         codons, lengths, used, mask, fitness, count, valid = add_random_candidates(
             rng, settings, stalled, codons, lengths, used, mask, fitness, count, valid)
-    if settings.adoption_2019:
+    if settings.fittest:
+        res = adopt_fittest(rng, codons, lengths, used, fitness, valid, settings.child_mapper, settings.params)
+    elif settings.adoption_2019:
         res = breed_2019(rng, codons, lengths, used, fitness, count, valid, settings.child_mapper, settings.params,
                          settings.names_2019)
     else:
