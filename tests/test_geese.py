@@ -89,9 +89,18 @@ def test_receivers_pick_by_priority_not_by_cell_order(ti_cpu):
 def test_an_evolution_only_adopts_valid_genomes_within_the_limits(ti_cpu, adoption):
     e = Evolution(_cfg("preset=geese2019", "ge.mutation_p=0.3", "ge.stall_steps=15", "ge.min_generation_steps=10",
                        "ge.max_genome_length=40", f"ge.adoption={adoption}"))
+    assert e.trigger == 1  # geese2019 leaves it null: agents per arena // 10, at least 1
     start = set(e.genomes().tolist())
     e.run(120)
     assert e.genetic_steps > 20 and set(e.genomes().tolist()) - start  # new genomes were adopted
+    # The ids the pool keeps when it reclaims: every agent's genome and every filled
+    # repository slot, computed here from the fields.
+    g = e.geese
+    filled = g.repo_n.to_numpy()[: e.n_agents]
+    repo = g.repo_id.to_numpy()[: e.n_agents]
+    assert filled.any() and (filled < repo.shape[1]).any()
+    want = set(e.genomes().tolist()) | {int(repo[a, r]) for a in range(e.n_agents) for r in range(filled[a])}
+    assert set(e._live_ids().tolist()) == want
     ids = e.genomes()
     codons, lengths, used, _ = e.pool.get(ids)
     mapped = map_batch(e.grammar, codons, lengths, max_depth=0)
