@@ -2,6 +2,7 @@ import json
 import pathlib
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -91,8 +92,12 @@ def test_an_evolution_only_adopts_valid_genomes_within_the_limits(ti_cpu, adopti
                        "ge.max_genome_length=40", f"ge.adoption={adoption}"))
     assert e.trigger == 1  # geese2019 leaves it null: agents per arena // 10, at least 1
     start = set(e.genomes().tolist())
+    t0 = time.perf_counter()
     e.run(120)
+    wall = time.perf_counter() - t0
     assert e.genetic_steps > 20 and set(e.genomes().tolist()) - start  # new genomes were adopted
+    # The host's and the device's shares of the time (gebt profile, meta.json) fit in the run.
+    assert 0 < e.host_seconds and 0 < e.device_seconds and e.host_seconds + e.device_seconds <= wall
     # The ids the pool keeps when it reclaims: every agent's genome and every filled
     # repository slot, computed here from the fields.
     g = e.geese
