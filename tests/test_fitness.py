@@ -130,6 +130,7 @@ def test_bt_feedback_adds_the_selectors_of_the_last_tick(ti_cpu):
     prev = evo.geese.fit_prev.to_numpy()[: evo.n_agents]
     want = 0.25 * prev + 3 * O + 0.5 * E + 2 * P + 2.5 * B
     assert np.allclose(evo.fitness(), want, rtol=1e-5) and B.max() >= 2 and (B == 0).any()
+    assert evo.history and "arena_task_scores" not in evo.history[0]  # one arena: no per-arena list
 
     # fitness.feedback=intended: B also gains +1 per postcondition leaf that returned SUCCESS
     # and -2 per constraint leaf that returned FAILURE (exactly: tests/test_differential.py).
