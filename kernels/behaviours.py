@@ -269,7 +269,7 @@ class Behaviours:
     @ti.func
     def ppa_step(self, a, go):
         """What BeTr-GEESE's PPA moves do once their heading is set (``go``: their target is
-        known; see the module doc): (status, whether it moved)."""
+        known; see the module doc); returns the leaf's status."""
         s = self.s
         st = bc.FAILURE
         if self.caught(a) == 0:
@@ -518,15 +518,13 @@ class Behaviours:
     def move_relative(self, a, obj, sign):
         sid = self.remembered(a, obj)
         st = bc.FAILURE
+        if sid >= 0:
+            self.head_to(a, self.s.static_anchor_x[sid], self.s.static_anchor_y[sid], sign)
         if ti.static(self.s.dims.ppa_moves and self.f.BLOCKING):
-            if sid >= 0:
-                self.head_to(a, self.s.static_anchor_x[sid], self.s.static_anchor_y[sid], sign)
             st = self.ppa_step(a, sid >= 0)
-        else:
-            if sid >= 0:
-                self.head_to(a, self.s.static_anchor_x[sid], self.s.static_anchor_y[sid], sign)
-                self.move(a)
-                st = bc.SUCCESS
+        elif sid >= 0:
+            self.move(a)
+            st = bc.SUCCESS
         return st
 
     @ti.func

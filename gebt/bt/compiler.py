@@ -181,7 +181,7 @@ def decompile(code):
             open_ends.append(int(end[i]))
     if depth[1:].min(initial=1) == 0:
         raise InternalError("a program holds more than one tree")
-    role = np.where(kind >= bc.KIND_CONDITION, bc.unpack_role(code[1::2]), bc.ROLE_NONE)
+    role = np.where(np.isin(kind, (bc.KIND_CONDITION, bc.KIND_ACTION)), bc.unpack_role(code[1::2]), bc.ROLE_NONE)
     tree = Forest(kind, inv, beh, obj, depth, [0, n], role).validate().tree(0)
     if not np.array_equal(compile_tree(tree), code.astype(np.uint32).view(np.int32)):
         raise InternalError("a program whose links, ordinals or chains are not the compiler's")
