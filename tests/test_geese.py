@@ -131,6 +131,10 @@ def test_records(ti_cpu):
     for a, b in zip(hist, hist[1:]):
         assert b["genetic_steps"] >= a["genetic_steps"] and b["exchanges"] >= a["exchanges"]
     assert hist[-1]["genetic_steps"] > 0
+    # distinct_phenotypes counts distinct derivations (trees), computed here from the codons.
+    codons, lengths, _, _ = e.pool.get(e.genomes())
+    mapped = e.mapper.map_batch(codons, lengths)
+    assert hist[-1]["distinct_phenotypes"] == len({mapped.derivation(i) for i in range(len(mapped))})
     sampled = e.sample("top", 0.25)
     assert len(sampled) == 2 and all(len(s["trees"]) == 3 for s in sampled)
     assert all(s["fitness"] == sorted(s["fitness"], reverse=True) for s in sampled)

@@ -136,3 +136,20 @@ def test_an_adoption_under_the_2019_exchange_passes_the_writer_to_the_stamps(ti_
     e._adopt(np.array([1, 7], np.int32), np.array([ids[4], ids[4]]))
     writers = e.world.state.agent_writer.to_numpy()[:10].tolist()
     assert writers == [0, 7, 2, 3, 7, 5, 6, 7, 8, 9]
+
+
+def test_a_phenotype_hash_does_not_depend_on_the_array_width():
+    # A genetic step's derivations are as wide as its longest child: the same tree stored in
+    # two steps must get the same hash (distinct_phenotypes, 2019 stamps and sampling).
+    from gebt.evolution.pool import row_hash
+
+    rng = np.random.default_rng(5)
+    rows = rng.integers(0, 40, size=(20, 30))
+    lengths = rng.integers(1, 31, size=20)
+    narrow = np.where(np.arange(30)[None, :] < lengths[:, None], rows, -1)
+    wide = np.pad(narrow, ((0, 0), (0, 5000)), constant_values=-1)
+    assert np.array_equal(row_hash(narrow, lengths), row_hash(wide, lengths))
+    assert np.array_equal(row_hash(narrow, lengths), row_hash(narrow[:, :30], lengths))
+    # and different rows (or lengths) still differ
+    assert np.unique(row_hash(narrow, lengths)).size == 20
+    assert row_hash(rows[:1], [5])[0] != row_hash(rows[:1], [6])[0]

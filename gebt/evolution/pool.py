@@ -108,15 +108,27 @@ class GenomePool:
         return self.codons[gid, : self.lengths[gid]].astype(np.int64).tolist()
 
 
+def _column_weights(w):
+    # A Generator's draws of one range are a stream: the first w weights are the same for any
+    # size drawn, so every width sees the same prefix.
+    return np.random.default_rng(0x5EED).integers(1, 2**63, size=max(w, 64), dtype=np.uint64)[:w] | np.uint64(1)
+
+
+_WEIGHTS = _column_weights(4096)
+_LENGTH_WEIGHT = np.uint64(0x9E3779B97F4A7C15)
+
+
 def row_hash(rows, lengths):
-    """64-bit hashes of integer rows up to their lengths (equal rows, equal hashes)."""
+    """64-bit hashes of integer rows up to their lengths: equal rows, equal hashes, however
+    wide the arrays that hold them (a genetic step's derivations are as wide as its longest
+    child)."""
     rows = np.asarray(rows)
     w = rows.shape[1]
-    weights = np.random.default_rng(0x5EED).integers(1, 2**63, size=w + 1, dtype=np.uint64) | np.uint64(1)
+    weights = _WEIGHTS[:w] if w <= _WEIGHTS.size else _column_weights(w)
     keep = np.arange(w)[None, :] < np.asarray(lengths)[:, None]
     vals = np.where(keep, rows.astype(np.int64) + 2, 0).astype(np.uint64)
     with np.errstate(over="ignore"):
-        h = vals @ weights[:w] + np.asarray(lengths, np.uint64) * weights[w]
+        h = vals @ weights + np.asarray(lengths, np.uint64) * _LENGTH_WEIGHT
         h ^= h >> np.uint64(29)
         h *= np.uint64(0xBF58476D1CE4E5B9)
         h ^= h >> np.uint64(32)
