@@ -56,3 +56,14 @@ def test_a_role_follows_its_leaf_and_nothing_else():
     # The phenotype parser reads them the same way, and refuses the same rows.
     assert Forest.from_trees([batch.result(0).tree, batch.result(4).tree]).role.tolist() == forest.role.tolist()
     assert [batch.result(i).tree is None for i in range(5)] == [False, True, True, True, False]
+
+
+def test_an_incomplete_derivation_is_refused():
+    from gebt.ge.derivation import tokens
+
+    batch = map_batch("bt", np.random.default_rng(3).integers(0, 1001, size=(40, 30)))
+    row = int(np.flatnonzero(~batch.invalid & (batch.used_codons > 2))[0])
+    whole = tokens(batch.grammar, batch.derivations[[row]], batch.used_codons[[row]])
+    assert (whole > 0).sum() > 1
+    with pytest.raises(ValueError, match="row 1 is not complete"):
+        tokens(batch.grammar, batch.derivations[[row, row]], np.array([batch.used_codons[row], 1]))

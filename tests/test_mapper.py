@@ -224,3 +224,12 @@ def test_cache_survives_generations_and_never_lies():
         assert np.array_equal(got.used_codons, ref.used_codons)
         assert np.array_equal(got.derivations[:, : ref.derivations.shape[1]], ref.derivations)
     assert mapper.cache.hits > 0
+
+
+def test_a_length_beyond_the_codon_array_is_refused():
+    # The compiled loop reads codons[i, :lengths[i]]: a longer length would read past the row.
+    with pytest.raises(ValueError, match="exceeds the codon array's width"):
+        map_batch("bt", np.zeros((2, 5), np.int64), np.array([5, 6]))
+    genome = [3, 1, 4, 1, 5]
+    ok = map_batch("bt", np.array([genome]), np.array([5]))
+    assert ok.used_codons[0] == map_genome("bt", genome).used_codons

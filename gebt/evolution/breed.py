@@ -12,6 +12,7 @@ import dataclasses
 
 import numpy as np
 
+from gebt.ge import loops
 from gebt.ge import operators as ops
 from gebt.ge.mapper import BatchResult, popcount
 from gebt.kernels.bytecode import BEHAVIOUR_ID
@@ -53,7 +54,8 @@ class BreedParams:
 class BreedResult:
     """Per agent: ``from_child`` tells whether the adopted genome is a new child (its codons,
     length, used codons and behaviour mask are in the ``child_*`` rows, and ``mapped`` holds
-    its mapping, row for row) or an existing candidate (its column in ``candidate``)."""
+    its mapping with its derivation, row for row; rows of other agents there are empty) or an
+    existing candidate (its column in ``candidate``)."""
 
     from_child: np.ndarray
     candidate: np.ndarray
@@ -105,28 +107,37 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
     pa = order[rows[:, None], ia].ravel()
     pb = order[rows[:, None], ib].ravel()
     prow = np.repeat(rows, pairs)
-    c0, n0, c1, n1 = ops.crossover(
-        rng,
-        codons[prow, pa], lengths[prow, pa], used[prow, pa],
-        codons[prow, pb], lengths[prow, pb], used[prow, pb],
-        params.crossover_p,
-        within_used=params.crossover_within_used,
-        max_width=params.max_length,
-    )
-    w = max(c0.shape[1], c1.shape[1])
-    kids = np.zeros((k, 2 * pairs, w), np.int64)
-    kids[:, 0::2, : c0.shape[1]] = c0.reshape(k, pairs, c0.shape[1])
-    kids[:, 1::2, : c1.shape[1]] = c1.reshape(k, pairs, c1.shape[1])
+    la, lb = lengths[prow, pa], lengths[prow, pb]
+    cut_a, cut_b = ops.crossover_points(rng, la, used[prow, pa], lb, used[prow, pb], params.crossover_p,
+                                        within_used=params.crossover_within_used)
+    n0, n1 = cut_a + (lb - cut_b), cut_b + (la - cut_a)
+    # Children pair by pair (a[:pa] + b[pb:], then b[:pb] + a[pa:]), the last of an odd
+    # count dropped; codons beyond max_length are cut, their lengths stay true.
+    w = max(1, int(max(n0.max(), n1.max())) if n0.size else 1)
+    w = min(w, params.max_length) if params.max_length else w
+    # int32 children halve the memory a step writes (codons never exceed codon_max).
+    flat = np.zeros((k * params.children, w), np.int32 if params.codon_max < 2**31 else np.int64)
+    loops.run("splice_pairs", flat.size // 8, np.ascontiguousarray(codons, np.int64),
+              np.ascontiguousarray(lengths, np.int64), prow, pa, pb, cut_a, cut_b, pairs, params.children, flat)
     kid_len = np.stack([n0.reshape(k, pairs), n1.reshape(k, pairs)], axis=2).reshape(k, 2 * pairs)
-    kids, kid_len = kids[:, : params.children], kid_len[:, : params.children]
-    flat, flat_len = kids.reshape(k * params.children, w), kid_len.ravel()
+    flat_len = kid_len[:, : params.children].ravel()
     # Children over the length limit are rejected before any mapping (their tails were cut).
     fits = flat_len <= params.max_length
-    kid_used = None
     if params.mutation_within_used:
-        kid_used = map_some(mapper, flat, flat_len, fits).used_codons
-    flat = ops.mutate(rng, flat, np.minimum(flat_len, w), params.mutation_p, params.codon_max, used=kid_used)
-    mapped = map_some(mapper, flat, flat_len, fits)
+        # Mutation reads the children's used codons: map them before it, and after it only
+        # those it flipped a codon of (the others are the same genomes).
+        mapped = map_some(mapper, flat, flat_len, fits, derivations=False)
+        row, col, value = ops.mutation_flips(rng, np.minimum(flat_len, w), params.mutation_p, params.codon_max,
+                                             used=mapped.used_codons)
+        flat[row, col] = value
+        again = np.zeros(len(flat), bool)
+        again[row] = True
+        again &= fits
+        mapped.put(np.flatnonzero(again), mapper.map_batch(flat[again], flat_len[again], derivations=False))
+    else:
+        row, col, value = ops.mutation_flips(rng, np.minimum(flat_len, w), params.mutation_p, params.codon_max)
+        flat[row, col] = value
+        mapped = map_some(mapper, flat, flat_len, fits, derivations=False)
     ok = fits & ops.within_limits(mapped.invalid, flat_len, mapped.depth, params.max_length, params.max_depth)
     n_b = len(mapper.grammar.behaviours)
     kid_score = np.where(ok, selection_score(rng, mapped.behaviour_mask, n_b, params.selection), -np.inf)
@@ -142,6 +153,8 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
     candidate = np.full(k, -1, np.int64)
     won = np.flatnonzero(~from_child)
     candidate[won] = elite[won, best[won] - params.children]
+    # Derivations (the trees to compile) only of the children adopted.
+    adopted = map_some(mapper, flat[chosen], flat_len[chosen], from_child)
     return BreedResult(
         from_child=from_child,
         candidate=candidate,
@@ -149,7 +162,7 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
         child_lengths=flat_len[chosen],
         child_used=mapped.used_codons[chosen],
         child_mask=mapped.behaviour_mask[chosen],
-        mapped=mapped.take(chosen),
+        mapped=adopted,
         score=scores[rows, best],
         children=flat.reshape(k, params.children, w),
         children_lengths=flat_len.reshape(k, params.children),
@@ -189,10 +202,12 @@ def adopt_fittest(rng, codons, lengths, used, fitness, valid, mapper, params):
     )
 
 
-def map_some(mapper, codons, lengths, which):
+def map_some(mapper, codons, lengths, which, derivations=True):
     """Map the rows in ``which``; the others come back invalid."""
+    if np.all(which):
+        return mapper.map_batch(codons, lengths, derivations=derivations)
     idx = np.flatnonzero(which)
-    part = mapper.map_batch(codons[idx], lengths[idx])
+    part = mapper.map_batch(codons[idx], lengths[idx], derivations=derivations)
     out = BatchResult.empty(part.grammar, len(lengths), part.derivations.shape[1])
     out.put(idx, part)
     return out

@@ -1,8 +1,8 @@
 """Derivations to behaviour trees for many genomes at once (numpy, no loop over genomes).
 
 The batched mapper returns each genome's derivation: its production ids in expansion order.
-Here a lockstep walk over all derivations pops one symbol per genome per iteration (the
-PonyGE2 item order), emitting the BT tokens of each terminal, and the token rows become a
+Here a compiled walk (:func:`gebt.ge.loops.derivation_tokens`) replays each derivation in
+PonyGE2's item order, emitting the BT tokens of each terminal, and the token rows become a
 :class:`gebt.bt.tree.Forest` (flat preorder node arrays with depths) that
 :func:`gebt.bt.compiler.compile_forest` compiles in one go. Rows whose tokens do not form one
 behaviour tree (possible only with user grammars) are reported, not guessed.
@@ -13,6 +13,7 @@ import re
 import numpy as np
 
 from gebt.bt.tree import Forest
+from gebt.ge import loops
 from gebt.kernels import bytecode as bc
 
 # Token codes.
@@ -48,84 +49,35 @@ def _tokens_of(text):
     return out
 
 
-class _Tables:
-    """Per grammar: productions as pushable symbol rows and terminals as token rows."""
-
-    def __init__(self, g):
-        terms = sorted({s.text for alt in g.productions for s in alt if not s.nt})
-        term_id = {t: i for i, t in enumerate(terms)}
-        toks = [_tokens_of(t) for t in terms]
-        width = max([1] + [len(t) for t in toks])
-        self.term_tokens = np.zeros((len(terms), max(width, 1)), np.int64)
-        self.term_count = np.array([len(t) for t in toks], np.int64)
-        for i, t in enumerate(toks):
-            self.term_tokens[i, : len(t)] = t
-        # Symbols: rule ids >= 0, terminal i as -(i + 1); reversed, ready to push.
-        plen = max(len(alt) for alt in g.productions)
-        self.width = plen
-        self.prod_syms = np.zeros((len(g.productions), plen), np.int64)
-        self.prod_len = np.zeros(len(g.productions), np.int64)
-        for p, alt in enumerate(g.productions):
-            syms = [g.rule_id[s.text] if s.nt else -(term_id[s.text] + 1) for s in alt][::-1]
-            self.prod_syms[p, : len(syms)] = syms
-            self.prod_len[p] = len(syms)
-
-
-def _tables(g):
-    t = getattr(g, "_derivation_tables", None)
+def _term_tokens(g):
+    """Per grammar (cached on it): the token rows of its terminals, [terminals, width] and counts."""
+    t = getattr(g, "_term_tokens", None)
     if t is None:
-        t = g._derivation_tables = _Tables(g)
+        toks = [_tokens_of(text) for text in g.terminals]
+        rows = np.zeros((max(1, len(toks)), max([1] + [len(x) for x in toks])), np.int64)
+        for i, x in enumerate(toks):
+            rows[i, : len(x)] = x
+        t = g._term_tokens = (rows, np.array([len(x) for x in toks] or [0], np.int64))
     return t
 
 
 def tokens(grammar, derivations, used):
     """Token rows [k, T] (T_NONE padded) of complete derivations [k, L] (production ids)."""
-    t = _tables(grammar)
-    k = len(used)
+    term_tokens, term_count = _term_tokens(grammar)
     used = np.asarray(used, np.int64)
-    deriv = np.asarray(derivations, np.int64)
+    deriv = np.ascontiguousarray(derivations)
+    k = len(used)
     if k == 0:
         return np.zeros((0, 1), np.int64)
     # Every expansion pushes at most `width` symbols; terminals emit at most _MAX_TOKENS each.
-    stack_cap = 2 + int(used.max()) * t.width
-    out_cap = 1 + int(used.max()) * t.width * t.term_tokens.shape[1]
-    stack = np.zeros(k * stack_cap, np.int64)
-    out = np.zeros(k * out_cap, np.int64)
-    rows = np.arange(k)
-    base = rows * stack_cap
-    obase = rows * out_cap
-    stack[base] = 0  # the start rule
-    sp = np.ones(k, np.int64)
-    nexp = np.zeros(k, np.int64)  # expansions done
-    npos = np.zeros(k, np.int64)  # tokens written
-    act = rows
-    while act.size:
-        top = base[act] + sp[act] - 1
-        sym = stack[top]
-        nt = sym >= 0
-        # Non-terminals: pop and push the next production's symbols.
-        a = act[nt]
-        if a.size:
-            p = deriv[a, nexp[a]]
-            nexp[a] += 1
-            tt = top[nt]
-            for j in range(t.width):
-                stack[tt + j] = t.prod_syms[p, j]
-            sp[a] += t.prod_len[p] - 1
-        # Terminals: pop and emit their tokens.
-        b = act[~nt]
-        if b.size:
-            term = -stack[top[~nt]] - 1
-            pos = obase[b] + npos[b]
-            for j in range(t.term_tokens.shape[1]):
-                out[pos + j] = t.term_tokens[term, j]
-            npos[b] += t.term_count[term]
-            sp[b] -= 1
-        act = act[sp[act] > 0]
-    width = max(1, int(npos.max()))
-    out = out.reshape(k, out_cap)[:, :width]
-    out[np.arange(width)[None, :] >= npos[:, None]] = T_NONE
-    return out
+    width = grammar.prod_push.shape[1]
+    out = np.zeros((k, 1 + int(used.max()) * width * term_tokens.shape[1]), np.int64)
+    npos = np.zeros(k, np.int64)
+    loops.run("derivation_tokens", used.sum(), deriv, used, grammar.prod_push, grammar.prod_push_len, term_tokens,
+              term_count, out, npos)
+    if (npos < 0).any():
+        raise ValueError(f"derivation row {int(np.flatnonzero(npos < 0)[0])} is not complete")
+    return out[:, : max(1, int(npos.max()))]
 
 
 def forest_from_tokens(tok):

@@ -135,10 +135,9 @@ class Grammar:
 
         For each production p (rule r's alternatives are p = rule_offset[r] + choice):
         ``prod_nts[p, j]`` its non-terminals in *reverse* order (ready to push, -1 padded),
-        ``prod_pre[p, j]`` the number of terminal symbols right before that non-terminal,
-        ``prod_trail[p]`` the terminal symbols after its last non-terminal (all of them when it
-        has none), ``prod_nt_count[p]``, ``prod_behaviours[p]`` a bit mask over BEHAVIOURS of
-        the behaviour names its terminals spell, and ``prod_min_depth[p]``.
+        ``prod_nt_count[p]``, ``prod_push[p, :prod_push_len[p]]`` all its symbols in reverse
+        order (terminals as ``-(index in terminals) - 1``), ``prod_behaviours[p]`` a bit mask
+        over BEHAVIOURS of the behaviour names its terminals spell, and ``prod_min_depth[p]``.
         """
         names = list(self.rules)
         self.rule_names = names
@@ -150,25 +149,14 @@ class Grammar:
         width = max(1, max(sum(s.nt for s in alt) for alt in prods))
         self.max_nts = width
         self.prod_nts = np.full((len(prods), width), -1, np.int64)
-        self.prod_pre = np.zeros((len(prods), width), np.int64)
-        self.prod_trail = np.zeros(len(prods), np.int64)
         self.prod_nt_count = np.zeros(len(prods), np.int64)
         self.prod_behaviours = np.zeros(len(prods), np.int64)
         self.prod_min_depth = np.zeros(len(prods), np.int64)
         for p, alt in enumerate(prods):
-            nts, pres, run = [], [], 0
-            for sym in alt:
-                if sym.nt:
-                    nts.append(self.rule_id[sym.text])
-                    pres.append(run)
-                    run = 0
-                else:
-                    run += 1
+            nts = [self.rule_id[sym.text] for sym in alt if sym.nt]
             k = len(nts)
             self.prod_nt_count[p] = k
-            self.prod_trail[p] = run
             self.prod_nts[p, :k] = nts[::-1]
-            self.prod_pre[p, :k] = pres[::-1]
             mask = 0
             for w in _words(alt):
                 if w in BEHAVIOURS:
@@ -179,14 +167,15 @@ class Grammar:
         modulus = math.lcm(*(int(c) for c in self.n_choices))
         self.codon_modulus = modulus if modulus < 2**31 else None
         self.prod_dtype = np.int16 if len(prods) < 2**15 else np.int32
-        # choice_table[rule * modulus + reduced codon] is the production the codon picks.
-        if self.codon_modulus is not None and self.codon_modulus * len(names) <= 1 << 22:
-            codes = np.arange(self.codon_modulus, dtype=np.int64)
-            self.choice_table = (self.rule_offset[:, None] + codes[None, :] % self.n_choices[:, None]).reshape(-1)
-        else:
-            self.choice_table = None
-        # A pushed stack entry of the batched mapper, less its depth fields (see mapper.py).
-        self.prod_entry_template = np.where(self.prod_nts >= 0, self.prod_nts | (self.prod_pre << 32), 0)
+        # The compiled loops (gebt.ge.loops) push a production's symbols, reversed: rule ids
+        # >= 0, terminal t (of the sorted distinct terminal texts) as -(t + 1).
+        self.terminals = sorted({s.text for alt in prods for s in alt if not s.nt})
+        term_id = {t: i for i, t in enumerate(self.terminals)}
+        self.prod_push = np.zeros((len(prods), max(1, max(len(alt) for alt in prods))), np.int64)
+        self.prod_push_len = np.array([len(alt) for alt in prods], np.int64)
+        for p, alt in enumerate(prods):
+            syms = [self.rule_id[s.text] if s.nt else -(term_id[s.text] + 1) for s in alt][::-1]
+            self.prod_push[p, : len(syms)] = syms
 
     def production(self, rule, choice):
         """The symbols of alternative ``choice`` of rule ``rule`` (a name or an id)."""

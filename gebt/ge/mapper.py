@@ -11,12 +11,10 @@ non-terminal reads a codon, also one with a single alternative. ``wraps`` starts
 with ``max_wraps=0`` the genome is read once (PonyGE2 then still expands one more non-terminal
 with a wrapped codon before it stops, which shows in ``used_codons`` of invalid genomes).
 
-``map_genome`` is a direct port (the reference). ``map_batch`` runs the same loop for a
-whole 2-D array of genomes at once in numpy: one iteration per codon read, over all genomes
-still mapping. It keeps only non-terminals on its stack; each stack entry carries the count
-of terminal symbols in front of it and the depth of the first (deepest) of them, which is all
-the loop's depth and wrap rules can observe. The batch returns the derivation (production ids
-in expansion order), from which phenotype strings and trees are rendered on demand.
+``map_genome`` is a direct port (the reference). ``map_batch`` runs the same loop, compiled
+(:func:`gebt.ge.loops.map_rows`), over a whole 2-D array of genomes, with integer tables
+in place of symbols. The batch returns the derivation (production ids in expansion order),
+from which phenotype strings and trees are rendered on demand.
 """
 
 import dataclasses
@@ -24,12 +22,12 @@ import math
 
 import numpy as np
 
+from gebt.ge import loops
 from gebt.ge.grammar import Grammar, Symbol, load_grammar
 from gebt.ge.phenotype import PhenotypeError, parse_phenotype
 
 DEFAULT_MAX_DEPTH = 10
 DEFAULT_MAX_WRAPS = 0
-_CHUNK = 16384
 
 
 @dataclasses.dataclass(frozen=True)
@@ -203,9 +201,9 @@ class BatchResult:
 
     @classmethod
     def empty(cls, grammar, n, width=1):
-        """n invalid results (the rows nothing was mapped into)."""
+        """n invalid results (the rows nothing was mapped into), room for ``width`` production ids."""
         return cls(grammar, np.ones(n, bool), np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int64),
-                   np.zeros(n, np.int64), np.full((n, max(1, width)), -1, grammar.prod_dtype))
+                   np.zeros(n, np.int64), np.full((n, max(0, width)), -1, grammar.prod_dtype))
 
     def take(self, rows):
         """The results of rows ``rows`` (an index array), in that order."""
@@ -263,12 +261,7 @@ class BatchResult:
 
 def popcount(x):
     """The number of set bits of each value of ``x`` (as uint64), as int64."""
-    x = np.asarray(x, np.uint64)
-    count = np.zeros(x.shape, np.int64)
-    while np.any(x):
-        count += (x & np.uint64(1)).astype(np.int64)
-        x = x >> np.uint64(1)
-    return count
+    return np.bitwise_count(np.asarray(x, np.uint64)).astype(np.int64)
 
 
 def map_batch(grammar, genomes, lengths=None, max_depth=DEFAULT_MAX_DEPTH, max_wraps=DEFAULT_MAX_WRAPS):
@@ -278,131 +271,20 @@ def map_batch(grammar, genomes, lengths=None, max_depth=DEFAULT_MAX_DEPTH, max_w
     return _map_codons(grammar, codons, lens, max_depth, max_wraps)
 
 
-def _map_codons(grammar, codons, lens, max_depth, max_wraps):
+def _map_codons(grammar, codons, lens, max_depth, max_wraps, derivations=True):
     b = len(codons)
-    cap = int(codons.shape[1]) * (max_wraps + 1) + 1
-    out = BatchResult.empty(grammar, b, cap)
-    for lo in range(0, b, _CHUNK):
-        hi = min(b, lo + _CHUNK)
-        _map_chunk(grammar, codons[lo:hi], lens[lo:hi], max_depth, max_wraps, out, lo)
-    return out
-
-
-_F16 = np.int64(0xFFFF)
-_DEPTH_UNIT = np.int64((1 << 16) | (1 << 48))  # adds 1 to both depth fields of an entry
-
-
-def _map_chunk(g, codons, lens, max_depth, max_wraps, out, base):
-    """Map one chunk of genomes; see the module docstring for the method.
-
-    A stack entry is packed into one int64: rule id (bits 0-15), depth (16-31), number of
-    terminal symbols in front of it (32-47) and the depth of the first of them (48-63).
-    Per-genome state is kept compacted to the genomes still mapping.
-    """
-    b, width = codons.shape
-    limit = max_depth if max_depth else 2**15 - 1
-    cap = out.derivations.shape[1]
-    if cap >= 2**15 - 2:
-        raise ValueError("genomes longer than 32,000 codons (times wraps) are not supported")
-    stack_cap = 2 + cap * max(1, g.max_nts - 1) + g.max_nts
-    stack = np.zeros(b * stack_cap, np.int64)
-    rows = np.arange(b, dtype=np.int64)
-    stack[rows * stack_cap + 1] = np.int64(1 << 16)  # the start rule (id 0) at depth 1
-    invalid = np.zeros(b, bool)
-    used_o = np.zeros(b, np.int64)
-    deep_o = np.ones(b, np.int64)
-    nodes_o = np.ones(b, np.int64)
-    mask_o = np.zeros(b, np.int64)
-    derivs = out.derivations[base : base + b].reshape(-1)  # a view: written in place
-    flat = np.ascontiguousarray(codons).reshape(-1)
     lens = np.asarray(lens, np.int64)
-    invalid[lens == 0] = True
-    # Compacted state of the genomes still mapping.
-    act = rows[lens > 0]
-    n = lens[act]
-    slot0 = act * stack_cap
-    row0 = act * width
-    sp = np.full(act.size, 2, np.int64)
-    used = np.zeros(act.size, np.int64)
-    pos = np.zeros(act.size, np.int64)  # used % n, kept incrementally
-    deepest = np.ones(act.size, np.int64)
-    nodes = np.ones(act.size, np.int64)
-    wraps = np.full(act.size, -1, np.int64)
-    mask = np.zeros(act.size, np.int64)
-    choose = g.choice_table  # [rule * modulus + reduced codon] -> production id
-    modulus = g.codon_modulus
-    templates = g.prod_entry_template
-    kids_of, trail_of, bits_of = g.prod_nt_count, g.prod_trail, g.prod_behaviours
-
-    def retire(gone, flag):
-        ids = act[gone]
-        invalid[ids] = flag
-        used_o[ids], deep_o[ids], nodes_o[ids], mask_o[ids] = used[gone], deepest[gone], nodes[gone], mask[gone]
-
-    while act.size:
-        top = slot0 + sp - 1
-        e = stack[top]
-        s = e & _F16
-        d = (e >> 16) & _F16
-        k = (e >> 32) & _F16
-        kd = e >> 48
-        wrap = (pos == 0) & (used > 0)
-        # The loop head, then k terminal pops and the non-terminal's pop, each may count a wrap.
-        dead = (wraps >= max_wraps) | (deepest > limit)
-        pops_terminal = (k > 0) & ~dead
-        deepest = np.where(pops_terminal, np.maximum(deepest, kd), deepest)
-        dead |= (wrap & (max_wraps - wraps < k + 1)) | (pops_terminal & (kd > limit))
-        if dead.any():
-            retire(dead, True)
-            keep = ~dead
-            act, n, slot0, row0, sp, used, pos = act[keep], n[keep], slot0[keep], row0[keep], sp[keep], used[keep], pos[keep]
-            deepest, nodes, wraps, mask = deepest[keep], nodes[keep], wraps[keep], mask[keep]
-            top, e, s, d, k, wrap = top[keep], e[keep], s[keep], d[keep], k[keep], wrap[keep]
-            if not act.size:
-                break
-        wraps = np.where(wrap, wraps + k + 1, wraps)
-        deepest = np.maximum(deepest, d)
-        # Expand the non-terminal.
-        codon = flat[row0 + pos].astype(np.int64)
-        if choose is not None:
-            p = choose[s * modulus + codon % modulus]
-        else:
-            p = g.rule_offset[s] + codon % g.n_choices[s]
-        derivs[act * cap + used] = p
-        used += 1
-        pos += 1
-        pos[pos == n] = 0
-        kids = kids_of[p]
-        nodes += np.maximum(kids, 1)
-        mask |= bits_of[p]
-        # Terminals after the last non-terminal go in front of the entry below.
-        trail = trail_of[p]
-        below = top - 1
-        eb = stack[below]
-        has = trail > 0
-        kd_new = np.where(has, np.maximum(eb >> 48, d + 1), eb >> 48)
-        stack[below] = (eb & np.int64(0xFFFFFFFF)) | ((((eb >> 32) & _F16) + trail) << 32) | (kd_new << 48)
-        step = (d + 1) * _DEPTH_UNIT
-        for j in range(g.max_nts):
-            stack[top + j] = templates[p, j] + step
-        sp += kids - 1
-        # Only terminals left: the loop pops them (no wraps: no non-terminal remains).
-        done = sp == 1
-        if done.any():
-            tail = stack[slot0[done]]
-            tk, tkd = (tail >> 32) & _F16, tail >> 48
-            head_ok = (wraps[done] < max_wraps) & (deepest[done] <= limit)
-            deepest[done] = np.where(head_ok, np.maximum(deepest[done], tkd), deepest[done])
-            retire(done, ~head_ok | ((tk >= 2) & (tkd > limit)))
-            keep = ~done
-            act, n, slot0, row0, sp, used, pos = act[keep], n[keep], slot0[keep], row0[keep], sp[keep], used[keep], pos[keep]
-            deepest, nodes, wraps, mask = deepest[keep], nodes[keep], wraps[keep], mask[keep]
-    sl = slice(base, base + b)
-    out.invalid[sl] = invalid
-    out.used_codons[sl] = used_o
-    out.depth[sl] = deep_o
-    out.nodes[sl] = nodes_o
-    out.behaviour_mask[sl] = mask_o
+    if b and int(lens.max()) > codons.shape[1]:
+        raise ValueError(f"a genome length ({int(lens.max())}) exceeds the codon array's width ({codons.shape[1]})")
+    cap = int(codons.shape[1]) * (max_wraps + 1) + 1
+    out = BatchResult.empty(grammar, b, cap if derivations else 0)
+    if b:
+        g = grammar
+        limit = max_depth if max_depth else np.iinfo(np.int64).max
+        loops.run("map_rows", lens.sum(), np.ascontiguousarray(codons), lens, g.rule_offset, g.n_choices,
+                  g.prod_push, g.prod_push_len, g.prod_behaviours, limit, max_wraps, derivations, out.derivations,
+                  out.invalid, out.used_codons, out.depth, out.nodes, out.behaviour_mask)
+    return out
 
 
 # -- the cached mapper -------------------------------------------------------------------------
@@ -434,9 +316,13 @@ class Mapper:
                 self._single[key] = hit
         return hit
 
-    def map_batch(self, genomes, lengths=None):
-        """Map many genomes at once, vectorised with numpy, to a :class:`BatchResult`."""
+    def map_batch(self, genomes, lengths=None, derivations=True):
+        """Map many genomes at once to a :class:`BatchResult`. Without ``derivations`` the
+        result holds none (zero columns; nor is the cache used): for callers that need only
+        validity, used codons, depth and behaviours, such as a genetic step's children."""
         codons, lens = as_batch(genomes, lengths, self.grammar)
+        if not derivations:
+            return _map_codons(self.grammar, codons, lens, self.max_depth, self.max_wraps, derivations=False)
         if self.cache is None or len(codons) > self.cache.capacity // 2:
             # Larger than the table could hold: hashing would cost without a chance to hit.
             return _map_codons(self.grammar, codons, lens, self.max_depth, self.max_wraps)

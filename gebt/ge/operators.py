@@ -122,8 +122,18 @@ def crossover(rng, a, a_len, a_used, b, b_len, b_used, probability=0.9, within_u
     With ``max_width`` the returned arrays hold at most that many codons per row (the lengths
     stay true, so a caller can reject children longer than its limit without their tails).
     """
-    m = len(a)
     la, lb = np.asarray(a_len, np.int64), np.asarray(b_len, np.int64)
+    pa, pb = crossover_points(rng, la, a_used, lb, b_used, probability, within_used)
+    c0, n0 = _splice(a, la, pa, b, lb, pb, max_width)
+    c1, n1 = _splice(b, lb, pb, a, la, pa, max_width)
+    return c0, n0, c1, n1
+
+
+def crossover_points(rng, a_len, a_used, b_len, b_used, probability=0.9, within_used=True):
+    """The cut points (pa, pb) of :func:`crossover`, drawn as it draws them: the children are
+    a[:pa] + b[pb:] and b[:pb] + a[pa:] (pa = len(a), pb = len(b) where no crossover happens)."""
+    la, lb = np.asarray(a_len, np.int64), np.asarray(b_len, np.int64)
+    m = len(la)
     ma = np.maximum(1, np.asarray(a_used if within_used else la, np.int64))
     mb = np.maximum(1, np.asarray(b_used if within_used else lb, np.int64))
     pa = 1 + (rng.random(m) * ma).astype(np.int64)
@@ -132,9 +142,7 @@ def crossover(rng, a, a_len, a_used, b, b_len, b_used, probability=0.9, within_u
     cross = rng.random(m) < probability
     pa = np.where(cross, pa, la)  # no crossover: a child is its parent
     pb = np.where(cross, pb, lb)
-    c0, n0 = _splice(a, la, pa, b, lb, pb, max_width)
-    c1, n1 = _splice(b, lb, pb, a, la, pa, max_width)
-    return c0, n0, c1, n1
+    return pa, pb
 
 
 def _splice(x, lx, px, y, ly, py, max_width=None):
@@ -164,11 +172,20 @@ def mutate(rng, codons, lengths, probability=0.01, codon_max=1000, used=None):
     The flipped positions are drawn as a Bernoulli process by geometric gaps, so the cost
     grows with the number of flips, not with the number of codons.
     """
-    span = np.asarray(lengths if used is None else np.minimum(used, lengths), np.int64)
     out = np.array(codons, np.int64, copy=True)
+    row, col, value = mutation_flips(rng, lengths, probability, codon_max, used)
+    out[row, col] = value
+    return out
+
+
+def mutation_flips(rng, lengths, probability=0.01, codon_max=1000, used=None):
+    """The flips :func:`mutate` draws, as (row, column, new codon) arrays (rows ascending;
+    a new codon may equal the old one)."""
+    span = np.asarray(lengths if used is None else np.minimum(used, lengths), np.int64)
     total = int(span.sum())
     if probability <= 0 or total == 0:
-        return out
+        none = np.zeros(0, np.int64)
+        return none, none, none
     if probability >= 1:
         pos = np.arange(total)
     else:
@@ -186,8 +203,7 @@ def mutate(rng, codons, lengths, probability=0.01, codon_max=1000, used=None):
     starts = np.cumsum(span) - span
     row = np.searchsorted(starts, pos, side="right") - 1
     col = pos - starts[row]
-    out[row, col] = rng.integers(0, codon_max + 1, size=pos.size, dtype=np.int64)
-    return out
+    return row, col, rng.integers(0, codon_max + 1, size=pos.size, dtype=np.int64)
 
 
 def rank(rng, fitness, valid=None):
