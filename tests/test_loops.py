@@ -33,7 +33,7 @@ def test_the_mapper_and_the_derivation_walk_agree_compiled_and_in_python(monkeyp
     lengths = rng.integers(0, 61, size=400)
     tree_codons, tree_lengths, _ = ops.uniform_tree(rng, grammar, 200)
     for max_depth, max_wraps in ((10, 0), (0, 2), (4, 1)):
-        py, jit = _both(monkeypatch, lambda: map_batch(grammar, codons, lengths, max_depth, max_wraps))
+        py, jit = _both(monkeypatch, lambda d=max_depth, w=max_wraps: map_batch(grammar, codons, lengths, d, w))
         for name in BatchResult.FIELDS + ("derivations",):
             assert np.array_equal(getattr(py, name), getattr(jit, name)), (name, max_depth, max_wraps)
     py, jit = _both(monkeypatch, lambda: forest_from_batch(map_batch(grammar, tree_codons, tree_lengths)))
