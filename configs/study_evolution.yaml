@@ -8,10 +8,13 @@
 #   gebt batch configs/study_evolution.yaml -o results/study && gebt plot results/study
 #
 # The seed was fixed on 2026-12-22, before any run of this file. NOT RUN YET: a pilot on
-# the 2-core VM (gebt evolve configs/foraging.yaml --steps 2000 --arenas 8 --set preset=betr)
-# took 151 s for 176,231 genetic steps, so one 64-arena betr point of 12,000 steps would take
-# about 2 hours by itself (the paper preset: 46 s, 47 genetic steps). The batch fits issue
-# 17's 2 hours only once BeTr's genetic step is about 10x cheaper (issue 18, item 2).
+# the 2-core VM (gebt evolve configs/foraging.yaml --steps 2000 --arenas 8 --set preset=betr
+# --set test.runs=2 --set test.steps=100) takes 45 s for 176,231 genetic steps since the
+# host's loops were compiled (67 s before, side by side; the 151 s first quoted here was a
+# cold kernel cache). If the cost grows with arenas and steps, one 64-arena betr point of
+# 12,000 steps takes about 35 minutes, and the batch's five betr points (four of 64 arenas,
+# one of 32) alone about 2.6 hours: still over issue 17's 2 hours, now on the device step as
+# much as on the host (an estimate, not measured).
 # A variant still to build (new code): fitness for progress along the delivery chain.
 seed: 20261222
 record_every: 500
