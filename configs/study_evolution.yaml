@@ -10,8 +10,8 @@
 # The seed was fixed on 2026-12-22, before any run of this file. NOT RUN YET: a pilot on
 # the 2-core VM (gebt evolve configs/foraging.yaml --steps 2000 --arenas 8 --set preset=betr
 # --set test.runs=2 --set test.steps=100) takes 45 s for 176,231 genetic steps since the
-# host's loops were compiled (67 s before, side by side; the 151 s first quoted here was a
-# cold kernel cache). If the cost grows with arenas and steps, one 64-arena betr point of
+# host's loops were compiled (67 s before, side by side; the 151 s first quoted here was most
+# likely a cold kernel cache). If the cost grows with arenas and steps, one 64-arena betr point of
 # 12,000 steps takes about 35 minutes, and the batch's five betr points (four of 64 arenas,
 # one of 32) alone about 2.6 hours: still over issue 17's 2 hours, now on the device step as
 # much as on the host (an estimate, not measured).
