@@ -123,21 +123,20 @@ def breed(rng, codons, lengths, used, fitness, valid, mask, mapper, params):
     flat_len = kid_len[:, : params.children].ravel()
     # Children over the length limit are rejected before any mapping (their tails were cut).
     fits = flat_len <= params.max_length
-    if params.mutation_within_used:
-        # Mutation reads the children's used codons: map them before it, and after it only
-        # those it flipped a codon of (the others are the same genomes).
+    # Mutation within the used codons reads them: map the children before it, and after it
+    # only those it flipped a codon of (the others are the same genomes).
+    before = map_some(mapper, flat, flat_len, fits, derivations=False) if params.mutation_within_used else None
+    row, col, value = ops.mutation_flips(rng, np.minimum(flat_len, w), params.mutation_p, params.codon_max,
+                                         used=None if before is None else before.used_codons)
+    flat[row, col] = value
+    if before is None:
         mapped = map_some(mapper, flat, flat_len, fits, derivations=False)
-        row, col, value = ops.mutation_flips(rng, np.minimum(flat_len, w), params.mutation_p, params.codon_max,
-                                             used=mapped.used_codons)
-        flat[row, col] = value
+    else:
+        mapped = before
         again = np.zeros(len(flat), bool)
         again[row] = True
         again &= fits
         mapped.put(np.flatnonzero(again), mapper.map_batch(flat[again], flat_len[again], derivations=False))
-    else:
-        row, col, value = ops.mutation_flips(rng, np.minimum(flat_len, w), params.mutation_p, params.codon_max)
-        flat[row, col] = value
-        mapped = map_some(mapper, flat, flat_len, fits, derivations=False)
     ok = fits & ops.within_limits(mapped.invalid, flat_len, mapped.depth, params.max_length, params.max_depth)
     n_b = len(mapper.grammar.behaviours)
     kid_score = np.where(ok, selection_score(rng, mapped.behaviour_mask, n_b, params.selection), -np.inf)

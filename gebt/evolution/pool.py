@@ -111,7 +111,7 @@ class GenomePool:
 def _column_weights(w):
     # A Generator's draws of one range are a stream: the first w weights are the same for any
     # size drawn, so every width sees the same prefix.
-    return np.random.default_rng(0x5EED).integers(1, 2**63, size=max(w, 64), dtype=np.uint64)[:w] | np.uint64(1)
+    return np.random.default_rng(0x5EED).integers(1, 2**63, size=w, dtype=np.uint64) | np.uint64(1)
 
 
 _WEIGHTS = _column_weights(4096)

@@ -4,11 +4,11 @@ stack, written like the pure-Python reference it reproduces
 (:func:`gebt.ge.mapper.map_genome`).
 
 They run compiled with numba once a process has given them enough work: numba's start (its
-import and the first call, about 0.8 s, the machine code cached on disk by ``cache=True``)
+import and the first call, about 1 s, the machine code cached on disk by ``cache=True``)
 pays only past some 100,000 codons, while a short run (a test, a small swarm) is done in
 plain Python sooner. The numpy lockstep versions these replace spent most of a genetic step
 in per-call overhead on small batches; compiled, a genome costs well under a microsecond.
-Both ways give the same arrays (tests/test_mapper.py). ``GEBT_JIT=always`` compiles at the
+Both ways give the same arrays (tests/test_loops.py). ``GEBT_JIT=always`` compiles at the
 first call, ``GEBT_JIT=never`` never does (slow; for debugging); the default is ``auto``.
 """
 
