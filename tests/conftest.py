@@ -4,6 +4,10 @@ import pathlib
 import pytest
 
 os.environ.setdefault("TI_SKIP_VERSION_CHECK", "ON")
+# Kernels compile in gebt's fast mode (GEBT_COMPILE, gebt.sim.runtime), here and in every
+# process the tests start: the suite compiles far more than it steps. tests/test_golden.py
+# checks that the optimised mode users get gives the same bytes.
+os.environ.setdefault("GEBT_COMPILE", "fast")
 
 # One Taichi kernel cache for the whole session, kept between sessions (a rerun starts warm):
 # this process, the other pytest-xdist worker, the gebt processes they start and every worker
@@ -56,7 +60,10 @@ FRESH_TAICHI_AFTER_TREES = 200
 def _init_taichi():
     import taichi as ti
 
-    ti.init(arch=ti.cpu, cpu_max_num_threads=2, default_ip=ti.i32, default_fp=ti.f32, random_seed=0, log_level=ti.WARN)
+    from gebt.sim.runtime import compile_options
+
+    ti.init(arch=ti.cpu, cpu_max_num_threads=2, default_ip=ti.i32, default_fp=ti.f32, random_seed=0, log_level=ti.WARN,
+            **compile_options())
     return ti
 
 

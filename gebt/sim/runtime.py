@@ -7,7 +7,8 @@ Everything that sets Taichi up lives here, and nothing else calls ``ti.init``:
   prints a banner on import and a line on ``ti.init`` to stdout, which would corrupt the
   commands' ``--json`` output); :func:`set_offline_cache` points Taichi's kernel cache elsewhere;
 - :func:`init_taichi`: ``ti.init`` once per process (or again, with ``reinit``), and
-  :func:`taichi_init_args`, what it passed; :func:`probe_arch`: whether a backend really runs;
+  :func:`taichi_init_args`, what it passed; :func:`compile_options`: the compile mode
+  (``GEBT_COMPILE``); :func:`probe_arch`: whether a backend really runs;
 - :func:`in_fresh_process`: a call in a fresh spawned process (its own ``ti.init``);
 - :class:`WorldCache`: test-phase worlds kept for reuse within the process (they die with the
   runtime, so :func:`init_taichi` with ``reinit`` empties every cache);
@@ -42,6 +43,26 @@ def set_offline_cache(path):
     os.environ["TI_OFFLINE_CACHE_FILE_PATH"] = str(path)
 
 
+COMPILE_ENV = "GEBT_COMPILE"
+# ti.init options of each compile mode. "fast" skips Taichi's own IR optimisations and LLVM's
+# (measured on the 2-core VM, 2026-12-22: the golden set compiles about 2x faster and the
+# test phase steps 15-40 % slower), for runs that compile more than they step (short runs,
+# the test suite). Results are bit for bit the same: tests/test_golden.py runs the golden set
+# in both modes.
+_COMPILE_MODES = {"optimized": {}, "fast": {"advanced_optimization": False, "cfg_optimization": False, "opt_level": 0}}
+
+
+def compile_options():
+    """The extra ``ti.init`` options of the compile mode ``GEBT_COMPILE`` names: ``optimized``
+    (the default: Taichi's own) or ``fast`` (see ``_COMPILE_MODES``)."""
+    from gebt.errors import GebtError
+
+    mode = os.environ.get(COMPILE_ENV, "").strip().lower() or "optimized"
+    if mode not in _COMPILE_MODES:
+        raise GebtError(f"{COMPILE_ENV}={os.environ[COMPILE_ENV]!r}: expected one of {', '.join(_COMPILE_MODES)}")
+    return dict(_COMPILE_MODES[mode])
+
+
 def init_taichi(arch="cpu", threads=0, debug=False, reinit=False, profiler=False):
     """``ti.init`` once per process (later calls with other arguments are ignored, with the
     first call's settings kept). ``threads`` 0 means all cores. Returns the taichi module.
@@ -69,7 +90,7 @@ def init_taichi(arch="cpu", threads=0, debug=False, reinit=False, profiler=False
         pass
     archs = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan}
     kwargs = {"arch": archs[arch], "default_ip": ti.i32, "default_fp": ti.f32, "random_seed": 0, "log_level": ti.WARN,
-              "debug": debug, "kernel_profiler": bool(profiler)}
+              "debug": debug, "kernel_profiler": bool(profiler), **compile_options()}
     if arch == "cpu":
         kwargs["cpu_max_num_threads"] = int(threads) if threads else (os.cpu_count() or 1)
     with contextlib.redirect_stdout(sys.stderr):
