@@ -1,0 +1,43 @@
+"""Do two run or batch folders hold the same results, byte for byte?
+
+A run is a pure function of its config and seed, so the same batch run twice, by two
+revisions that should not change results, or in another order, must write the same
+``test_scores.csv`` and ``history.csv`` in every run folder. Timings (``meta.json``) and
+anything derived from them are left out on purpose.
+"""
+
+import hashlib
+import pathlib
+
+from gebt.analysis.results import find_runs
+
+FILES = ("test_scores.csv", "history.csv")
+
+
+def _digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def diff_folders(a, b, files=FILES):
+    """Compare every finished run below folders ``a`` and ``b``, matched by their path below
+    each root. Returns ``(same, problems)``: the number of (run, file) pairs that are
+    byte-identical, and one line per difference (a run or file on one side only, or bytes that
+    differ), sorted. No problems and at least one pair compared means the folders agree."""
+    a, b = pathlib.Path(a), pathlib.Path(b)
+    runs_a = {p.relative_to(a).as_posix() or ".": p for p in find_runs(a)}
+    runs_b = {p.relative_to(b).as_posix() or ".": p for p in find_runs(b)}
+    problems = [f"{rel}: only in {a}" for rel in sorted(runs_a.keys() - runs_b.keys())]
+    problems += [f"{rel}: only in {b}" for rel in sorted(runs_b.keys() - runs_a.keys())]
+    same = 0
+    for rel in sorted(runs_a.keys() & runs_b.keys()):
+        for name in files:
+            fa, fb = runs_a[rel] / name, runs_b[rel] / name
+            if not fa.exists() and not fb.exists():
+                continue
+            if fa.exists() != fb.exists():
+                problems.append(f"{rel}/{name}: only in {a if fa.exists() else b}")
+            elif _digest(fa) != _digest(fb):
+                problems.append(f"{rel}/{name}: differs")
+            else:
+                same += 1
+    return same, sorted(problems)
