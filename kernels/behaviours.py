@@ -124,7 +124,6 @@ class Behaviours:
         self.fit = fitness
         self.R = field.R
         self.n_around = (2 * self.R + 1) ** 2  # cells sensed
-        N = max(state.dims.n_agents, 1)
         # Explore's turn, as a table: entry i holds (cos, sin) of 0.1 * z_i, z_i the
         # (i + 1/2) / TURN_LEVELS quantile of the standard normal. A uniform 12-bit draw then
         # samples the normal(0, 0.1) turn by inversion (a 4096-level discretisation, |z| <= 3.5)
@@ -134,9 +133,6 @@ class Behaviours:
         c, sn = turn_table()
         self.turn_cos.from_numpy(c)
         self.turn_sin.from_numpy(sn)
-        # Test/debug hook: run one leaf for every masked agent (see ``probe``).
-        self.probe_mask = ti.field(ti.i32, N)
-        self.probe_status = ti.field(ti.i32, N)
 
     @ti.func
     def around(self, c0, j):
@@ -187,12 +183,15 @@ class Behaviours:
         return st
 
     @ti.kernel
-    def probe(self, behaviour: ti.i32, obj: ti.i32, ordinal: ti.i32, step: ti.i32):
-        """Run one leaf, in parallel, for every agent with ``probe_mask`` set (tests, debugging)."""
+    def probe(self, mask: ti.types.ndarray(dtype=ti.i32, ndim=1), status: ti.types.ndarray(dtype=ti.i32, ndim=1),
+              behaviour: ti.i32, obj: ti.i32, ordinal: ti.i32, step: ti.i32):
+        """Run one leaf, in parallel, for every agent whose ``mask`` entry is set, into
+        ``status`` (tests, debugging). Both are host arrays of one entry an agent, so a world
+        that is never probed holds no memory for it."""
         self.s.prepare_loop(step)
         for a in range(self.s.N):
-            if self.probe_mask[a] != 0:
-                self.probe_status[a] = self.leaf(a, behaviour, obj, ordinal, step)
+            if mask[a] != 0:
+                status[a] = self.leaf(a, behaviour, obj, ordinal, step)
 
     @ti.func
     def ppa_move(self, a, obj, sign, step):
@@ -663,7 +662,9 @@ class Behaviours:
                     for k in range(start, end):
                         it = f.cell_items[k]
                         if (obj == bc.OBJ_NONE or s.item_type[it] == obj) and s.is_heavy(it):
-                            n_att = s.item_attached[it]
+                            n_att = 0  # pragma: no mutate (a world with heavy items reads it next)
+                            if ti.static(s.HEAVY):  # without heavy items there is no count
+                                n_att = s.item_attached[it]
                             # Rank (p, q, id), lowest first: objects still needing helpers
                             # first, most attached first; then the least attached.
                             p = 1

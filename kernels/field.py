@@ -348,11 +348,11 @@ class Field:
         """Compute ``agent_cell`` and ``item_cell`` from the positions (carried items: -1)."""
         s = self.s
         for a in range(s.N):
-            self.agent_cell[a] = self.cell_of(s.agent_arena[a], s.agent_x[a], s.agent_y[a])
+            self.agent_cell[a] = self.cell_of(s.arena_of(a), s.agent_x[a], s.agent_y[a])
         for i in range(s.M):
             c = -1
             if s.item_carrier[i] < 0:
-                c = self.cell_of(s.item_arena[i], s.item_x[i], s.item_y[i])
+                c = self.cell_of(s.item_arena_of(i), s.item_x[i], s.item_y[i])
             self.item_cell[i] = c
 
     # ---- reference neighbour query -------------------------------------------------------------

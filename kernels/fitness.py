@@ -62,12 +62,13 @@ class Fitness:
         s = self.s
         ok = False  # pragma: no mutate (both branches set it; Taichi wants it defined first)
         if s.item_type[i] == bc.OBJ_DEBRIS:
-            h = s.item_home[i]
-            dx = x - s.static_x[h]
-            dy = y - s.static_y[h]
-            ok = dx * dx + dy * dy > s.boundary * s.boundary
+            if ti.static(s.DEBRIS):  # a world without debris stores no homes
+                h = s.item_home[i]
+                dx = x - s.static_x[h]
+                dy = y - s.static_y[h]
+                ok = dx * dx + dy * dy > s.boundary * s.boundary
         else:
-            ok = self.f.covers(self.f.cell_of(s.item_arena[i], x, y), MEM_HUB) >= 0
+            ok = self.f.covers(self.f.cell_of(s.item_arena_of(i), x, y), MEM_HUB) >= 0
         return ti.cast(ok, ti.i32)
 
     @ti.func
@@ -113,9 +114,10 @@ class Fitness:
     def prospective_of(self, a):
         s = self.s
         p = ti.cast(s.agent_carried_fx[a], ti.f32) / WEIGHT_SCALE
-        att = s.agent_attached[a]
-        if att >= 0:
-            p += s.item_weight[att] / ti.cast(ti.max(s.item_attached[att], 1), ti.f32)
+        if ti.static(s.HEAVY):  # only heavy items are attached to
+            att = s.agent_attached[a]
+            if att >= 0:
+                p += s.item_weight[att] / ti.cast(ti.max(s.item_attached[att], 1), ti.f32)
         return p
 
     @ti.func
@@ -167,7 +169,7 @@ class Fitness:
             s.arena_score_fx[k] = 0
         for i in range(s.M):
             if self.in_goal(i, s.item_x[i], s.item_y[i]):
-                ti.atomic_add(s.arena_score_fx[s.item_arena[i]], ti.cast(s.item_weight_fx[i], ti.i64))
+                ti.atomic_add(s.arena_score_fx[s.item_arena_of(i)], ti.cast(s.item_weight_fx[i], ti.i64))
 
     def scores(self):
         """Task score of every arena, in percent (numpy float64 array of length K)."""

@@ -113,8 +113,9 @@ class FrameBuffer:
             if self.fit.in_goal(i, x, y):
                 bits |= ITEM_IN_GOAL
                 score += ti.cast(s.item_weight_fx[i], ti.i64)
-            if s.item_attached[i] > 0:
-                bits |= ITEM_HELD
+            if ti.static(s.HEAVY):
+                if s.item_attached[i] > 0:
+                    bits |= ITEM_HELD
             self.pos[slot, A + k, 0] = x
             self.pos[slot, A + k, 1] = y
             self.codes[slot, A + k] = bits

@@ -7,6 +7,7 @@ Device state (:class:`ProgramBuffer`), struct of arrays, one entry per agent exc
     length[a]        int32   agent a's node count; 0 = no program (the agent is not ticked)
     running_leaf[a]  int32   the leaf at which a's previous tick ended RUNNING, else NO_LEAF
     visited[a]       int32   nodes visited (control nodes entered + leaves ticked), cumulative
+                             (a stub that no tick writes in a buffer built with keep_visits=False)
     status[a]        int32   root status of a's last tick (INVALID before the first one)
     selectors[a]     int32   BT feedback B of a's last tick, kept by an Interpreter built with
                              ``count_selectors``: the Selectors that returned SUCCESS; with
@@ -81,11 +82,17 @@ class ProgramBuffer:
         n_agents: number of agent slots; an agent with ``length == 0`` has no program
         parallel_slots: the most children a program's root Parallel may have (0: programs
             hold no Parallel; the per-child state is then a stub of one entry)
+        keep_visits: keep ``visited`` (False: a stub of one entry that the ticks leave alone;
+            a world that never reads it saves 4 bytes an agent)
+        keep_selectors: keep ``selectors`` (False: a stub; no Interpreter with
+            ``count_selectors`` may then tick this buffer)
     """
 
-    def __init__(self, capacity_words, n_agents, parallel_slots=0):
+    def __init__(self, capacity_words, n_agents, parallel_slots=0, keep_visits=True, keep_selectors=True):
         self.n_agents = int(n_agents)
         self.parallel_slots = int(parallel_slots)
+        self.keep_visits = bool(keep_visits)
+        self.keep_selectors = bool(keep_selectors)
         self.capacity_words = 0
         self.code = None
         self._code_tree = None
@@ -94,9 +101,9 @@ class ProgramBuffer:
         self.offset = ti.field(ti.i32, shape=self.n_agents)
         self.length = ti.field(ti.i32, shape=self.n_agents)
         self.running_leaf = ti.field(ti.i32, shape=self.n_agents)
-        self.visited = ti.field(ti.i32, shape=self.n_agents)
+        self.visited = ti.field(ti.i32, shape=self.n_agents if self.keep_visits else 1)
         self.status = ti.field(ti.i32, shape=self.n_agents)
-        self.selectors = ti.field(ti.i32, shape=self.n_agents)
+        self.selectors = ti.field(ti.i32, shape=self.n_agents if self.keep_selectors else 1)
         self.running_leaf.fill(bc.NO_LEAF)
         self.status.fill(bc.INVALID)
         shape = (self.n_agents, self.parallel_slots) if self.parallel_slots else (1, 1)
@@ -107,9 +114,10 @@ class ProgramBuffer:
     def nbytes(self):
         """Device bytes held: the code buffer and the per-agent state. (The retired fields
         hold none, and must never be touched: their SNode tree is destroyed.)"""
-        per_agent = (self.offset, self.length, self.running_leaf, self.visited, self.status, self.selectors)
+        per_agent = 4 + self.keep_visits + self.keep_selectors  # offset, length, running_leaf, status
+        stubs = 2 - self.keep_visits - self.keep_selectors
         children = 2 * 4 * (self.n_agents * self.parallel_slots if self.parallel_slots else 1)
-        return 4 * self.capacity_words + 4 * self.n_agents * len(per_agent) + children
+        return 4 * self.capacity_words + 4 * self.n_agents * per_agent + 4 * stubs + children
 
     def _allocate_code(self, capacity_words):
         # Its own SNode tree, so that growing can free the old one.
@@ -225,6 +233,8 @@ class Interpreter:
         self.leaves = leaves
         self.count_selectors = bool(count_selectors)
         self.count_roles = bool(count_roles) and self.count_selectors
+        if self.count_selectors and not programs.keep_selectors:
+            raise ValueError("count_selectors needs a ProgramBuffer built with keep_selectors=True")
         if serial_below is None:
             serial_below = SERIAL_TICK_BELOW if _on_cpu() else 0
         self.serial_below = int(serial_below)
@@ -397,6 +407,7 @@ class Interpreter:
                     elif all_succeeded:
                         result = bc.SUCCESS
             p.status[a] = result
-            p.visited[a] += visits
+            if ti.static(p.keep_visits):
+                p.visited[a] += visits
             if ti.static(self.count_selectors):
                 p.selectors[a] = sels

@@ -14,7 +14,6 @@ After a step has been resolved:
                    number of agents attached to it.
 ``position``       attached agents stand at their item (carried items are brought to their
                    carrier before the checks: their stored position is synced lazily).
-``arena``          agent_arena and item_arena agree with the layout (agent a in arena a // A).
 ``pending``        no pick-up claim is left unresolved: no pending slot, no claim an agent still
                    lists, no tick flag left set, and no item with a standing claim.
 ``weight_total``   each arena's item weight equals what it was when the world was built
@@ -27,7 +26,6 @@ import taichi as ti
 from gebt.kernels.world_state import CLAIM_NONE, NO_ID
 
 CHECKS = (
-    "arena",
     "agent_outside",
     "item_outside",
     "carrier",
@@ -38,7 +36,7 @@ CHECKS = (
     "weight_total",
 )
 N_CHECKS = len(CHECKS)
-_ARENA, _AGENT_OUTSIDE, _ITEM_OUTSIDE, _CARRIER, _WEIGHT, _ATTACH, _POSITION, _PENDING, _TOTAL = range(len(CHECKS))
+_AGENT_OUTSIDE, _ITEM_OUTSIDE, _CARRIER, _WEIGHT, _ATTACH, _POSITION, _PENDING, _TOTAL = range(len(CHECKS))
 
 
 @ti.data_oriented
@@ -74,8 +72,6 @@ class Invariants:
         for k in range(s.K):
             self.arena_sum[k] = 0
         for a in range(s.N):
-            if s.agent_arena[a] != s.arena_of(a):
-                self.flag(_ARENA, a)
             x = s.agent_x[a]
             y = s.agent_y[a]
             if not (x >= s.x_min and x < s.x_max and y >= s.y_min and y < s.y_max):
@@ -97,7 +93,7 @@ class Invariants:
                         else:
                             ti.atomic_add(self.refs[it], 1)
                             total += s.item_weight_fx[it]
-                            if s.item_carrier[it] != a or s.item_arena[it] != s.agent_arena[a]:
+                            if s.item_carrier[it] != a or s.item_arena_of(it) != s.arena_of(a):
                                 self.flag(_CARRIER, a)
             if total != s.agent_carried_fx[a] or (n > 0 and total >= s.capacity_fx):
                 self.flag(_WEIGHT, a)
@@ -110,15 +106,13 @@ class Invariants:
                     if (
                         not s.is_heavy(att)
                         or s.item_carrier[att] >= 0
-                        or s.item_arena[att] != s.agent_arena[a]
+                        or s.item_arena_of(att) != s.arena_of(a)
                         or n > 0
                     ):
                         self.flag(_ATTACH, a)
                     if s.item_x[att] != x or s.item_y[att] != y:
                         self.flag(_POSITION, a)
         for i in range(s.M):
-            if s.item_arena[i] != i // s.I:
-                self.flag(_ARENA, i)
             if s.item_claim[i] != CLAIM_NONE:
                 self.flag(_PENDING, i)
             x = s.item_x[i]
@@ -131,9 +125,12 @@ class Invariants:
                     self.flag(_CARRIER, i)
             elif self.refs[i] != 0:
                 self.flag(_CARRIER, i)
-            if self.attach_count[i] != s.item_attached[i]:
+            attached = 0
+            if ti.static(s.HEAVY):
+                attached = s.item_attached[i]
+            if self.attach_count[i] != attached:
                 self.flag(_ATTACH, i)
-            ti.atomic_add(self.arena_sum[s.item_arena[i]], ti.cast(s.item_weight_fx[i], ti.i64))
+            ti.atomic_add(self.arena_sum[s.item_arena_of(i)], ti.cast(s.item_weight_fx[i], ti.i64))
         for k in range(s.K):
             if self.arena_sum[k] != s.arena_total_fx[k]:
                 self.flag(_TOTAL, k)

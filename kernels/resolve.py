@@ -149,10 +149,10 @@ class Resolver:
                         x, y, _b = s.keep_inside(x, y)
                         s.item_x[i] = x
                         s.item_y[i] = y
-                        c = f.cell_of(s.item_arena[i], x, y)
+                        c = f.cell_of(s.item_arena_of(i), x, y)
                         if c != f.item_cell[i]:
                             f.item_cell[i] = c
-                            s.arena_items_dirty[s.item_arena[i]] = 1
+                            s.arena_items_dirty[s.item_arena_of(i)] = 1
                         if s.item_credited[i] != 1 and self.fit.in_goal(i, x, y):
                             s.item_credited[i] = 1
                             s.item_delivered_step[i] = step

@@ -2,9 +2,8 @@
 
 One set of arrays holds K independent arenas (copies of the same world), so K runs step in the
 same kernel launches. Agents and items are laid out arena by arena: agent ``a`` belongs to arena
-``a // A`` (A agents per arena) and item ``i`` to arena ``i // I``; ``agent_arena`` and
-``item_arena`` store it explicitly (the invariants check that they agree with the layout, which
-the hot loops use directly). Nothing ever crosses between arenas: sensing, claims and motion only
+``a // A`` (A agents per arena) and item ``i`` to arena ``i // I`` (``arena_of``,
+``item_arena_of``: derived, not stored, which saves 8 bytes an agent). Nothing ever crosses between arenas: sensing, claims and motion only
 look at cells and items of the agent's arena.
 
 All arenas share one coordinate frame, ``[x_min, x_max) x [y_min, y_max)`` with the origin at
@@ -90,6 +89,7 @@ class Dims:
         ppa_moves=False,
         blocking=False,
         heavy_possible=True,
+        debris_possible=True,
         explore_bits=None,
         serial=None,
         agent_fitness=True,
@@ -124,6 +124,9 @@ class Dims:
         # Whether some item may be heavy (weight >= capacity): without heavy items the resolve
         # loops that move them are left out of the kernels altogether.
         self.heavy_possible = bool(heavy_possible)
+        # Whether some item may be debris: only debris is scored by its distance from its home
+        # hub, so without it no item stores a home.
+        self.debris_possible = bool(debris_possible)
         # Small worlds step faster on one thread: a parallel loop costs a thread-pool hand-off
         # (tens of microseconds) that a few thousand agents do not repay. Same results.
         self.serial = self.n_agents < SERIAL_STEP_BELOW if serial is None else bool(serial)
@@ -166,6 +169,7 @@ class WorldState:
         self.S = d.n_static
         self.MAXC = C
         self.HEAVY = d.heavy_possible
+        self.DEBRIS = d.debris_possible
         self.SERIAL = d.serial
         self.TRUNC = "truncate_positions" in d.compat
         self.ALWAYS_TRUE = "always_true_conditions" in d.compat
@@ -180,7 +184,6 @@ class WorldState:
         self.boundary = d.boundary
 
         # Agents.
-        self.agent_arena = ti.field(ti.i32, N)
         self.agent_x = ti.field(ti.f32, N)
         self.agent_y = ti.field(ti.f32, N)
         # Heading as a unit vector: moving, steering and bouncing then need no sin/cos/atan2.
@@ -218,7 +221,6 @@ class WorldState:
         self.agent_writer = ti.field(ti.i32, NT)
 
         # Items (food and debris; heavy ones, weight >= capacity, are carried by attachment).
-        self.item_arena = ti.field(ti.i32, M)
         self.item_type = ti.field(ti.i32, M)  # bc.OBJ_FOOD or bc.OBJ_DEBRIS
         self.item_weight = ti.field(ti.f32, M)
         self.item_weight_fx = ti.field(ti.i32, M)
@@ -226,10 +228,14 @@ class WorldState:
         self.item_y = ti.field(ti.f32, M)
         self.item_carrier = ti.field(ti.i32, M)  # single carrier, or -1
         self.item_claim = ti.field(ti.i32, M)  # lowest claim priority this step (atomic_min)
-        self.item_attached = ti.field(ti.i32, M)  # agents attached (heavy items), as of the last resolve
+        # Only worlds that can hold heavy items (debris) need attachment counts and delivery
+        # steps (home hubs): elsewhere they are 1-entry stubs that no kernel reads.
+        MH = M if d.heavy_possible else 1
+        MD = M if d.debris_possible else 1
+        self.item_attached = ti.field(ti.i32, MH)  # agents attached (heavy items), as of the last resolve
         self.item_credited = ti.field(ti.i32, M)  # 1 once the item reached its goal (credited once)
-        self.item_delivered_step = ti.field(ti.i32, M)  # step a heavy item reached a hub, else -1
-        self.item_home = ti.field(ti.i32, M)  # home hub (static id): the boundary is measured from it
+        self.item_delivered_step = ti.field(ti.i32, MH)  # step a heavy item reached a hub, else -1
+        self.item_home = ti.field(ti.i32, MD)  # home hub (static id) of debris: the boundary is measured from it
         self.item_toucher = ti.field(ti.i32, MT)  # stamps: the last agent that picked it up or dropped it
         self.item_stamp_genome = ti.field(ti.i32, MT)  # ... the genome it ran then
         self.item_stamp_pheno = ti.field(ti.u64, MT)
@@ -262,8 +268,13 @@ class WorldState:
 
     @ti.func
     def arena_of(self, a):
-        """Arena of agent ``a`` (from the layout; equal to agent_arena[a])."""
+        """Arena of agent ``a`` (from the layout)."""
         return a // self.A
+
+    @ti.func
+    def item_arena_of(self, i):
+        """Arena of item ``i`` (from the layout)."""
+        return i // self.I
 
     @ti.func
     def local_agent(self, a):
@@ -387,7 +398,6 @@ class WorldState:
     ):
         """Place agents (positions, headings, home hub) with empty hands and fresh state."""
         for a in range(self.N):
-            self.agent_arena[a] = a // self.A
             self.agent_x[a] = x[a]
             self.agent_y[a] = y[a]
             self.agent_hx[a] = hx[a]
@@ -441,18 +451,19 @@ class WorldState:
     ):
         """Place items (type, weight, position, home hub), all lying free and uncredited."""
         for i in range(self.M):
-            self.item_arena[i] = i // self.I
             self.item_type[i] = itype[i]
             self.item_weight[i] = w[i]
             self.item_weight_fx[i] = wfx[i]
             self.item_x[i] = x[i]
             self.item_y[i] = y[i]
-            self.item_home[i] = home[i]
+            if ti.static(self.DEBRIS):
+                self.item_home[i] = home[i]
             self.item_carrier[i] = NO_ID
             self.item_claim[i] = CLAIM_NONE
-            self.item_attached[i] = 0
             self.item_credited[i] = 0
-            self.item_delivered_step[i] = -1
+            if ti.static(self.HEAVY):
+                self.item_attached[i] = 0
+                self.item_delivered_step[i] = -1
             if ti.static(self.STAMPS):
                 self.item_toucher[i] = NO_ID
                 self.item_stamp_genome[i] = NO_ID

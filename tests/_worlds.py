@@ -99,12 +99,10 @@ def probe(w, agents, behaviour, obj=None, step=0, ordinal=0):
     """Run one leaf for ``agents`` (all in one parallel launch); their statuses as a list."""
     mask = np.zeros(w.n_agents, np.int32)
     mask[list(agents)] = 1
-    w.behaviours.probe_mask.from_numpy(mask)
-    w.behaviours.probe_status.fill(-1)
+    st = np.full(w.n_agents, -1, np.int32)
     b = bc.BEHAVIOUR_ID[behaviour]
     o = bc.OBJECT_ID[obj] if obj is not None else bc.OBJ_NONE
-    w.behaviours.probe(b, o, ordinal, step)
-    st = w.behaviours.probe_status.to_numpy()
+    w.behaviours.probe(mask, st, b, o, ordinal, step)
     return [int(st[a]) for a in agents]
 
 

@@ -43,8 +43,6 @@ def grid(ti_cpu):
 def _fill(state, rng):
     d = state.dims
     n, m = d.n_agents, d.n_items
-    state.agent_arena.from_numpy(np.repeat(np.arange(d.n_arenas), d.agents_per_arena).astype(np.int32))
-    state.item_arena.from_numpy(np.repeat(np.arange(d.n_arenas), d.items_per_arena).astype(np.int32))
     ax = rng.uniform(X0, -X0, n).astype(np.float32)
     ay = rng.uniform(Y0, -Y0, n).astype(np.float32)
     ax[:50] = 0.0  # exactly on cell boundaries: cells are half-open [lo, lo + 10)

@@ -156,6 +156,30 @@ def test_n_active_and_agents_without_programs(ti_cpu):
         interp.tick(1, n_active=7)
 
 
+def test_a_buffer_without_counts_ticks_the_same(ti_cpu):
+    # keep_visits / keep_selectors = False (what worlds and evolutions build): the statuses and
+    # running leaves equal those of a full buffer, the stubs stay untouched, and an Interpreter
+    # that would count Selectors into a stub is refused.
+    from gebt.kernels.interpreter import Interpreter
+    from gebt.kernels.scripted import HashLeaves
+
+    trees = random_forest(np.random.default_rng(11), 40, max_depth=4)
+    full, lean = ProgramStore(40), ProgramStore(40, keep_visits=False, keep_selectors=False)
+    for store in (full, lean):
+        store.set_programs(np.arange(40), trees)
+    ticks = [Interpreter(store.programs, HashLeaves(seed=12, p_success=0.4, p_running=0.3)) for store in (full, lean)]
+    for t in range(6):
+        for interp in ticks:
+            interp.tick(t)
+        for name in ("status", "running_leaf"):
+            assert np.array_equal(getattr(full.programs, name).to_numpy(), getattr(lean.programs, name).to_numpy())
+    assert full.programs.visited.to_numpy().sum() > 0
+    assert lean.programs.visited.shape == (1,) and lean.programs.visited.to_numpy()[0] == 0
+    assert lean.programs.nbytes() == full.programs.nbytes() - 2 * 4 * 40 + 2 * 4
+    with pytest.raises(ValueError, match="keep_selectors"):
+        Interpreter(lean.programs, HashLeaves(seed=1), count_selectors=True)
+
+
 def test_serial_and_parallel_kernels_agree(ti_cpu):
     from gebt.kernels.interpreter import Interpreter
     from gebt.kernels.scripted import HashLeaves

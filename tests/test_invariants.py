@@ -18,6 +18,7 @@ from _worlds import (
     stress_trees,
 )
 
+from gebt.kernels import bytecode as bc
 from gebt.sim.world import InvariantError
 
 
@@ -40,7 +41,7 @@ def test_invariants_hold_every_step_of_a_busy_run(ti_cpu):
     # The run did something: items moved, were carried, heavy items were attached to.
     items = w.items_numpy()
     assert (w.state.agent_ncarry.to_numpy() > 0).any() or (items["carrier"] >= 0).any() or (items["credited"] > 0).any()
-    assert w.programs.visited.to_numpy().sum() > 0
+    assert (w.programs.status.to_numpy() != bc.INVALID).all()  # every agent's tree was ticked
 
 
 def _violations(w):
@@ -109,11 +110,6 @@ def test_attached_agent_away_from_its_item(w):
     assert _violations(w) == set()
     w.state.agent_x[0] = -14.0
     assert _violations(w) == {"position"}
-
-
-def test_arena_index_must_match_the_layout(w):
-    w.state.agent_arena[2] = 1
-    assert _violations(w) == {"arena"}
 
 
 def test_pending_claim_and_weight_total(w):

@@ -88,6 +88,8 @@ class ProgramStore:
         growth: factor by which the capacity grows (at least)
         parallel_slots: the most children a program's root Parallel may have (0: no program
             holds a Parallel)
+        keep_visits, keep_selectors: passed to the ProgramBuffer (False: no per-agent visit
+            counts / Selector counts on the device)
 
     Attributes:
         programs: the device :class:`~gebt.kernels.interpreter.ProgramBuffer` (give it to the
@@ -97,7 +99,8 @@ class ProgramStore:
             set_programs / clear), ``compactions``, ``compacted_words``, ``growths``
     """
 
-    def __init__(self, n_agents, capacity_words=None, max_fill=0.8, growth=1.5, parallel_slots=0):
+    def __init__(self, n_agents, capacity_words=None, max_fill=0.8, growth=1.5, parallel_slots=0,
+                 keep_visits=True, keep_selectors=True):
         from gebt.kernels.interpreter import ProgramBuffer
 
         self.n_agents = int(n_agents)
@@ -106,10 +109,12 @@ class ProgramStore:
         capacity_words = max(SLOT_WORDS, _round_slot(int(capacity_words)))
         self.max_fill = float(max_fill)
         self.growth = float(growth)
-        self.programs = ProgramBuffer(capacity_words, self.n_agents, parallel_slots)
-        self.offset = np.zeros(self.n_agents, np.int64)
-        self.slot = np.zeros(self.n_agents, np.int64)
-        self.length = np.zeros(self.n_agents, np.int64)
+        self.programs = ProgramBuffer(capacity_words, self.n_agents, parallel_slots, keep_visits, keep_selectors)
+        # int32 like the device's offsets (the buffer is indexed by int32 words): 12 bytes an
+        # agent less than int64.
+        self.offset = np.zeros(self.n_agents, np.int32)
+        self.slot = np.zeros(self.n_agents, np.int32)
+        self.length = np.zeros(self.n_agents, np.int32)
         self.top = 0  # first word never allocated
         self.stats = dict(uploads=0, uploaded_words=0, compactions=0, compacted_words=0, growths=0)
 
@@ -169,10 +174,12 @@ class ProgramStore:
             moves = np.ones(k, bool)
             new_words = int(_round_slot(need).sum())
             self._compact(extra_words=new_words)
-        dst = self.offset[agents].copy()
+        dst = self.offset[agents].astype(np.int64)
         if new_words:
             sizes = _round_slot(need[moves])
             dst[moves] = self.top + np.cumsum(sizes) - sizes
+            if self.top + new_words >= 2**31:
+                raise GebtError("the program buffer is limited to 2**31 words")
             self.slot[agents[moves]] = sizes
             self.top += new_words
         self.offset[agents] = dst

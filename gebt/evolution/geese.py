@@ -125,8 +125,10 @@ class Evolution:
         tiles = cfg.world.tiles[0] * cfg.world.tiles[1]
         self.agents_per_arena = per_tile * tiles
         n = K * self.agents_per_arena
-        # 32 words (16 nodes) a agent to start with; the store grows if trees grow.
-        self.store = ProgramStore(n, capacity_words=32 * n)
+        # 32 words (16 nodes) a agent to start with; the store grows if trees grow. Nothing
+        # reads an evolution's visit counts; Selector counts only BT feedback does.
+        self.store = ProgramStore(n, capacity_words=32 * n, keep_visits=False,
+                                  keep_selectors=cfg.fitness.feedback_weight > 0)
         self.world = World(cfg, runs=range(K), phase="evolution", seed=self.seed, programs=self.store.programs,
                            binning=binning)
         self.n_agents = self.world.n_agents

@@ -125,6 +125,7 @@ class World:
             ppa_moves=cfg.world.ppa_moves,
             blocking=L.solid_obstacles or len(L.trap_r) > 0,
             heavy_possible=any(g.weight[1] >= ag.capacity for g in L.items),
+            debris_possible=any(g.type != "food" for g in L.items),
             serial=serial,
             agent_fitness=agent_fitness,
             compat=[name for name in WORLD_COMPAT if getattr(cfg.compat, name)],
@@ -148,9 +149,13 @@ class World:
         self._load_static(ax, ay)
         # Built once: the programs' buffer, the interpreter over it and the step's resolver (only
         # set_extra builds the resolver again, to fuse other loops into the step).
-        self.programs = ProgramBuffer(64, self.n_agents, parallel_slots) if programs is None else programs
-        # BT feedback (fitness.feedback_weight) needs each tick's successful Selectors counted.
-        self.interpreter = Interpreter(self.programs, self.behaviours, count_selectors=cfg.fitness.feedback_weight > 0,
+        # BT feedback (fitness.feedback_weight) needs each tick's successful Selectors counted;
+        # nothing reads a world's visit counts (the interpreter's tests and benchmark keep theirs).
+        feedback = cfg.fitness.feedback_weight > 0
+        if programs is None:
+            programs = ProgramBuffer(64, self.n_agents, parallel_slots, keep_visits=False, keep_selectors=feedback)
+        self.programs = programs
+        self.interpreter = Interpreter(self.programs, self.behaviours, count_selectors=feedback,
                                        count_roles=cfg.fitness.feedback == "intended")
         self._resolver_cls = Resolver
         self.resolver = Resolver(self.state, self.field, self.fitness, self.interpreter, extra)
@@ -338,7 +343,7 @@ class World:
         """The agents' state as numpy arrays (a dict by field name)."""
         s = self.state
         return {
-            "arena": s.agent_arena.to_numpy(), "x": s.agent_x.to_numpy(), "y": s.agent_y.to_numpy(),
+            "arena": np.arange(s.agent_x.shape[0], dtype=np.int32) // s.A, "x": s.agent_x.to_numpy(), "y": s.agent_y.to_numpy(),
             "hx": s.agent_hx.to_numpy(), "hy": s.agent_hy.to_numpy(), "ncarry": s.agent_ncarry.to_numpy(),
             "carry": s.agent_carry.to_numpy(), "carried_fx": s.agent_carried_fx.to_numpy(),
             "attached": s.agent_attached.to_numpy(), "memory": s.agent_memory.to_numpy(),
@@ -350,8 +355,10 @@ class World:
         s = self.state
         s.sync_carried()
         return {
-            "arena": s.item_arena.to_numpy(), "type": s.item_type.to_numpy(), "weight": s.item_weight.to_numpy(),
+            "arena": np.arange(s.item_type.shape[0], dtype=np.int32) // s.I, "type": s.item_type.to_numpy(), "weight": s.item_weight.to_numpy(),
             "x": s.item_x.to_numpy(), "y": s.item_y.to_numpy(), "carrier": s.item_carrier.to_numpy(),
-            "attached": s.item_attached.to_numpy(), "credited": s.item_credited.to_numpy(),
-            "home": s.item_home.to_numpy(),
+            "attached": s.item_attached.to_numpy() if s.HEAVY else np.zeros(s.item_type.shape[0], np.int32),
+            "credited": s.item_credited.to_numpy(),
+            # Only debris is scored from its home hub; a world without debris stores none (-1).
+            "home": s.item_home.to_numpy() if s.DEBRIS else np.full(s.item_type.shape[0], -1, np.int32),
         }
