@@ -33,3 +33,21 @@ def test_a_world_near_the_limit_is_refused_before_it_allocates_anything(ti_cpu, 
         World(lab_config(), phase="test")
     assert runtime.field_trees() == used
 
+
+
+def test_a_world_grows_its_code_to_a_power_of_two(ti_cpu):
+    # The code field's size is compiled into the step's kernels: sizes that repeat across
+    # seeds let later runs load those kernels from Taichi's offline cache (an exact fit made
+    # nearly every test phase of a batch compile afresh, 2026-12-22).
+    from _worlds import lab_world, stress_trees
+
+    from gebt.bt.compiler import compile_many
+
+    w = lab_world()
+    trees = stress_trees()
+    words = len(compile_many(trees)[0])
+    w.set_trees(trees)
+    cap = w.programs.capacity_words
+    assert words > 64 and cap & (cap - 1) == 0 and words <= cap < 2 * words
+    w.set_trees(trees[:1])  # smaller: no new field
+    assert w.programs.capacity_words == cap

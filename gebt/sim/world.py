@@ -271,7 +271,10 @@ class World:
             raise InternalError(f"tree assignment must give one of {len(lengths)} trees to each of {A} agents")
         p = self.programs
         if p.capacity_words < len(code):
-            p.grow(len(code), keep_words=0)
+            # To a power of two: the code field's size is compiled into the step's kernels, so
+            # sizes that repeat across runs and seeds find their kernels in Taichi's offline
+            # cache (an exact fit made almost every test phase compile afresh).
+            p.grow(1 << (len(code) - 1).bit_length(), keep_words=0)
         # Upload each distinct program once (through the first agent using it) and point every
         # agent at its program: programs are shared read-only.
         T = len(lengths)
