@@ -86,6 +86,19 @@ def test_receivers_pick_by_priority_not_by_cell_order(ti_cpu):
     assert np.array_equal(got[0], got[1])
 
 
+def test_a_small_arena_triggers_at_one_genome_and_the_kernel_refuses_zero(ti_cpu):
+    # ge.trigger null is agents per arena // 10, at least 1: with 6 agents that floor is what
+    # gives 1 (mutation sample of 402a413: max(1, ...) -> max(0, ...) survived with 12 agents).
+    e = Evolution(_cfg("preset=geese2019", "evolution.agents=6"))
+    assert e.trigger == 1 and int(e.geese.trigger[None]) == 1
+    R = e.geese.R
+    for bad in (0, R + 1):
+        with pytest.raises(ValueError, match=f"trigger {bad} must be within 1..{R}"):
+            e.geese.configure(0.9, 1.0, 1.0, 1.0, bad, 0)
+    e.geese.configure(0.9, 1.0, 1.0, 1.0, R, 0)
+    assert int(e.geese.trigger[None]) == R
+
+
 @pytest.mark.parametrize("adoption", ["breed", "fittest"])
 def test_an_evolution_only_adopts_valid_genomes_within_the_limits(ti_cpu, adoption):
     e = Evolution(_cfg("preset=geese2019", "ge.mutation_p=0.3", "ge.stall_steps=15", "ge.min_generation_steps=10",
