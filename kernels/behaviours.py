@@ -651,38 +651,37 @@ class Behaviours:
             if obj == bc.OBJ_NONE or s.item_type[att] == obj:
                 ok = 1
         elif s.agent_ncarry[a] == 0:
-            best = NO_ID
-            best_p = 0
-            best_q = 0
-            c0 = self.here(a)
-            for j in range(self.n_around):
-                c = self.around(c0, j)
-                if c >= 0:
-                    start, end = f.item_span(c)
-                    for k in range(start, end):
-                        it = f.cell_items[k]
-                        if (obj == bc.OBJ_NONE or s.item_type[it] == obj) and s.is_heavy(it):
-                            n_att = 0  # pragma: no mutate (a world with heavy items reads it next)
-                            if ti.static(s.HEAVY):  # without heavy items there is no count
+            if ti.static(s.HEAVY):  # without heavy items there is nothing to attach to
+                best = NO_ID
+                best_p = 0
+                best_q = 0
+                c0 = self.here(a)
+                for j in range(self.n_around):
+                    c = self.around(c0, j)
+                    if c >= 0:
+                        start, end = f.item_span(c)
+                        for k in range(start, end):
+                            it = f.cell_items[k]
+                            if (obj == bc.OBJ_NONE or s.item_type[it] == obj) and s.is_heavy(it):
                                 n_att = s.item_attached[it]
-                            # Rank (p, q, id), lowest first: objects still needing helpers
-                            # first, most attached first; then the least attached.
-                            p = 1
-                            q = n_att
-                            if n_att * s.capacity_fx < s.item_weight_fx[it]:
-                                p = 0
-                                q = -n_att
-                            if (
-                                best < 0
-                                or p < best_p
-                                or (p == best_p and (q < best_q or (q == best_q and it < best)))
-                            ):
-                                best = it
-                                best_p = p
-                                best_q = q
-            if best >= 0:
-                s.agent_attached[a] = best
-                ok = 1
+                                # Rank (p, q, id), lowest first: objects still needing helpers
+                                # first, most attached first; then the least attached.
+                                p = 1
+                                q = n_att
+                                if n_att * s.capacity_fx < s.item_weight_fx[it]:
+                                    p = 0
+                                    q = -n_att
+                                if (
+                                    best < 0
+                                    or p < best_p
+                                    or (p == best_p and (q < best_q or (q == best_q and it < best)))
+                                ):
+                                    best = it
+                                    best_p = p
+                                    best_q = q
+                if best >= 0:
+                    s.agent_attached[a] = best
+                    ok = 1
         return self.status(ok)
 
     @ti.func

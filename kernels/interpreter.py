@@ -114,10 +114,9 @@ class ProgramBuffer:
     def nbytes(self):
         """Device bytes held: the code buffer and the per-agent state. (The retired fields
         hold none, and must never be touched: their SNode tree is destroyed.)"""
-        per_agent = 4 + self.keep_visits + self.keep_selectors  # offset, length, running_leaf, status
-        stubs = 2 - self.keep_visits - self.keep_selectors
+        per_agent = (self.offset, self.length, self.running_leaf, self.visited, self.status, self.selectors)
         children = 2 * 4 * (self.n_agents * self.parallel_slots if self.parallel_slots else 1)
-        return 4 * self.capacity_words + 4 * self.n_agents * per_agent + 4 * stubs + children
+        return 4 * self.capacity_words + 4 * sum(f.shape[0] for f in per_agent) + children
 
     def _allocate_code(self, capacity_words):
         # Its own SNode tree, so that growing can free the old one.

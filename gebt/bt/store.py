@@ -210,8 +210,7 @@ class ProgramStore:
         words = bc.WORDS_PER_NODE * self.length[agents]
         dst = np.concatenate([[0], np.cumsum(words)])
         out = np.zeros(max(1, int(dst[-1])), bc.WORD_DTYPE)
-        self.programs.download(self.offset[agents].astype(np.int32), dst[:-1].astype(np.int32),
-                               self.length[agents].astype(np.int32), out)
+        self.programs.download(self.offset[agents], dst[:-1].astype(np.int32), self.length[agents], out)
         return [out[dst[j]:dst[j + 1]] for j in range(len(agents))]
 
     # -- internals --------------------------------------------------------------------------
@@ -236,8 +235,7 @@ class ProgramStore:
         packed_top = int(sizes.sum())
         # Fetch the live programs (one launch), packed as they will be written back.
         words = np.zeros(max(1, packed_top), bc.WORD_DTYPE)
-        self.programs.download(self.offset[live].astype(np.int32), new_off.astype(np.int32),
-                               lengths.astype(np.int32), words)
+        self.programs.download(self.offset[live], new_off.astype(np.int32), lengths, words)
         required = packed_top + extra_words
         if required > self.max_fill * self.capacity_words:
             capacity = max(int(self.growth * self.capacity_words), int(required / self.max_fill))
