@@ -131,7 +131,6 @@ class GenomeExchange:
         self.st_dropped[None] = 0
         self.seen_n.fill(-1)
         self.exchanges[None] = 0
-        self.n_flagged[None] = 0
 
     # -- fitness ---------------------------------------------------------------------------------
 
@@ -209,8 +208,9 @@ class GenomeExchange:
                     kind = 1
             elif rule == RULE_2019:
                 # "Fitness <= 0" of the 2019 code: the agent gained nothing this generation.
-                # E counts the cell it started in, so an idle agent has E = 1, not 0.
-                if age >= self.stall_steps[None] and self.idle(a):
+                # E counts the cell it started in, so an idle agent has E = 1, not 0. Its
+                # `timestamp > 100` is age > stall_steps: timestamp is 1 in a generation's first step.
+                if age > self.stall_steps[None] and self.idle(a):
                     kind = 2
                 elif n + added >= trig and age > self.min_generation[None] and self.fit.task[a] <= 0.0:
                     kind = 1

@@ -283,6 +283,27 @@ def test_the_2019_triggers_read_the_storage_total(ti_cpu):
     assert sorted(flagged.tolist()) == [0, 1] and kinds.tolist() == [1, 1]
 
 
+@pytest.mark.parametrize("exchange", ["repository", "storage"])
+def test_a_2019_stall_comes_after_more_than_stall_steps(ti_cpu, exchange):
+    # sf/agent.py: `timestamp` is 1 in a generation's first step and an agent that gained
+    # nothing stalls once `timestamp > 100`: here, with stall_steps 5, in its 6th step and not
+    # in its 5th. Both exchanges (the geese2019 preset's repositories, the 2019 storage) use the
+    # same boundary. Lone agents store nothing, so only the stall can flag them.
+    e = _evo(f"ge.exchange={exchange}", "ge.min_generation_steps=1000", "ge.stall_steps=5")
+    g, fit = e.geese, e.world.fitness
+    g.start(e.genomes(), 0)
+    _place(e, np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1))
+    explore = np.array([1, 2, 1, 1, 3, 1, 1, 1, 1, 1], np.int32)  # 1 and 4 explored: not idle
+    for step in range(5):
+        fit.explore.from_numpy(explore)
+        assert g.exchange(step) == 0, f"flagged at age {step + 1}, not more than 5"
+    fit.explore.from_numpy(explore)
+    n = g.exchange(5)
+    ids, kinds = np.empty(10, np.int32), np.empty(10, np.int32)
+    g.flagged_list(ids, kinds, n)
+    assert sorted(ids[:n].tolist()) == [0, 2, 3, 5, 6, 7, 8, 9] and set(kinds[:n].tolist()) == {2}
+
+
 def test_sampling_ranks_the_stamped_phenotypes_with_the_agents(ti_cpu):
     e = _evo("compat.sample_food_stamps=true", "sampling.fraction=0.3")
     s = e.world.state
