@@ -91,6 +91,11 @@ def test_each_arena_samples_its_own_best_agents(ti_cpu):
         assert got[arena]["genomes"] == [e.pool.genome(int(ids[a])) for a in agents]
     best = e.sample("best")
     assert [b["fitness"] for b in best] == [pytest.approx([5.0]), pytest.approx([7.0]), pytest.approx([6.0])]
+    # A fraction below one agent still samples one tree, ceil(0.1 x 6) = 1, the arena's best
+    # (the same as `best`); a fraction of the whole arena samples every agent.
+    tiny = e.sample("top", fraction=0.1)
+    assert [t["fitness"] for t in tiny] == [b["fitness"] for b in best]
+    assert [len(t["trees"]) for t in e.sample("top", fraction=1.0)] == [6, 6, 6]
 
 
 def test_stamped_sampling_reads_each_arena_s_own_items_and_agents(ti_cpu):
