@@ -15,7 +15,9 @@
 # 12,000 steps takes about 35 minutes, and the batch's five betr points (four of 64 arenas,
 # one of 32) alone about 2.6 hours: still over issue 17's 2 hours, now on the device step as
 # much as on the host (an estimate, not measured).
-# A variant still to build (new code): fitness for progress along the delivery chain.
+# Fitness for progress along the delivery chain (fitness.progress_weight, docs/MODEL.md §5) was
+# built and added as the `progress` group on 2026-12-22 after the seed was fixed, before any
+# run of it; the seed did not change.
 seed: 20261222
 record_every: 500
 sweep:
@@ -71,4 +73,11 @@ sweep:
     vary:
       task: [foraging]
     set: {arenas: 64, world.size: [50, 50], world.sites: [{position: [15, -15], radius: 5}]}
+    runs: 1
+  - name: progress
+    title: "Progress along the delivery chain: Eq. 1 plus G (fitness.progress_weight 1), alone and with fittest adoption (added after the seed was fixed, no run yet)"
+    vary:
+      task: [foraging, maintenance]
+      ge.adoption: [breed, fittest]
+    set: {arenas: 64, fitness.progress_weight: 1}
     runs: 1

@@ -444,11 +444,12 @@ class GEConfig:
 
 @dataclass(frozen=True)
 class FitnessConfig:
-    beta: float = _f(0.9, Float(0, 1), "A = beta * A_prev + (wO O + wE E + wP P + wB B) (paper Eq. 1; B: BT feedback)")
+    beta: float = _f(0.9, Float(0, 1), "A = beta * A_prev + (wO O + wE E + wP P + wB B + wG G) (paper Eq. 1; B: BT feedback; G: progress)")
     task_weight: float = _f(1.0, Float(0), "wO: weight of the task fitness O")
     exploration_weight: float = _f(1.0, Float(0), "wE: weight of the exploration fitness E")
     prospective_weight: float = _f(1.0, Float(0), "wP: weight of the prospective fitness P")
     feedback_weight: float = _f(0.0, Float(0), "wB: weight of BT feedback B, from the agent's last tick (BeTr-GEESE; 0 = off)")
+    progress_weight: float = _f(0.0, Float(0), "wG: weight of progress along the delivery chain G: per item, its weight x the share of its way to its goal covered for the first time, credited to whoever carries it (0 = off; this project's own variant)")
     feedback: str = _f("selectors", Choice(FEEDBACKS), "B counts: selectors = the Selectors that returned SUCCESS (BeTr-GEESE as released); intended = also +1 per postcondition leaf that succeeded and -2 per constraint leaf that failed (the grammar's roles)")
 
 

@@ -12,6 +12,13 @@ agent adopts a new genome):
 ``prospective[a]``  P, prospective: weight carried now (its share, weight / attached agents, of a
                     heavy object it is attached to); filled on demand by
                     :meth:`compute_prospective` (kernels can call ``prospective_of(a)``).
+``progress_fx[a]``  G, progress along the delivery chain (``Dims.progress`` only), in fixed
+                    point: per item, its weight x the share of its way to its goal that it
+                    covered for the first time while this agent carried it (a heavy item's
+                    gain split among the agents attached to it). An item's way is its distance
+                    to its goal where it was placed; its best distance so far only shrinks,
+                    so carrying an item back and forth earns nothing twice, and all of an
+                    item's G together is at most its weight (what O pays for delivering it).
 
 A world built without per-agent fitness (``Dims.agent_fitness`` false: the test phase, which
 only scores arenas) keeps one-entry stubs of these fields and leaves the accounting out of
@@ -49,6 +56,15 @@ class Fitness:
         self.visited = ti.field(ti.u32, (N, self.W))
         # task_credit_state: O as a state, summed in fixed point each step.
         self.task_fx = ti.field(ti.i32, N if state.CREDIT_STATE else 1)
+        # Progress (G): per agent in fixed point (summed by several items' carriers at once);
+        # per item its way to the goal where placed, its best distance so far and this step's
+        # gain (read by the agents attached to a heavy item).
+        self.PROGRESS = d.progress
+        NP, MP = (N, state.item_x.shape[0]) if self.PROGRESS else (1, 1)
+        self.progress_fx = ti.field(ti.i32, NP)
+        self.item_way = ti.field(ti.f32, MP)
+        self.item_best = ti.field(ti.f32, MP)
+        self.item_gain = ti.field(ti.i32, MP if state.HEAVY else 1)
 
     @ti.func
     def add_task(self, a, weight):
@@ -70,6 +86,63 @@ class Fitness:
         else:
             ok = self.f.covers(self.f.cell_of(s.item_arena_of(i), x, y), MEM_HUB) >= 0
         return ti.cast(ok, ti.i32)
+
+    @ti.func
+    def to_goal(self, i, x, y):
+        """How far item ``i`` standing at (x, y) is from its goal: debris, from beyond the
+        boundary around its home hub; food, from the edge of the nearest hub (0 inside it)."""
+        s = self.s
+        out = 0.0
+        if s.item_type[i] == bc.OBJ_DEBRIS:
+            if ti.static(s.DEBRIS):
+                h = s.item_home[i]
+                dx = x - s.static_x[h]
+                dy = y - s.static_y[h]
+                out = ti.max(s.boundary - ti.sqrt(dx * dx + dy * dy), 0.0)
+        else:
+            out = 3.0e38
+            for h in range(s.S):
+                if s.static_type[h] == bc.OBJ_HUB:
+                    dx = x - s.static_x[h]
+                    dy = y - s.static_y[h]
+                    out = ti.min(out, ti.max(ti.sqrt(dx * dx + dy * dy) - s.static_radius[h], 0.0))
+        return out
+
+    @ti.func
+    def progress_loops(self):
+        """G: credit every carried or pushed item's new best distance to its goal to the
+        agents moving it (after the step's moves; a carried item stands where its carrier
+        does)."""
+        s = self.s
+        if ti.static(self.PROGRESS):
+            for i in range(s.M):
+                c = s.item_carrier[i]
+                moving = c >= 0
+                x, y = s.item_x[i], s.item_y[i]
+                if c >= 0:
+                    x, y = s.agent_x[c], s.agent_y[c]
+                if ti.static(s.HEAVY):
+                    moving = moving or s.item_attached[i] > 0
+                gain = 0
+                if moving and self.item_way[i] > 0.0:
+                    d = self.to_goal(i, x, y)
+                    if d < self.item_best[i]:
+                        share = (self.item_best[i] - d) / self.item_way[i]
+                        gain = ti.cast(ti.round(share * s.item_weight[i] * WEIGHT_SCALE), ti.i32)
+                        self.item_best[i] = d
+                if c >= 0 and gain > 0:
+                    ti.atomic_add(self.progress_fx[c], gain)
+                if ti.static(s.HEAVY):
+                    self.item_gain[i] = gain if c < 0 else 0
+            if ti.static(s.HEAVY):
+                for a in range(s.N):
+                    h = s.agent_attached[a]
+                    if h >= 0:
+                        self.progress_fx[a] += self.item_gain[h] // ti.max(s.item_attached[h], 1)
+
+    @ti.func
+    def progress_of(self, a):
+        return ti.cast(self.progress_fx[a], ti.f32) / WEIGHT_SCALE
 
     @ti.func
     def account(self, a, cell):
@@ -125,6 +198,8 @@ class Fitness:
         if ti.static(self.enabled):
             self.task[a] = 0.0
             self.explore[a] = 0
+            if ti.static(self.PROGRESS):
+                self.progress_fx[a] = 0
             for w in range(self.W):
                 self.visited[a, w] = ti.u32(0)
             self.account(a, self.f.agent_cell[a])  # the cell it stands in is visited: E = 1
@@ -159,6 +234,10 @@ class Fitness:
         s = self.s
         for i in range(s.M):
             s.item_credited[i] = self.in_goal(i, s.item_x[i], s.item_y[i])
+            if ti.static(self.PROGRESS):  # an item's way to its goal starts where it is placed
+                d = self.to_goal(i, s.item_x[i], s.item_y[i])
+                self.item_way[i] = d
+                self.item_best[i] = d
 
     @ti.kernel
     def compute_scores(self):

@@ -98,7 +98,7 @@ class GenomeExchange:
         self.n_live = ti.field(ti.i32, ())
         # Fitness weights and the exchange's parameters, set per run (no recompiles).
         self.beta = ti.field(ti.f32, ())
-        self.w = ti.field(ti.f32, 4)  # O, E, P, B
+        self.w = ti.field(ti.f32, 5)  # O, E, P, B, G
         self.trigger = ti.field(ti.i32, ())
         self.seed = ti.field(ti.u32, ())
         self.rule = ti.field(ti.i32, ())  # RULE_*
@@ -106,9 +106,9 @@ class GenomeExchange:
         self.min_generation = ti.field(ti.i32, ())
 
     def configure(self, beta, w_task, w_explore, w_prospective, trigger, seed, rule=RULE_REPOSITORY, stall_steps=100,
-                  min_generation_steps=200, w_feedback=0.0):
+                  min_generation_steps=200, w_feedback=0.0, w_progress=0.0):
         self.beta[None] = beta
-        self.w.from_numpy(np.array([w_task, w_explore, w_prospective, w_feedback], np.float32))
+        self.w.from_numpy(np.array([w_task, w_explore, w_prospective, w_feedback, w_progress], np.float32))
         if not 1 <= trigger <= self.R:
             raise ValueError(f"trigger {trigger} must be within 1..{self.R} (the repository size)")
         self.trigger[None] = trigger
@@ -143,6 +143,8 @@ class GenomeExchange:
                + self.w[1] * ti.cast(e, ti.f32) + self.w[2] * self.fit.prospective_of(a))
         if ti.static(self.FEEDBACK):
             out += self.w[3] * ti.cast(self.programs.selectors[a], ti.f32)
+        if ti.static(self.fit.PROGRESS):
+            out += self.w[4] * self.fit.progress_of(a)
         return out
 
     @ti.func

@@ -93,6 +93,7 @@ class Dims:
         explore_bits=None,
         serial=None,
         agent_fitness=True,
+        progress=False,
         compat=(),
     ):
         self.n_arenas = int(n_arenas)
@@ -141,6 +142,10 @@ class Dims:
         # test-phase world, which only scores arenas, leaves it out (28+ bytes an agent).
         # Compile-time: without it the accounting is not in the kernels.
         self.agent_fitness = bool(agent_fitness)
+        # Progress along the delivery chain (fitness.progress_weight > 0): each item's best
+        # distance to its goal so far, and what its carriers gained. Compile-time, and only
+        # with per-agent fitness: without it no field is allocated and no loop runs.
+        self.progress = bool(progress) and self.agent_fitness
         # The 2019 code's semantics that live in the world (gebt.config.CompatConfig names);
         # compile-time switches: with none of them the kernels are the clean ones.
         compat = set(compat)

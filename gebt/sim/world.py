@@ -128,6 +128,7 @@ class World:
             debris_possible=any(g.type != "food" for g in L.items),
             serial=serial,
             agent_fitness=agent_fitness,
+            progress=cfg.fitness.progress_weight > 0,
             compat=[name for name in WORLD_COMPAT if getattr(cfg.compat, name)],
         )
         self.state = WorldState(self.dims)
