@@ -106,6 +106,37 @@ def test_pool_shares_and_reclaims():
         pool.add(np.zeros((1, 11), int), np.array([11]), np.array([1]), np.array([0]))
 
 
+def test_pool_packs_its_codons_without_changing_ids_or_genomes():
+    # The same requests to a pool whose flat array starts nearly empty (it packs and grows)
+    # and to one with room for everything (it never packs): the same ids, the same genomes.
+    rng = np.random.default_rng(3)
+    tight = GenomePool(capacity=6, max_length=12, words=4)
+    roomy = GenomePool(capacity=6, max_length=12, words=10_000)
+    held = {}
+    for r in range(40):
+        n = int(rng.integers(1, 4))
+        lengths = rng.integers(0, 13, n)
+        codons = rng.integers(0, 1000, (n, 12))
+        live = lambda: np.array(sorted(held), np.int64)  # noqa: E731
+        a = tight.add(codons, lengths, lengths // 2, np.arange(n), live_ids=live)
+        b = roomy.add(codons, lengths, lengths // 2, np.arange(n), live_ids=live)
+        assert a.tolist() == b.tolist()
+        for gid, c, ln in zip(a, codons, lengths):
+            held[int(gid)] = c[:ln].tolist()
+        for gid in rng.choice(sorted(held), size=len(held) // 3, replace=False):
+            del held[int(gid)]  # no longer referenced: the next sweep frees it
+        for gid, want in held.items():
+            assert tight.genome(gid) == want == roomy.genome(gid)
+        ids = np.array(sorted(held))
+        got, lens, used, _ = tight.get(ids)
+        assert got.shape == (len(ids), 12) and (lens == [len(held[i]) for i in ids]).all()
+        for row, gid in zip(got, ids):  # the rows padded with zeros past each genome
+            assert row.tolist() == held[gid] + [0] * (12 - len(held[gid]))
+        assert tight.top <= tight.flat.size
+    assert tight.packs >= 3 and roomy.packs == 0 and tight.sweeps == roomy.sweeps >= 3
+    assert tight.lengths[tight.alive].sum() <= tight.top  # the genomes it holds lie below the top
+
+
 def test_pool_keeps_codons_above_the_int16_range():
     # Codon values up to ge.codon_max must come back as stored: int16 would wrap 40000.
     pool = GenomePool(capacity=4, max_length=3, codon_dtype=np.int32)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gebt.bt.compiler import compile_many, compile_tree
-from gebt.bt.store import SLOT_WORDS, ProgramStore
+from gebt.bt.store import SLOT_WORDS, ProgramStore, bucket_words
 from gebt.bt.tree import random_forest
 from gebt.errors import InternalError
 from gebt.kernels import bytecode as bc
@@ -26,7 +26,7 @@ def check_contents(store, expected):
     for a, prog in expected.items():
         assert length[a] == (0 if prog is None else len(prog) // 2)
         if prog is not None:
-            assert offset[a] == store.offset[a] and offset[a] % SLOT_WORDS == 0
+            assert offset[a] == store.offset[a] and offset[a] % store.slot_words == 0
     # live slots never overlap
     live = np.flatnonzero(store.length > 0)
     order = live[np.argsort(store.offset[live])]
@@ -92,12 +92,33 @@ def test_replacing_k_agents_is_one_upload_of_their_words(ti_cpu):
     np.testing.assert_array_equal(rl[others], running_before[others])
 
 
-def test_compaction_and_growth_keep_programs_and_state(ti_cpu):
+def _bucket_sizes(limit):
+    """Every size m x 2^k (m in 8..15) up to ``limit``, and 1..7."""
+    out = set(range(1, 8))
+    for k in range(40):
+        out |= {m << k for m in range(8, 16)}
+    return sorted(x for x in out if x <= limit)
+
+
+def test_capacities_are_the_next_size_of_the_form_m_times_a_power_of_two():
+    sizes = _bucket_sizes(1 << 22)
+    import bisect
+
+    for w in [*range(8, 3000), 12345, 65537, 1_000_003, (1 << 21) + 1]:
+        want = sizes[bisect.bisect_left(sizes, w)]  # the smallest such size >= w
+        assert bucket_words(w) == want, w
+        assert want <= w * 9 // 8 + 1  # at most an eighth more
+    assert bucket_words(3) == 8  # never below 8 words
+
+
+@pytest.mark.parametrize("slot_words", [SLOT_WORDS, bc.WORDS_PER_NODE])
+def test_compaction_and_growth_keep_programs_and_state(ti_cpu, slot_words):
     from gebt.kernels.interpreter import Interpreter
     from gebt.kernels.scripted import HashLeaves
 
     n = 200
-    store = ProgramStore(n, capacity_words=200 * 48)
+    store = ProgramStore(n, capacity_words=200 * 48, slot_words=slot_words)
+    assert store.capacity_words in _bucket_sizes(1 << 20)
     f = forest(5, n, node_range=(1, 20))
     store.set_programs(np.arange(n), f)
     progs = compile_many(f)
@@ -121,11 +142,13 @@ def test_compaction_and_growth_keep_programs_and_state(ti_cpu):
         np.testing.assert_array_equal(store.programs.running_leaf.to_numpy()[others], state[1][others])
         compactions += store.stats["compactions"] - before["compactions"]
         growths += store.stats["growths"] - before["growths"]
-        assert store.top <= store.capacity_words
+        assert store.top <= store.capacity_words and store.capacity_words in _bucket_sizes(1 << 20)
     assert compactions >= 2 and growths >= 1
     store.compact()
     assert store.fragmentation < 0.25  # only slot rounding is left
     assert store.garbage_words == int((store.slot - 2 * store.length).sum())
+    if slot_words == bc.WORDS_PER_NODE:  # packed a node apart: no rounding at all
+        assert store.garbage_words == 0 and (store.slot == 2 * store.length).all()
     check_contents(store, expected)
     # ticking after growth (a new code field) gives the same as a fresh store
     fresh = ProgramStore(n)
@@ -172,6 +195,8 @@ def test_clear_and_errors(ti_cpu):
         store.set_programs([3], f.take([0, 1]))
     with pytest.raises(InternalError, match="odd"):
         store.set_programs([3], [np.zeros(3, np.int32)])
+    with pytest.raises(InternalError, match="multiple of 2"):
+        ProgramStore(10, slot_words=3)
 
 
 def test_replacing_programs_compiles_nothing(ti_cpu):

@@ -16,8 +16,14 @@ times the program length:
   followed by at least ``(1 - max_fill)`` of the buffer's worth of new allocations before
   the next: the amortised cost stays proportional to the words written.
 
-Slots are whole multiples of :data:`SLOT_WORDS` (64 bytes), so every program starts on a
-cache line and a program that grows by a node or two usually still fits.
+Slots are whole multiples of ``slot_words`` (by default :data:`SLOT_WORDS`, 64 bytes), so
+every program starts on a cache line and a program that grows by a node or two usually still
+fits. An evolution packs tighter (one node, 8 bytes): most of its random trees are far
+shorter than a cache line's 8 nodes, and the tail of each slot would be a third of the buffer.
+
+Capacities are rounded up to a size of the form m x 2^k (m in 8..15): the code field's size
+is compiled into the tick kernels, and a size seen before loads them from Taichi's offline
+cache instead of compiling them again, at most 1/8 more words than asked for.
 
 Growing reallocates the device field, which compiles the tick kernel once more for the new
 field (see :mod:`gebt.kernels.interpreter`); nothing else ever recompiles.
@@ -32,8 +38,15 @@ SLOT_WORDS = 16  # slot granularity: 16 int32 words = 64 bytes = one cache line
 DEFAULT_WORDS_PER_AGENT = 64  # 32 nodes, when the capacity is not given
 
 
-def _round_slot(words):
-    return (words + SLOT_WORDS - 1) // SLOT_WORDS * SLOT_WORDS
+def _round_slot(words, slot=SLOT_WORDS):
+    return (words + slot - 1) // slot * slot
+
+
+def bucket_words(words):
+    """``words`` rounded up to m x 2^k with m in 8..15 (sizes that recur between runs)."""
+    words = max(int(words), 8)
+    shift = max(words.bit_length() - 4, 0)
+    return -(-words >> shift) << shift
 
 
 def _as_programs(programs, k):
@@ -90,6 +103,7 @@ class ProgramStore:
             holds a Parallel)
         keep_visits, keep_selectors: passed to the ProgramBuffer (False: no per-agent visit
             counts / Selector counts on the device)
+        slot_words: slot granularity in words (a multiple of the node's words)
 
     Attributes:
         programs: the device :class:`~gebt.kernels.interpreter.ProgramBuffer` (give it to the
@@ -100,13 +114,16 @@ class ProgramStore:
     """
 
     def __init__(self, n_agents, capacity_words=None, max_fill=0.8, growth=1.5, parallel_slots=0,
-                 keep_visits=True, keep_selectors=True):
+                 keep_visits=True, keep_selectors=True, slot_words=SLOT_WORDS):
         from gebt.kernels.interpreter import ProgramBuffer
 
         self.n_agents = int(n_agents)
+        self.slot_words = int(slot_words)
+        if self.slot_words < 1 or self.slot_words % bc.WORDS_PER_NODE:
+            raise InternalError(f"slot_words {slot_words} must be a positive multiple of {bc.WORDS_PER_NODE}")
         if capacity_words is None:
             capacity_words = self.n_agents * DEFAULT_WORDS_PER_AGENT
-        capacity_words = max(SLOT_WORDS, _round_slot(int(capacity_words)))
+        capacity_words = self._round(bucket_words(max(self.slot_words, int(capacity_words))))
         self.max_fill = float(max_fill)
         self.growth = float(growth)
         self.programs = ProgramBuffer(capacity_words, self.n_agents, parallel_slots, keep_visits, keep_selectors)
@@ -117,6 +134,9 @@ class ProgramStore:
         self.length = np.zeros(self.n_agents, np.int32)
         self.top = 0  # first word never allocated
         self.stats = dict(uploads=0, uploaded_words=0, compactions=0, compacted_words=0, growths=0)
+
+    def _round(self, words):
+        return _round_slot(words, self.slot_words)
 
     # -- figures ----------------------------------------------------------------------------
 
@@ -164,7 +184,7 @@ class ProgramStore:
         check_parallel(self.programs, code, src_off[lengths > 0])
         need = bc.WORDS_PER_NODE * lengths
         moves = need > self.slot[agents]
-        new_words = int(_round_slot(need[moves]).sum())
+        new_words = int(self._round(need[moves]).sum())
         if self.top + new_words > self.capacity_words:
             # Compact first. The agents being replaced drop out of the packing (their old
             # programs are garbage) and all get fresh slots after it: packing shrinks slots
@@ -172,11 +192,11 @@ class ProgramStore:
             self.length[agents] = 0
             self.slot[agents] = 0
             moves = np.ones(k, bool)
-            new_words = int(_round_slot(need).sum())
+            new_words = int(self._round(need).sum())
             self._compact(extra_words=new_words)
         dst = self.offset[agents].astype(np.int64)
         if new_words:
-            sizes = _round_slot(need[moves])
+            sizes = self._round(need[moves])
             dst[moves] = self.top + np.cumsum(sizes) - sizes
             if self.top + new_words >= 2**31:
                 raise GebtError("the program buffer is limited to 2**31 words")
@@ -230,7 +250,7 @@ class ProgramStore:
     def _compact(self, extra_words):
         live = np.flatnonzero(self.length > 0)  # agent order
         lengths = self.length[live]
-        sizes = _round_slot(bc.WORDS_PER_NODE * lengths)
+        sizes = self._round(bc.WORDS_PER_NODE * lengths)
         new_off = np.cumsum(sizes) - sizes
         packed_top = int(sizes.sum())
         # Fetch the live programs (one launch), packed as they will be written back.
@@ -239,7 +259,7 @@ class ProgramStore:
         required = packed_top + extra_words
         if required > self.max_fill * self.capacity_words:
             capacity = max(int(self.growth * self.capacity_words), int(required / self.max_fill))
-            self.programs.grow(_round_slot(capacity), keep_words=0)
+            self.programs.grow(self._round(bucket_words(capacity)), keep_words=0)
             self.stats["growths"] += 1
         self.offset[:] = 0
         self.slot[:] = 0

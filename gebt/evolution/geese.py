@@ -42,6 +42,7 @@ from gebt.evolution.pool import GenomePool, row_hash
 from gebt.ge.derivation import forest_from_batch
 from gebt.ge.grammar import load_grammar
 from gebt.ge.mapper import Mapper
+from gebt.kernels import bytecode as bc
 
 HOST_PHASES = ("exchange_bookkeeping", "ge_operators", "mapping", "compiling", "uploading")
 
@@ -125,9 +126,11 @@ class Evolution:
         tiles = cfg.world.tiles[0] * cfg.world.tiles[1]
         self.agents_per_arena = per_tile * tiles
         n = K * self.agents_per_arena
-        # 32 words (16 nodes) a agent to start with; the store grows if trees grow. Nothing
-        # reads an evolution's visit counts; Selector counts only BT feedback does.
-        self.store = ProgramStore(n, capacity_words=32 * n, keep_visits=False,
+        # Programs packed a node apart. 8 words an agent to start with: the first programs'
+        # upload grows the buffer to fit them (before any tick, so nothing compiles twice),
+        # and it grows again if trees grow. Nothing reads an evolution's visit counts;
+        # Selector counts only BT feedback does.
+        self.store = ProgramStore(n, capacity_words=8 * n, keep_visits=False, slot_words=bc.WORDS_PER_NODE,
                                   keep_selectors=cfg.fitness.feedback_weight > 0)
         self.world = World(cfg, runs=range(K), phase="evolution", seed=self.seed, programs=self.store.programs,
                            binning=binning)
@@ -154,15 +157,16 @@ class Evolution:
                              min_generation_steps=ge.min_generation_steps, w_feedback=f.feedback_weight,
                              w_progress=f.progress_weight)
         self.world.set_extra(self.geese)
-        # Current genomes plus a quarter for repository references to older ones; a sweep
-        # reclaims unreferenced genomes and the pool grows only if that is not enough.
-        # int16 codons halve the pool; codon values above 32767 need int32.
+        # Ids for the current genomes plus a quarter for repository references to older ones;
+        # a sweep reclaims unreferenced genomes and the pool grows only if that is not enough.
+        # Codons for 8 an id to start with: the first genomes' upload grows the flat array to
+        # fit them. int16 codons halve the pool; codon values above 32767 need int32.
         dtype = np.int16 if ge.codon_max <= np.iinfo(np.int16).max else np.int32
         # details_2019 draws initial genomes with no length cap: room for them (at depth 10 the
         # shipped grammars never exceed 45 codons, so it is the cap itself that goes).
         width = max(ge.max_genome_length, 64) if cfg.compat.details_2019 else ge.max_genome_length
         room = max(1024, self.n_agents + self.n_agents // 4)  # pragma: no mutate (a starting size: it grows)
-        self.pool = GenomePool(room, max_length=width, codon_dtype=dtype)
+        self.pool = GenomePool(room, max_length=width, codon_dtype=dtype, words=8 * room)
         self.plan_settings = PlanSettings(
             grammar=self.grammar, mapper=self.mapper, child_mapper=self.child_mapper, params=self.params,
             max_depth=ge.max_depth, codon_max=ge.codon_max,

@@ -1,24 +1,43 @@
 """The genome pool: immutable genomes shared by reference, with ids, reclaimed when unreferenced.
 
 Agents and repositories hold genome ids, never codons: a genome sent to a hundred receivers
-is stored once. Ids are slots of fixed-width arrays (codons as int16 by default, so a
-50-codon genome costs 100 bytes plus 12 bytes of metadata). When a request finds too few free
-slots the pool sweeps: every id not in the caller's set of live references is freed; only if
-that is still not enough does it grow.
+is stored once. Ids index fixed-size metadata arrays (27 bytes an id); the codons of all
+genomes lie end to end in one flat array (int16 by default), each genome only as long as it
+is, so a 28-codon genome costs 56 bytes whatever ``max_length`` allows.
+
+When a request finds too few free ids the pool sweeps: every id not in the caller's set of
+live references is freed; only if that is still not enough does it grow. When the flat array
+has no room left at its end, the pool packs the codons of the genomes it holds (the swept
+ones leave gaps) and grows the array only if they would then fill more than ``max_fill`` of
+it. Which ids a genome gets depends on the sweeps alone, never on the packing.
 """
 
 import numpy as np
 
 
 class GenomePool:
-    def __init__(self, capacity, max_length, codon_dtype=np.int16):
+    """Genomes by id.
+
+    Args:
+        capacity: ids to start with (the pool grows by half when a sweep frees too few)
+        max_length: the longest genome it stores (``get`` pads rows to this width)
+        codon_dtype: numpy dtype of the stored codons
+        words: codons the flat array holds to start with (default ``capacity * max_length``)
+        max_fill: after packing, grow the flat array if the genomes fill more than this
+    """
+
+    def __init__(self, capacity, max_length, codon_dtype=np.int16, words=None, max_fill=0.8):
         self.max_length = int(max_length)
         self.codon_dtype = codon_dtype
+        self.max_fill = float(max_fill)
         self.sweeps = 0
+        self.packs = 0
         self._alloc(int(capacity))
+        self.flat = np.zeros(max(1, int(capacity) * self.max_length if words is None else int(words)), codon_dtype)
+        self.top = 0  # first codon of the flat array never written since the last packing
 
     def _alloc(self, capacity):
-        self.codons = np.zeros((capacity, self.max_length), self.codon_dtype)
+        self.start = np.zeros(capacity, np.int64 if getattr(self, "flat", np.zeros(0)).size >= 2**31 else np.int32)
         self.lengths = np.zeros(capacity, np.int32 if self.max_length > np.iinfo(np.int16).max else np.int16)
         self.used = np.zeros(capacity, self.lengths.dtype)
         self.mask = np.zeros(capacity, np.int32)  # behaviour-name bits of the genome's tree
@@ -37,31 +56,44 @@ class GenomePool:
         return self.capacity - self._n_free
 
     def nbytes(self):
-        return sum(a.nbytes for a in self._arrays() + (self._free,))
+        return sum(a.nbytes for a in self._arrays() + (self._free, self.flat))
 
     def _arrays(self):
-        return (self.codons, self.lengths, self.used, self.mask, self.pheno, self.tree_size, self.alive)
+        return (self.start, self.lengths, self.used, self.mask, self.pheno, self.tree_size, self.alive)
 
     def add(self, codons, lengths, used, mask, live_ids=None, pheno=0, size=0):
-        """Store genomes (rows of ``codons`` up to ``lengths``); returns their new ids.
+        """Store genomes (rows of ``codons`` up to ``lengths``; codons past a row's width are
+        0); returns their new ids.
 
         ``live_ids`` is a callable returning every id still referenced (agents' current
         genomes and repository entries); it is called only when the pool must sweep.
         """
+        lengths = np.asarray(lengths, np.int64)
         n = len(lengths)
         if int(np.max(lengths, initial=0)) > self.max_length:
             raise ValueError(f"genome longer than the pool's max_length {self.max_length}")
+        codons = np.asarray(codons)
         if codons.size and int(codons.max()) > np.iinfo(self.codon_dtype).max:
             raise ValueError(f"codon {int(codons.max())} does not fit the pool's {np.dtype(self.codon_dtype).name}")
         if n > self._n_free and live_ids is not None:
             self.sweep(live_ids())
         if n > self._n_free:
             self._grow(max(self.capacity + n, self.capacity * 3 // 2))
+        need = int(lengths.sum())
+        if self.top + need > self.flat.size:
+            self._pack(need)
         ids = self._free[self._n_free - n : self._n_free][::-1].astype(np.int64)
         self._n_free -= n
-        width = min(codons.shape[1], self.max_length)
-        self.codons[ids] = 0
-        self.codons[ids, :width] = codons[:, :width]
+        starts = self.top + np.cumsum(lengths) - lengths
+        L = int(np.max(lengths, initial=0))
+        rows = np.zeros((n, L), self.codon_dtype)
+        width = min(codons.shape[1], L) if codons.ndim == 2 else 0
+        rows[:, :width] = codons[:, :width]
+        cols = np.arange(L)
+        keep = cols[None, :] < lengths[:, None]
+        self.flat[(starts[:, None] + cols[None, :])[keep]] = rows[keep]
+        self.top += need
+        self.start[ids] = starts
         self.lengths[ids] = lengths
         self.used[ids] = used
         self.mask[ids] = mask
@@ -93,19 +125,43 @@ class GenomePool:
         self._free[: free.size] = free
         self._n_free = free.size
 
+    def _pack(self, need):
+        """Codons of the stored genomes end to end from 0, in the order they lay; room for
+        ``need`` more after them (the flat array grows if they would fill too much of it)."""
+        held = np.flatnonzero(self.alive)
+        held = held[np.argsort(self.start[held], kind="stable")]
+        lens = self.lengths[held].astype(np.int64)
+        new_start = np.cumsum(lens) - lens
+        total = int(lens.sum())
+        src = np.repeat(self.start[held].astype(np.int64) - new_start, lens) + np.arange(total)
+        packed = self.flat[src]
+        size = self.flat.size
+        if total + need > self.max_fill * size:
+            size = max(int(size * 1.5), int((total + need) / self.max_fill) + 1)
+        if size != self.flat.size:
+            self.flat = np.zeros(size, self.codon_dtype)
+            if size >= 2**31 and self.start.dtype != np.int64:
+                self.start = self.start.astype(np.int64)
+        self.flat[:total] = packed
+        self.start[held] = new_start
+        self.top = total
+        self.packs += 1
+
     def get(self, ids):
-        """(codons [.., max_length] int64, lengths, used, mask) of the given ids (any shape)."""
+        """(codons [.., max_length] int64, lengths, used, mask) of the given ids (any shape);
+        codons past a genome's length are 0."""
         ids = np.asarray(ids, np.int64)
-        return (
-            self.codons[ids].astype(np.int64),
-            self.lengths[ids].astype(np.int64),
-            self.used[ids].astype(np.int64),
-            self.mask[ids].astype(np.int64),
-        )
+        lengths = self.lengths[ids].astype(np.int64)
+        cols = np.arange(self.max_length)
+        keep = cols < lengths[..., None]
+        pos = np.where(keep, self.start[ids].astype(np.int64)[..., None] + cols, 0)
+        codons = np.where(keep, self.flat[pos], 0).astype(np.int64)
+        return codons, lengths, self.used[ids].astype(np.int64), self.mask[ids].astype(np.int64)
 
     def genome(self, gid):
         """One genome as a list of codons."""
-        return self.codons[gid, : self.lengths[gid]].astype(np.int64).tolist()
+        s = int(self.start[gid])
+        return self.flat[s : s + int(self.lengths[gid])].astype(np.int64).tolist()
 
 
 def _column_weights(w):
