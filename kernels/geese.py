@@ -8,7 +8,9 @@ Per agent (struct of arrays):
 ``gen_start[a]``         the step its current generation began
 ``repo_id[a, r]``        repository: genome ids received this generation ...
 ``repo_fit[a, r]``       ... with the fitness their senders had when they sent them ...
-``repo_sender[a, r]``    ... and the senders (a sender enters once per receiver generation)
+``repo_sender[a, r]``    ... and the senders (a sender enters once per receiver generation), by
+                         their index in the arena: int16 where an arena holds at most 32767
+                         agents (:meth:`GenomeExchange.senders` gives agent numbers)
 ``repo_n[a]``            entries in use
 
 Fitness (docs/MODEL.md §5, paper Eq. 1) is computed where it is needed, from the accounting of
@@ -55,7 +57,8 @@ class GenomeExchange:
     fused into the step's launch (:meth:`loops`), fitness (Eq. 1) and the list of agents due to
     breed; the host half is :class:`gebt.evolution.geese.Evolution`."""
 
-    def __init__(self, state, field, fitness, repo_size, exchange_range=0, storage_slots=0, programs=None):
+    def __init__(self, state, field, fitness, repo_size, exchange_range=0, storage_slots=0, programs=None,
+                 local_senders=None):
         N = max(state.dims.n_agents, 1)
         # Compile-time: the 2019 storage (storage_slots > 0), E counted minus one (details_2019),
         # the fitness kept in the world's stamps.
@@ -76,7 +79,11 @@ class GenomeExchange:
         self.delivered = ti.field(ti.i32, N)  # geese2019: delivered anything with this genome
         self.repo_id = ti.field(ti.i32, (N, self.R))
         self.repo_fit = ti.field(ti.f32, (N, self.R))
-        self.repo_sender = ti.field(ti.i32, (N, self.R))
+        # Senders share the receiver's arena: their arena index fits 16 bits in all but huge arenas.
+        self.A = state.dims.agents_per_arena
+        fits = self.A <= np.iinfo(np.int16).max
+        self.SENDER_LOCAL = fits if local_senders is None else bool(local_senders) and fits
+        self.repo_sender = ti.field(ti.i16 if self.SENDER_LOCAL else ti.i32, (N, self.R))
         self.repo_n = ti.field(ti.i32, N)
         # What the agent saw at its last exchange: a hash of the set of agents around it and
         # its repository count. Both unchanged: nobody new to receive from (a skip).
@@ -158,11 +165,31 @@ class GenomeExchange:
 
     # -- exchange --------------------------------------------------------------------------------
 
+    def sender_code(self, agents):
+        """What ``repo_sender`` holds for these agent numbers (host side)."""
+        agents = np.asarray(agents)
+        return (agents % self.A).astype(np.int16) if self.SENDER_LOCAL else agents.astype(np.int32)
+
+    def senders(self):
+        """``repo_sender`` as agent numbers, [N, R] (entries past ``repo_n`` are stale)."""
+        got = self.repo_sender.to_numpy().astype(np.int64)
+        if self.SENDER_LOCAL:
+            got += (np.arange(self.N, dtype=np.int64) // self.A * self.A)[:, None]
+        return got
+
+    @ti.func
+    def _sender_key(self, b):
+        key = b
+        if ti.static(self.SENDER_LOCAL):
+            key = self.s.local_agent(b)
+        return key
+
     @ti.func
     def _known(self, a, b, n):
+        key = self._sender_key(b)
         known = 0
         for r in range(n):
-            if self.repo_sender[a, r] == b:
+            if ti.cast(self.repo_sender[a, r], ti.i32) == key:
                 known = 1
         return known
 
@@ -367,7 +394,7 @@ class GenomeExchange:
             slot = n + added
             self.repo_id[a, slot] = self.genome[best_b]
             self.repo_fit[a, slot] = self.fitness_of(best_b)
-            self.repo_sender[a, slot] = best_b
+            self.repo_sender[a, slot] = ti.cast(self._sender_key(best_b), self.repo_sender.dtype)
             added += 1
             last_h, last_b = best_h, best_b
         self.seen_n[a] = n + added

@@ -43,7 +43,7 @@ def test_exchange_fills_repositories_once_per_sender(evo):
     _place(evo, xy)
     listed = g.exchange(1)
     repo_n = g.repo_n.to_numpy()
-    senders = g.repo_sender.to_numpy()
+    senders = g.senders()
     ids = g.repo_id.to_numpy()
     genome = evo.genomes()
     assert repo_n[:4].tolist() == [3, 3, 3, 3]  # the three others of the shared cell
@@ -70,7 +70,35 @@ def test_exchange_fills_repositories_once_per_sender(evo):
     g.exchange(3)
     after = g.repo_n.to_numpy()
     assert after[4] == 4 and after[:4].tolist() == [4, 4, 4, 4]
-    assert all(4 in g.repo_sender.to_numpy()[a, :4].tolist() for a in range(4))
+    assert all(4 in g.senders()[a, :4].tolist() for a in range(4))
+
+
+def test_senders_held_by_arena_index_or_by_agent_number_fill_the_same_repositories(ti_cpu):
+    # Arenas of at most 32767 agents keep senders as int16 arena indices; larger ones as
+    # agent numbers. Both ways, three arenas of agents sharing cells fill the same repositories.
+    import taichi as ti
+
+    from gebt.kernels.geese import GenomeExchange
+
+    e = Evolution(_cfg("arenas=3", "evolution.agents=12", "ge.trigger=4", "seed=21"))
+    w = e.world
+    rng = np.random.default_rng(2)
+    _place(e, rng.choice([-25.0, 5.0, 25.0], size=(e.n_agents, 2)))
+    got = []
+    for local in (True, False):
+        g = GenomeExchange(w.state, w.field, w.fitness, repo_size=4, local_senders=local)
+        g.configure(0.9, 1.0, 1.0, 1.0, 4, 21)
+        assert g.SENDER_LOCAL == local and g.repo_sender.dtype == (ti.i16 if local else ti.i32)
+        g.start(e.genomes(), 0)
+        g.exchange(5)
+        n = g.repo_n.to_numpy()
+        senders = g.senders()
+        got.append((n, [senders[a, : n[a]].tolist() for a in range(e.n_agents)], g.repo_id.to_numpy()))
+        assert any(a // 12 == 2 and len(s) for a, s in enumerate(got[-1][1]))  # the last arena receives too
+        for a, s in enumerate(got[-1][1]):
+            assert all(b // 12 == a // 12 and b != a for b in s)
+    assert np.array_equal(got[0][0], got[1][0]) and got[0][1] == got[1][1]
+    assert np.array_equal(got[0][2], got[1][2])
 
 
 def test_receivers_pick_by_priority_not_by_cell_order(ti_cpu):
@@ -82,7 +110,7 @@ def test_receivers_pick_by_priority_not_by_cell_order(ti_cpu):
         e.geese.start(e.genomes(), 0)
         _place(e, np.full((e.n_agents, 2), 5.0))
         e.geese.exchange(1)
-        got.append(e.geese.repo_sender.to_numpy().copy())
+        got.append(e.geese.senders().copy())
     assert np.array_equal(got[0], got[1])
 
 
@@ -188,7 +216,7 @@ def test_the_exchange_takes_the_senders_of_lowest_hash_priority(ti_cpu):
     fit = e.fitness()
     step = 17
     g.exchange(step)
-    senders, ids, fits = g.repo_sender.to_numpy(), g.repo_id.to_numpy(), g.repo_fit.to_numpy()
+    senders, ids, fits = g.senders(), g.repo_id.to_numpy(), g.repo_fit.to_numpy()
     genome = e.genomes()
     for a in range(e.n_agents):
         others = [b for b in range(e.n_agents) if b != a]
@@ -262,7 +290,7 @@ def test_a_controlled_genetic_step_breeds_the_best_received_genomes(ti_cpu):
     assert e.fitness() == pytest.approx(np.ones(e.n_agents))
     _write(g.repo_id, breeders, ids[:, :R].astype(np.int32))
     _write(g.repo_fit, breeders, fitness[:, :R].astype(np.float32))
-    _write(g.repo_sender, breeders, (breeders[:, None] + 1 + np.arange(R)) % e.n_agents)
+    _write(g.repo_sender, breeders, g.sender_code((breeders[:, None] + 1 + np.arange(R)) % e.n_agents))
     _write(g.repo_n, breeders, np.full(k, R, np.int32))
     _write(g.flagged, slice(0, k), breeders[::-1])  # the listed order must not matter
     _write(g.flag_kind, slice(0, k), np.ones(k, np.int32))

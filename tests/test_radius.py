@@ -453,7 +453,7 @@ def test_exchange_takes_the_agents_within_range_by_priority(ti_cpu, r):
     # The hash order is not the id order for some receiver with more candidates than slots.
     assert any(c > TRIGGER and chosen != sorted(chosen) for c, chosen in expected.values())
 
-    repo_n, senders = g.repo_n.to_numpy(), g.repo_sender.to_numpy()
+    repo_n, senders = g.repo_n.to_numpy(), g.senders()
     ids, fits = g.repo_id.to_numpy(), g.repo_fit.to_numpy()
     for a, (_count, chosen) in expected.items():
         k = len(chosen)
