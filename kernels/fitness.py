@@ -9,9 +9,9 @@ agent adopts a new genome):
                     weight it dropped beyond the boundary. Each item is credited once, the first
                     time it reaches its goal, so carrying an item out and back in earns nothing.
 ``explore[a]``      E, exploration: distinct cells of its arena visited (bitset ``visited``).
-``prospective[a]``  P, prospective: weight carried now (its share, weight / attached agents, of a
-                    heavy object it is attached to); filled on demand by
-                    :meth:`compute_prospective` (kernels can call ``prospective_of(a)``).
+P, prospective      weight carried now (its share, weight / attached agents, of a heavy object
+                    it is attached to): not stored, computed where it is read (kernels call
+                    ``prospective_of(a)``, the host :meth:`prospective_into`).
 ``progress_fx[a]``  G, progress along the delivery chain (``Dims.progress`` only), in fixed
                     point: per item, its weight x the share of its way to its goal that it
                     covered for the first time while this agent carried it (a heavy item's
@@ -52,7 +52,6 @@ class Fitness:
         self.bits = d.explore_bits
         self.task = ti.field(ti.f32, N)
         self.explore = ti.field(ti.i32, N)
-        self.prospective = ti.field(ti.f32, N)
         self.visited = ti.field(ti.u32, (N, self.W))
         # task_credit_state: O as a state, summed in fixed point each step.
         self.task_fx = ti.field(ti.i32, N if state.CREDIT_STATE else 1)
@@ -223,10 +222,10 @@ class Fitness:
             self.reset_agent(a)
 
     @ti.kernel
-    def compute_prospective(self):
-        if ti.static(self.enabled):
-            for a in range(self.s.N):
-                self.prospective[a] = self.prospective_of(a)
+    def prospective_into(self, out: ti.types.ndarray(dtype=ti.f32, ndim=1)):
+        """P of every agent into ``out`` (length N)."""
+        for a in range(self.s.N):
+            out[a] = self.prospective_of(a)
 
     @ti.kernel
     def mark_initial_credit(self):

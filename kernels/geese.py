@@ -76,7 +76,6 @@ class GenomeExchange:
         self.fit_prev = ti.field(ti.f32, N)
         self.generation = ti.field(ti.i32, N)
         self.gen_start = ti.field(ti.i32, N)
-        self.delivered = ti.field(ti.i32, N)  # geese2019: delivered anything with this genome
         self.repo_id = ti.field(ti.i32, (N, self.R))
         self.repo_fit = ti.field(ti.f32, (N, self.R))
         # Senders share the receiver's arena: their arena index fits 16 bits in all but huge arenas.
@@ -90,7 +89,7 @@ class GenomeExchange:
         self.seen_hash = ti.field(ti.u64, N)
         self.seen_n = ti.field(ti.i32, N)
         self.flagged = ti.field(ti.i32, N)
-        self.flag_kind = ti.field(ti.i32, N)  # 1: repository full, 2: stalled (geese2019)
+        self.flag_kind = ti.field(ti.i8, N)  # 1: repository full, 2: stalled (geese2019)
         S, NS = (self.S2019, N) if self.S2019 else (1, 1)
         self.st_sender = ti.field(ti.i32, (NS, S))
         self.st_genome = ti.field(ti.i32, (NS, S))
@@ -248,7 +247,7 @@ class GenomeExchange:
             if kind > 0:
                 k = ti.atomic_add(self.n_flagged[None], 1)
                 self.flagged[k] = a
-                self.flag_kind[k] = kind
+                self.flag_kind[k] = ti.cast(kind, ti.i8)
 
     @ti.func
     def _betr_kind(self, a, full, age):
@@ -291,7 +290,7 @@ class GenomeExchange:
             if kind > 0:
                 j = ti.atomic_add(self.n_flagged[None], 1)
                 self.flagged[j] = a
-                self.flag_kind[j] = kind
+                self.flag_kind[j] = ti.cast(kind, ti.i8)
 
     @ti.func
     def _store_2019(self, a, b, step):
@@ -441,7 +440,6 @@ class GenomeExchange:
                 self.st_total[a] = 0
             self.generation[a] += 1
             self.gen_start[a] = step
-            self.delivered[a] = 0
 
     @ti.kernel
     def live_ids(self, out: ti.types.ndarray(dtype=ti.i32, ndim=1)) -> ti.i32:

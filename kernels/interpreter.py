@@ -4,11 +4,11 @@ Device state (:class:`ProgramBuffer`), struct of arrays, one entry per agent exc
 
     code[w]          int32   all agents' programs back to back (format: gebt.kernels.bytecode)
     offset[a]        int32   index in ``code`` of agent a's first word
-    length[a]        int32   agent a's node count; 0 = no program (the agent is not ticked)
-    running_leaf[a]  int32   the leaf at which a's previous tick ended RUNNING, else NO_LEAF
+    length[a]        int16   agent a's node count; 0 = no program (the agent is not ticked)
+    running_leaf[a]  int16   the leaf at which a's previous tick ended RUNNING, else NO_LEAF
     visited[a]       int32   nodes visited (control nodes entered + leaves ticked), cumulative
                              (a stub that no tick writes in a buffer built with keep_visits=False)
-    status[a]        int32   root status of a's last tick (INVALID before the first one)
+    status[a]        int8    root status of a's last tick (INVALID before the first one)
     selectors[a]     int32   BT feedback B of a's last tick, kept by an Interpreter built with
                              ``count_selectors``: the Selectors that returned SUCCESS; with
                              ``count_roles`` also + 1 per postcondition leaf whose own status
@@ -99,10 +99,11 @@ class ProgramBuffer:
         self._retired = []
         self._allocate_code(max(1, int(capacity_words)))
         self.offset = ti.field(ti.i32, shape=self.n_agents)
-        self.length = ti.field(ti.i32, shape=self.n_agents)
-        self.running_leaf = ti.field(ti.i32, shape=self.n_agents)
+        # Node counts and indices stay below bytecode.MAX_NODES (int16), statuses are 0..3.
+        self.length = ti.field(ti.i16, shape=self.n_agents)
+        self.running_leaf = ti.field(ti.i16, shape=self.n_agents)
         self.visited = ti.field(ti.i32, shape=self.n_agents if self.keep_visits else 1)
-        self.status = ti.field(ti.i32, shape=self.n_agents)
+        self.status = ti.field(ti.i8, shape=self.n_agents)
         self.selectors = ti.field(ti.i32, shape=self.n_agents if self.keep_selectors else 1)
         self.running_leaf.fill(bc.NO_LEAF)
         self.status.fill(bc.INVALID)
@@ -114,9 +115,10 @@ class ProgramBuffer:
     def nbytes(self):
         """Device bytes held: the code buffer and the per-agent state. (The retired fields
         hold none, and must never be touched: their SNode tree is destroyed.)"""
-        per_agent = (self.offset, self.length, self.running_leaf, self.visited, self.status, self.selectors)
+        per_agent = ((self.offset, 4), (self.length, 2), (self.running_leaf, 2), (self.visited, 4), (self.status, 1),
+                     (self.selectors, 4))
         children = 2 * 4 * (self.n_agents * self.parallel_slots if self.parallel_slots else 1)
-        return 4 * self.capacity_words + 4 * sum(f.shape[0] for f in per_agent) + children
+        return 4 * self.capacity_words + sum(f.shape[0] * size for f, size in per_agent) + children
 
     def _allocate_code(self, capacity_words):
         # Its own SNode tree, so that growing can free the old one.
@@ -174,10 +176,10 @@ class ProgramBuffer:
             for w in range(bc.WORDS_PER_NODE * n):
                 code[d + w] = words[s + w]
             self.offset[a] = d
-            self.length[a] = n
+            self.length[a] = ti.cast(n, ti.i16)
             if reset:
-                self.running_leaf[a] = bc.NO_LEAF
-                self.status[a] = bc.INVALID
+                self.running_leaf[a] = ti.cast(bc.NO_LEAF, ti.i16)
+                self.status[a] = ti.cast(bc.INVALID, ti.i8)
 
     def download(self, src, dst, lengths, out):
         """The reverse copy: ``out[dst[j]:]`` gets the ``2 * lengths[j]`` words at
@@ -281,7 +283,7 @@ class Interpreter:
         """Tick agent ``a`` once (a ``ti.func``, so a world kernel may fuse it into its own
         parallel loop: call it as ``interp.tick_agent(interp.programs.code, a, step)``)."""
         p = self.programs
-        n = p.length[a]
+        n = ti.cast(p.length[a], ti.i32)
         if n > 0:
             base = p.offset[a]
             w_root = code[base]
@@ -310,7 +312,7 @@ class Interpreter:
             result = bc.FAILURE
             for i in range(n_trees):
                 zone_end = n
-                resume = p.running_leaf[a]
+                resume = ti.cast(p.running_leaf[a], ti.i32)
                 skip = False
                 if ti.static(PAR):
                     if par:
@@ -388,9 +390,9 @@ class Interpreter:
                         if par:
                             p.child_leaf[a, i] = resume
                         else:
-                            p.running_leaf[a] = resume
+                            p.running_leaf[a] = ti.cast(resume, ti.i16)
                     else:
-                        p.running_leaf[a] = resume
+                        p.running_leaf[a] = ti.cast(resume, ti.i16)
                 if ti.static(PAR):
                     if par:
                         p.child_status[a, i] = st
@@ -405,7 +407,7 @@ class Interpreter:
                         result = bc.FAILURE
                     elif all_succeeded:
                         result = bc.SUCCESS
-            p.status[a] = result
+            p.status[a] = ti.cast(result, ti.i8)
             if ti.static(p.keep_visits):
                 p.visited[a] += visits
             if ti.static(self.count_selectors):

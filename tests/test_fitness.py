@@ -188,7 +188,7 @@ def test_a_world_without_agent_fitness_scores_the_same_and_holds_no_per_agent_fi
     task, explore, _ = worlds[0].fitness_numpy()
     assert task.sum() > 0 and (explore > 1).all()
     lean = worlds[1].fitness
-    assert all(f.shape[0] == 1 for f in (lean.task, lean.explore, lean.prospective, lean.visited))
+    assert all(f.shape[0] == 1 for f in (lean.task, lean.explore, lean.visited))
     with pytest.raises(InternalError, match="without per-agent fitness"):
         worlds[1].fitness_numpy()
     assert worlds[1].invariants.refs is None  # never checked: its scratch counts not allocated

@@ -246,9 +246,10 @@ def test_memory_is_counted_without_touching_retired_fields(ti_cpu):
     e = Evolution(config_from_dict({"task": "foraging"}, ["evolution.agents=8"]))
     buf = e.store.programs
     buf._retired.append(Dead())
-    # An evolution without BT feedback keeps no visit or Selector counts: four int32 fields an
-    # agent (offset, length, running leaf, status), their two 1-entry stubs, the 1 x 1
-    # Parallel stubs.
+    # An evolution without BT feedback keeps no visit or Selector counts: an agent's offset
+    # (int32), length and running leaf (int16), status (int8), the counts' two 1-entry int32
+    # stubs, the 1 x 1 Parallel stubs.
     assert not buf.keep_visits and not buf.keep_selectors
-    assert buf.nbytes() == 4 * buf.capacity_words + 4 * 4 * e.n_agents + 2 * 4 + 2 * 4
+    assert buf.nbytes() == 4 * buf.capacity_words + (4 + 2 + 2 + 1) * e.n_agents + 2 * 4 + 2 * 4
+    assert (buf.length.dtype, buf.running_leaf.dtype, buf.status.dtype) == (ti.i16, ti.i16, ti.i8)
     assert memory_bytes(e) > buf.nbytes()

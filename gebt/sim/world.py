@@ -21,9 +21,9 @@ Public pieces for the GEESE loop (docs/MODEL.md §5), all on a built world ``w``
 
 ``w.state``        :class:`gebt.kernels.world_state.WorldState` (agent/item/static/arena fields)
 ``w.field``        :class:`gebt.kernels.field.Field`: cell lists, ``agent_cell``, ``neighbour_cell``
-``w.fitness``      :class:`gebt.kernels.fitness.Fitness`: ``task`` (O), ``explore`` (E),
-                   ``prospective`` (P) per agent; ``w.fitness.reset(agent_ids)`` starts a new
-                   generation for those agents
+``w.fitness``      :class:`gebt.kernels.fitness.Fitness`: ``task`` (O) and ``explore`` (E) per
+                   agent (P is computed where read: ``w.fitness_numpy()``);
+                   ``w.fitness.reset(agent_ids)`` starts a new generation for those agents
 ``w.programs``     the interpreter's :class:`gebt.kernels.interpreter.ProgramBuffer` (pass a
                    ProgramStore's buffer as ``programs=`` to share it)
 ``w.step()``       one step; ``w.step_index`` is the next step's number
@@ -340,8 +340,10 @@ class World:
         f = self.fitness
         if not f.enabled:
             raise InternalError("this world was built without per-agent fitness (agent_fitness=False)")
-        f.compute_prospective()
-        return f.task.to_numpy(), f.explore.to_numpy(), f.prospective.to_numpy()
+        P = np.empty(self.n_agents, np.float32)
+        if self.n_agents:
+            f.prospective_into(P)
+        return f.task.to_numpy(), f.explore.to_numpy(), P
 
     def agents_numpy(self):
         """The agents' state as numpy arrays (a dict by field name)."""
