@@ -14,7 +14,11 @@ def test_field_trees_counts_one_per_batch_of_fields_between_launches(ti_cpu):
     b.fill(2)
     c = ti.field(ti.i32, shape=4)
     c.fill(3)  # c was allocated after a launch: a tree of its own
-    assert runtime.field_trees() == before + 2
+    tree = [f.snode.ptr.get_snode_tree_id() for f in (a, b, c)]
+    assert tree[0] == tree[1] != tree[2]
+    # The count is a high-water mark: a slot freed earlier in this process (a grown program
+    # buffer's old code tree) is taken again before a new one, so the two trees add 0 to 2.
+    assert before <= runtime.field_trees() <= before + 2 and runtime.field_trees() > max(tree[:2] + tree[2:])
     assert (a.to_numpy() + b.to_numpy() + c.to_numpy()).tolist() == [6] * 4
 
 

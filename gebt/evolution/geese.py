@@ -130,7 +130,7 @@ class Evolution:
         # upload grows the buffer to fit them (before any tick, so nothing compiles twice),
         # and it grows again if trees grow. Nothing reads an evolution's visit counts;
         # Selector counts only BT feedback does.
-        self.store = ProgramStore(n, capacity_words=8 * n, keep_visits=False, slot_words=bc.WORDS_PER_NODE,
+        self.store = ProgramStore(n, capacity_words=8 * n, keep_visits=False, slot_words=bc.WORDS_PER_NODE, max_fill=0.9,
                                   keep_selectors=cfg.fitness.feedback_weight > 0)
         self.world = World(cfg, runs=range(K), phase="evolution", seed=self.seed, programs=self.store.programs,
                            binning=binning)
@@ -165,8 +165,8 @@ class Evolution:
         # details_2019 draws initial genomes with no length cap: room for them (at depth 10 the
         # shipped grammars never exceed 45 codons, so it is the cap itself that goes).
         width = max(ge.max_genome_length, 64) if cfg.compat.details_2019 else ge.max_genome_length
-        room = max(1024, self.n_agents + self.n_agents // 4)  # pragma: no mutate (a starting size: it grows)
-        self.pool = GenomePool(room, max_length=width, codon_dtype=dtype, words=8 * room)
+        room = max(1024, self.n_agents + self.n_agents // 8)  # pragma: no mutate (a starting size: it grows)
+        self.pool = GenomePool(room, max_length=width, codon_dtype=dtype, words=8 * room, max_fill=0.9)
         self.plan_settings = PlanSettings(
             grammar=self.grammar, mapper=self.mapper, child_mapper=self.child_mapper, params=self.params,
             max_depth=ge.max_depth, codon_max=ge.codon_max,

@@ -44,7 +44,8 @@ class GenomePool:
         self.pheno = np.zeros(capacity, np.uint64)  # hash of the derivation (same tree, same hash)
         self.tree_size = np.zeros(capacity, np.int16)  # nodes of the genome's behaviour tree
         self.alive = np.zeros(capacity, bool)
-        self._free = np.arange(capacity - 1, -1, -1, dtype=np.int32)  # a stack: pop from the end
+        # New genomes take the lowest free ids: every id below _scan is in use.
+        self._scan = 0
         self._n_free = capacity
 
     @property
@@ -56,7 +57,7 @@ class GenomePool:
         return self.capacity - self._n_free
 
     def nbytes(self):
-        return sum(a.nbytes for a in self._arrays() + (self._free, self.flat))
+        return sum(a.nbytes for a in self._arrays() + (self.flat,))
 
     def _arrays(self):
         return (self.start, self.lengths, self.used, self.mask, self.pheno, self.tree_size, self.alive)
@@ -82,8 +83,7 @@ class GenomePool:
         need = int(lengths.sum())
         if self.top + need > self.flat.size:
             self._pack(need)
-        ids = self._free[self._n_free - n : self._n_free][::-1].astype(np.int64)
-        self._n_free -= n
+        ids = self._take_free(n)
         starts = self.top + np.cumsum(lengths) - lengths
         L = int(np.max(lengths, initial=0))
         rows = np.zeros((n, L), self.codon_dtype)
@@ -110,10 +110,26 @@ class GenomePool:
         dead = np.flatnonzero(self.alive & ~keep)
         self.alive[dead] = False
         self.sweeps += 1
-        free = np.flatnonzero(~self.alive)[::-1]
-        self._free[: free.size] = free
-        self._n_free = free.size
+        self._scan = 0
+        self._n_free = self.capacity - int(np.count_nonzero(self.alive))
         return dead.size
+
+    def _take_free(self, n):
+        """The ``n`` lowest free ids (there are at least ``n``), marked taken."""
+        parts, pos, want = [], self._scan, n
+        step = max(4 * n, 4096)
+        while want:
+            seg = np.flatnonzero(~self.alive[pos : pos + step])[:want] + pos
+            parts.append(seg)
+            want -= seg.size
+            pos = int(seg[-1]) + 1 if not want and seg.size else pos + step
+            if want and pos >= self.capacity:
+                raise RuntimeError("the pool's free count is wrong")  # never: add checks it first
+        ids = np.concatenate(parts).astype(np.int64) if parts else np.zeros(0, np.int64)
+        self.alive[ids] = True
+        self._scan = pos
+        self._n_free -= n
+        return ids
 
     def _grow(self, capacity):
         old = self._arrays()
@@ -121,9 +137,7 @@ class GenomePool:
         self._alloc(capacity)
         for new, prev in zip(self._arrays(), old):
             new[:n] = prev
-        free = np.flatnonzero(~self.alive)[::-1]
-        self._free[: free.size] = free
-        self._n_free = free.size
+        self._n_free = self.capacity - int(np.count_nonzero(self.alive))
 
     def _pack(self, need):
         """Codons of the stored genomes end to end from 0, in the order they lay; room for

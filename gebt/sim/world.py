@@ -286,7 +286,7 @@ class World:
                  np.asarray(lengths, i32)[used], np.ascontiguousarray(code, i32))
         K = self.dims.n_arenas
         p.offset.from_numpy(np.tile(np.asarray(offsets, i32)[assignment], K))
-        p.length.from_numpy(np.tile(np.asarray(lengths, i32)[assignment], K))
+        p.length.from_numpy(np.tile(np.asarray(lengths, np.int16)[assignment], K))  # below MAX_NODES
         p.reset_state()
 
     # ---- stepping ----------------------------------------------------------------------------
