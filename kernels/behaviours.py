@@ -417,7 +417,7 @@ class Behaviours:
         slot = s.memory_slot(obj)
         found = 0
         if slot >= 0:
-            sid = f.cover[local, slot]
+            sid = f.cover_at(local, slot)
             if sid >= 0:
                 found = 1
                 if s.agent_memory[a, slot] != sid:  # no store (and no dirty line) when known
@@ -425,7 +425,7 @@ class Behaviours:
         elif obj == bc.OBJ_NONE:
             found = self.sense_anything(a, c)
             for k in ti.static(range(N_MEM)):
-                sid = f.cover[local, k]
+                sid = f.cover_at(local, k)
                 if sid >= 0:
                     found = 1
                     if s.agent_memory[a, k] != sid:
@@ -481,10 +481,10 @@ class Behaviours:
         else:
             _c, local = self.here_local(a)
             if obj == bc.OBJ_HUB:
-                if self.f.cover[local, MEM_HUB] >= 0:
+                if self.f.cover_at(local, MEM_HUB) >= 0:
                     ok = 1
             elif obj == bc.OBJ_OBSTACLES:
-                if self.f.cover[local, MEM_OBSTACLES] >= 0:
+                if self.f.cover_at(local, MEM_OBSTACLES) >= 0:
                     ok = 1
         return self.status(ok)
 

@@ -83,8 +83,10 @@ class Field:
         self.item_cell = ti.field(ti.i32, M)
         self.block_agents = ti.field(ti.i32, self.NB)
         self.block_items = ti.field(ti.i32, self.NB)
-        # Static footprints per local cell (shared by all arenas): lowest covering id per type.
-        self.cover = ti.field(ti.i32, (self.CPA, N_MEM))
+        # Static footprints per local cell (shared by all arenas): lowest covering id per type,
+        # int16 while the ids fit (a large world's table is as big as its cells).
+        self._cover_dtype = cover_dtype(d.n_static)
+        self.cover = ti.field(ti.i16 if self._cover_dtype == np.int16 else ti.i32, (self.CPA, N_MEM))
         # BLOCK_* bits per local cell (a 1-cell stub in worlds without solid obstacles or traps).
         self.BLOCKING = d.blocking
         self.block = ti.field(ti.i32, self.CPA if self.BLOCKING else 1)
@@ -92,8 +94,8 @@ class Field:
     # ---- host side ---------------------------------------------------------------------------
 
     def load_cover(self, cover):
-        """Upload the (cells_per_arena, 3) int32 cover table (see :func:`static_cover`)."""
-        self.cover.from_numpy(np.ascontiguousarray(cover, dtype=np.int32))
+        """Upload the (cells_per_arena, 3) cover table (see :func:`static_cover`)."""
+        self.cover.from_numpy(np.ascontiguousarray(cover, dtype=self._cover_dtype))
 
     def load_block(self, block):
         """Upload the cells_per_arena BLOCK_* bits (see :func:`block_table`); a world built
@@ -205,7 +207,12 @@ class Field:
     @ti.func
     def covers(self, cell, mem_slot):
         """Lowest id of a static object of memory slot ``mem_slot`` covering ``cell``, or -1."""
-        return self.cover[cell % self.CPA, mem_slot]
+        return self.cover_at(cell % self.CPA, mem_slot)
+
+    @ti.func
+    def cover_at(self, local, mem_slot):
+        """``covers`` for a local cell."""
+        return ti.cast(self.cover[local, mem_slot], ti.i32)
 
     @ti.func
     def cell_centre(self, cell):
@@ -404,6 +411,12 @@ def block_table(cover_obstacles, trap_x, trap_y, trap_r, *, solid, nx, ny, cell_
         cells, _ = footprint(x, y, r, nx=nx, ny=ny, cell_size=cell_size, x_min=x_min, y_min=y_min)
         block[cells] |= BLOCK_TRAP
     return block
+
+
+def cover_dtype(n_static):
+    """The cover table's numpy dtype for ``n_static`` static objects: int16 while every id and
+    NO_ID (-1) fit, else int32."""
+    return np.int16 if n_static <= np.iinfo(np.int16).max + 1 else np.int32
 
 
 def static_cover(kinds, xs, ys, radii, *, nx, ny, cell_size, x_min, y_min):

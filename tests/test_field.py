@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from gebt.kernels import bytecode as bc
-from gebt.kernels.field import Field, static_cover
+from gebt.kernels.field import Field, cover_dtype, static_cover
 from gebt.kernels.world_state import Dims, WorldState
 
 NX, NY, CELL, X0, Y0 = 36, 36, 10.0, -180.0, -180.0  # 1296 cells: more than one scan block
@@ -29,6 +29,33 @@ def test_footprints_follow_the_spec():
     assert (ax[0], ay[0]) == (5.0, 5.0)
     assert (ax[1], ay[1]) == (95.0, 5.0)  # the centre's cell clamped into the world
     assert (ax[2], ay[2]) == (-35.0, -35.0)
+
+
+@pytest.mark.parametrize("n_static", [32768, 32769])
+def test_the_cover_table_holds_every_static_id(ti_cpu, n_static):
+    # int16 while the highest id (n_static - 1) fits, int32 beyond: either way the ids read
+    # back through `covers` as written, the highest and NO_ID (-1) included.
+    import taichi as ti
+    from gebt.kernels.world_state import NO_ID
+
+    assert cover_dtype(n_static) == (np.int16 if n_static == 32768 else np.int32)
+    dims = Dims(n_arenas=1, agents_per_arena=2, items_per_arena=1, n_static=n_static, nx=4, ny=2,
+                cell_size=CELL, x_min=X0, y_min=Y0, max_carry=1)
+    field = Field(WorldState(dims), per_arena=True)
+    assert field.cover.dtype == (ti.i16 if n_static == 32768 else ti.i32)
+    table = np.full((8, 3), NO_ID, np.int64)
+    table[1, 0], table[6, 2], table[7, 1] = n_static - 1, 12345, 0
+    field.load_cover(table)
+
+    @ti.kernel
+    def read(out: ti.types.ndarray(dtype=ti.i32, ndim=2)):
+        for c in range(8):
+            for k in range(3):
+                out[c, k] = field.covers(c, k)
+
+    got = np.zeros((8, 3), np.int32)
+    read(got)
+    assert got.tolist() == table.tolist()
 
 
 @pytest.fixture(scope="module")
