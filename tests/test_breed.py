@@ -132,7 +132,7 @@ def test_pool_packs_its_codons_without_changing_ids_or_genomes():
         assert got.shape == (len(ids), 12) and (lens == [len(held[i]) for i in ids]).all()
         for row, gid in zip(got, ids):  # the rows padded with zeros past each genome
             assert row.tolist() == held[gid] + [0] * (12 - len(held[gid]))
-        assert tight.top <= tight.flat.size
+        assert tight.top <= tight.words and tight.flat[tight.words:].tolist() == [0] * 12  # the padding stays 0
     assert tight.packs >= 3 and roomy.packs == 0 and tight.sweeps == roomy.sweeps >= 3
     assert tight.lengths[tight.alive].sum() <= tight.top  # the genomes it holds lie below the top
 

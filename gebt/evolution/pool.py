@@ -33,7 +33,7 @@ class GenomePool:
         self.sweeps = 0
         self.packs = 0
         self._alloc(int(capacity))
-        self.flat = np.zeros(max(1, int(capacity) * self.max_length if words is None else int(words)), codon_dtype)
+        self._new_flat(max(1, int(capacity) * self.max_length if words is None else int(words)))
         self.top = 0  # first codon of the flat array never written since the last packing
 
     def _alloc(self, capacity):
@@ -47,6 +47,12 @@ class GenomePool:
         # New genomes take the lowest free ids: every id below _scan is in use.
         self._scan = 0
         self._n_free = capacity
+
+    def _new_flat(self, words):
+        # max_length zeros past the end, so that every start has a full window of codons.
+        self.words = int(words)
+        self.flat = np.zeros(self.words + self.max_length, self.codon_dtype)
+        self._windows = np.lib.stride_tricks.sliding_window_view(self.flat, self.max_length)
 
     @property
     def capacity(self):
@@ -81,7 +87,7 @@ class GenomePool:
         if n > self._n_free:
             self._grow(max(self.capacity + n, self.capacity * 3 // 2))
         need = int(lengths.sum())
-        if self.top + need > self.flat.size:
+        if self.top + need > self.words:
             self._pack(need)
         ids = self._take_free(n)
         starts = self.top + np.cumsum(lengths) - lengths
@@ -149,11 +155,11 @@ class GenomePool:
         total = int(lens.sum())
         src = np.repeat(self.start[held].astype(np.int64) - new_start, lens) + np.arange(total)
         packed = self.flat[src]
-        size = self.flat.size
+        size = self.words
         if total + need > self.max_fill * size:
             size = max(int(size * 1.5), int((total + need) / self.max_fill) + 1)
-        if size != self.flat.size:
-            self.flat = np.zeros(size, self.codon_dtype)
+        if size != self.words:
+            self._new_flat(size)
             if size >= 2**31 and self.start.dtype != np.int64:
                 self.start = self.start.astype(np.int64)
         self.flat[:total] = packed
@@ -165,12 +171,10 @@ class GenomePool:
         """(codons [.., max_length] int64, lengths, used, mask) of the given ids (any shape);
         codons past a genome's length are 0."""
         ids = np.asarray(ids, np.int64)
-        lengths = self.lengths[ids].astype(np.int64)
-        cols = np.arange(self.max_length)
-        keep = cols < lengths[..., None]
-        pos = np.where(keep, self.start[ids].astype(np.int64)[..., None] + cols, 0)
-        codons = np.where(keep, self.flat[pos], 0).astype(np.int64)
-        return codons, lengths, self.used[ids].astype(np.int64), self.mask[ids].astype(np.int64)
+        lengths = self.lengths[ids]
+        rows = self._windows[self.start[ids]]  # max_length codons from each start: a row gather
+        rows = np.where(np.arange(self.max_length) < lengths[..., None], rows, 0).astype(np.int64)
+        return rows, lengths.astype(np.int64), self.used[ids].astype(np.int64), self.mask[ids].astype(np.int64)
 
     def genome(self, gid):
         """One genome as a list of codons."""
