@@ -18,6 +18,9 @@ from gebt.analysis.results import load_run
 from gebt.analysis.tables import (
     batch_groups,
     batch_table,
+    course_markdown,
+    course_rows,
+    evolution_course,
     evolution_markdown,
     evolution_rows,
     finals,
@@ -113,6 +116,10 @@ def batch_figures(batch_dir, out_dir=None, title=None, fmt="png"):
         fig.savefig(path, dpi=110, bbox_inches="tight")  # keeps the legends outside the axes
         plt.close(fig)
         paths.append(path)
+    for g in groups:
+        path = _course_figure(g, points, out, fmt)
+        if path is not None:
+            paths.append(path)
     for point, runs in sorted(points.items()):
         best = max(runs, key=lambda r: np.median(finals(r["test"]["evolved"][1])) if "evolved" in r["test"] else -1)
         for q in run_figures(best["path"], out / "points" / point, fmt):
@@ -130,9 +137,41 @@ def batch_figures(batch_dir, out_dir=None, title=None, fmt="png"):
         write_csv(out / "evolutions.csv", evolutions, list(evolutions[0]))
         text += "\n" + evolution_markdown(evolutions)
         paths.append(out / "evolutions.csv")
+    course = course_rows(groups, points)
+    if course:
+        write_csv(out / "course.csv", course, list(course[0]))
+        text += "\n" + course_markdown(course)
+        paths.append(out / "course.csv")
     atomic_write(out / "summary.md", text)
     paths += [out / "summary.csv", out / "summary.md"]
     return paths, rows
+
+
+def _course_figure(group, points, out, fmt):
+    """``<group>_evolution.<fmt>``: the evolving swarms' task score over evolution steps, a
+    line per point (median over its runs), a panel per task; None without histories."""
+    import matplotlib.pyplot as plt
+
+    panels = {task: {p: evolution_course(points[p]) for p in pts}
+              for task, pts in group_tasks(group, points).items()}
+    panels = {t: {p: c for p, c in lines.items() if c} for t, lines in panels.items()}
+    panels = {t: lines for t, lines in panels.items() if lines}
+    if not panels:
+        return None
+    fig, axes = plt.subplots(len(panels), 1, figsize=(11, 3.2 * len(panels)), squeeze=False)
+    for ax, (task, lines) in zip(axes[:, 0], panels.items()):
+        for p, c in lines.items():
+            ax.plot(list(c), list(c.values()), marker="o" if len(c) < 40 else None, label=p)
+        ax.set_title(f"{group['title']}: {TASK_TITLES.get(task, task)}, during evolution")
+        ax.set_xlabel("evolution step")
+        ax.set_ylabel("evolving swarm's task score (%)")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = out / f"{group['name']}_evolution.{fmt}"
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path
 
 
 def plot(results_dir, out_dir=None, fmt="png"):

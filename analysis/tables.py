@@ -108,6 +108,44 @@ def evolution_rows(groups, points):
     return rows
 
 
+def evolution_course(runs):
+    """The evolving swarm's task score over evolution, per step recorded: {step: median over
+    the runs of their history's ``task_score`` (each the mean over the run's arenas)}."""
+    by_step = {}
+    for r in runs:
+        for rec in r.get("history", []):
+            if rec.get("task_score") not in (None, ""):
+                by_step.setdefault(int(rec["step"]), []).append(float(rec["task_score"]))
+    return {step: float(np.median(v)) for step, v in sorted(by_step.items())}
+
+
+def course_rows(groups, points):
+    """Per group, task and point with an evolution history: the runs, the genetic steps of a
+    run, all its arenas together (median over the runs of the last record's cumulative count),
+    and the evolving swarm's task score at the last record (median over the runs)."""
+    rows = []
+    for g in groups:
+        for task, pts in group_tasks(g, points).items():
+            for p in pts:
+                last = [r["history"][-1] for r in points[p] if r.get("history")]
+                if not last:
+                    continue
+                rows.append({"group": g["name"], "task": task, "point": p, "runs": len(last),
+                             "last_step": int(np.median([int(h["step"]) for h in last])),
+                             "genetic_steps": float(np.median([float(h["genetic_steps"]) for h in last])),
+                             "task_score": float(np.median([float(h["task_score"]) for h in last]))})
+    return rows
+
+
+def course_markdown(rows):
+    out = ("| group | task | point | runs | genetic steps of a run (all its arenas) | evolving swarm's task score at "
+           "its last record (step) |\n|---|---|---|---|---|---|\n")
+    for r in rows:
+        out += (f"| {r['group']} | {r['task']} | {r['point']} | {r['runs']} | {r['genetic_steps']:,.0f} | "
+                f"{r['task_score']:.2f} % ({r['last_step']}) |\n")
+    return out
+
+
 def evolution_markdown(rows):
     out = ("| group | task | point | learning success (95 % interval) | evolutions | median [IQR] of their test "
            "medians | above 0 (95 % interval) | against | Mann-Whitney U | p |\n"

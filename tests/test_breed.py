@@ -113,7 +113,7 @@ def test_pool_packs_its_codons_without_changing_ids_or_genomes():
     tight = GenomePool(capacity=6, max_length=12, words=4)
     roomy = GenomePool(capacity=6, max_length=12, words=10_000)
     held = {}
-    for r in range(40):
+    for _ in range(40):
         n = int(rng.integers(1, 4))
         lengths = rng.integers(0, 13, n)
         codons = rng.integers(0, 1000, (n, 12))

@@ -36,6 +36,7 @@ def test_the_cover_table_holds_every_static_id(ti_cpu, n_static):
     # int16 while the highest id (n_static - 1) fits, int32 beyond: either way the ids read
     # back through `covers` as written, the highest and NO_ID (-1) included.
     import taichi as ti
+
     from gebt.kernels.world_state import NO_ID
 
     assert cover_dtype(n_static) == (np.int16 if n_static == 32768 else np.int32)

@@ -37,6 +37,8 @@ E_FINALS = {0: [0.0, 1.0], 1: [0.0, 0.0], 2: [3.0, 4.0]}
 # not above 5 %): what summary.json's evolution.arenas reports.
 END_SCORES = (0.0, 2.5, 5.0, 5.5, 40.0)
 TRIALS: dict = {}
+# The evolution histories (history.csv) per point: [(seed, [(step, task score, genetic steps)])].
+COURSES: dict = {}
 
 
 def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
@@ -58,6 +60,16 @@ def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
         for run in range(hc_runs):
             for s in STEPS:
                 w.writerow(["handcoded", "", run, s, float(5 * rng.integers(6, 21)) if s else 0.0])
+    # An evolution history whose records differ by point, seed and step (point d has none).
+    if task != "maintenance":
+        recs = [(step, round(0.5 * seed ** 2 + shift + step / 40, 3), (seed + 1) ** 2 * (shift + 2) * step + 7 * shift)
+                for step in (0, 40, 80)]
+        COURSES.setdefault(d.parent.name, []).append((seed, recs))
+        with open(d / "history.csv", "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["step", "task_score", "mean_fitness", "genetic_steps"])
+            for step, score, gsteps in recs:
+                w.writerow([step, score, 1.0, gsteps])
     (d / "DONE").write_text("")
 
 
@@ -341,6 +353,34 @@ def test_plot_evolution_rows_treat_every_arena_as_one_evolution(batch, capsys):
     assert TRIALS["a"] and 0 < sum(s > 5.0 for s in TRIALS["a"]) < len(TRIALS["a"])
     assert 5.0 in [s for v in TRIALS.values() for s in v]
     assert rows["e"]["above_0"] == "2"
+
+
+def test_plot_reports_the_course_of_each_evolution(batch, capsys):
+    # Per point with histories: the genetic steps and the evolving swarm's task score at the
+    # last record, medians over the point's runs, and a figure of the task score over steps.
+    assert main(["plot", str(batch)]) == 0
+    capsys.readouterr()
+    with open(batch / "figures" / "course.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    text = (batch / "figures" / "summary.md").read_text().split("\n\n")[3].splitlines()[2:]
+    assert [r["point"] for r in rows] == ["b", "a", "c", "e"][:3] == [c.split("|")[3].strip() for c in text]
+    for r, line in zip(rows, text):
+        runs = COURSES[r["point"]]
+        gsteps = statistics.median([recs[-1][2] for _, recs in runs])
+        score = statistics.median([recs[-1][1] for _, recs in runs])
+        assert (int(r["runs"]), int(r["last_step"])) == (len(runs), 80)
+        assert (float(r["genetic_steps"]), float(r["task_score"])) == pytest.approx((gsteps, score), rel=1e-12)
+        assert [x.strip() for x in line.split("|")[1:-1]] == ["g", "foraging", r["point"], str(len(runs)),
+                                                             f"{gsteps:,.0f}", f"{score:.2f} % (80)"]
+    assert len({r["genetic_steps"] for r in rows}) == 3  # the points differ: no row is another's
+    assert (batch / "figures" / "g_evolution.png").stat().st_size > 1000
+    from gebt.analysis.results import load_run
+    from gebt.analysis.tables import evolution_course
+
+    loaded = [load_run(batch / "runs" / "a" / f"seed-{seed}") for seed, _ in COURSES["a"]]
+    want = {step: statistics.median([dict((st, sc) for st, sc, _ in recs)[step] for _, recs in COURSES["a"]])
+            for step in (0, 40, 80)}
+    assert evolution_course(loaded) == pytest.approx(want)
 
 
 def test_binomial_interval_and_the_default_group():
