@@ -46,10 +46,13 @@ def test_betr_breeds_as_soon_as_enough_genomes_are_stored(ti_cpu):
     assert _flagged(g, 2) == {0: 1, 1: 1}
 
 
-def test_betr_stalls_after_the_steps_with_fewer_than_three_cells(ti_cpu):
+@pytest.mark.parametrize("exchange", ["storage", "repository"])
+def test_betr_stalls_after_the_steps_with_fewer_than_three_cells(ti_cpu, exchange):
     # Lone agents store nothing; after more than stall_steps (here 5) those that visited fewer
-    # than 3 cells (E < 2 as BeTr counts it) stall and breed from random genomes.
-    e = _evo("ge.stall_steps=5")
+    # than 3 cells (E < 2 as BeTr counts it) stall and breed from random genomes: with its own
+    # storage exchange and with the paper's repositories alike.
+    e = _evo("ge.stall_steps=5", f"ge.exchange={exchange}")
+    assert (e.storage_slots > 0) == (exchange == "storage")
     g, fit = e.geese, e.world.fitness
     g.start(e.genomes(), 0)
     _place(e, np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1))
@@ -60,6 +63,23 @@ def test_betr_stalls_after_the_steps_with_fewer_than_three_cells(ti_cpu):
     fit.explore.from_numpy(explore)
     n = g.exchange(5)
     assert _flagged(g, n) == {a: 2 for a in np.flatnonzero(explore < 3).tolist()}
+
+
+def test_the_storage_exchange_under_the_paper_trigger_breeds_at_trigger_genomes_only(ti_cpu):
+    # ge.exchange: storage with ge.trigger_rule: repository: an agent breeds once its storage
+    # holds `trigger` genomes (duplicates counted), whatever it delivered, and never stalls.
+    e = _evo("ge.trigger=4", "ge.trigger_rule=repository", "ge.stall_steps=1")
+    g = e.geese
+    g.start(e.genomes(), 0)
+    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
+    xy[:2] = [5, 5]
+    _place(e, xy)
+    task = np.zeros(10, np.float32)
+    task[1] = 3.0
+    e.world.fitness.task.from_numpy(task)
+    assert g.exchange(0) == 0  # 2 stored each (the cellmate and itself); lone agents never stall
+    n = g.exchange(1)  # 4 >= 4, at step 2 of a generation
+    assert _flagged(g, n) == {0: 1, 1: 1}
 
 
 def test_the_storage_exchange_stores_cellmates_only():

@@ -221,6 +221,52 @@ def test_the_2019_exchange_stores_every_cellmate_every_step(ti_cpu):
     assert live[1] == pytest.approx(1 + 8 * 2)
 
 
+def test_a_full_2019_storage_counts_what_it_drops_and_keeps_stored_fitness_of_switched_senders(ti_cpu):
+    # A storage of 2 entries for 3 cellmates: each agent keeps the first two (sender, genome)
+    # pairs it meets and drops the third, every step, yet counts every genome stored (the
+    # trigger reads the total). An entry whose sender has since switched genome shows the
+    # fitness stored with it, not the sender's live one.
+    from gebt.kernels.geese import RULE_2019, GenomeExchange
+
+    e = _evo("compat.exchange_2019=true")
+    w = e.world
+    g = GenomeExchange(w.state, w.field, w.fitness, repo_size=1, storage_slots=2)
+    g.configure(0.0, 8.0, 1.0, 4.0, 1, 5, rule=RULE_2019, stall_steps=1000, min_generation_steps=1000)
+    genome = e.genomes().copy()
+    g.start(genome, 0)
+    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
+    xy[:3] = [5, 5]
+    _place(e, xy)
+    task = np.zeros(10, np.float32)
+    task[:3] = [1, 2, 3]
+    w.fitness.task.from_numpy(task)
+    for step in range(2):
+        g.exchange(step)
+    assert g.st_n.to_numpy()[:4].tolist() == [2, 2, 2, 0]
+    assert g.st_total.to_numpy()[:4].tolist() == [6, 6, 6, 0]  # 3 a step, dropped ones too
+    assert int(g.st_dropped[None]) == 3 * 2  # one a step for each of the three
+    ids = np.arange(3, dtype=np.int32)
+    out = [np.empty((3, 2), t) for t in (np.int32, np.float32, np.int32, np.int32, np.int32)]
+    n = np.empty(3, np.int32)
+    g.gather_2019(ids, 3, *out, n)
+    gid, fit, count, first, sender = out
+    live = np.empty(10, np.float32)
+    g.fitness_all(live)
+    assert (count == 2).all() and (first == 0).all() and n.tolist() == [2, 2, 2]
+    assert fit == pytest.approx(live[sender])
+    # Agent 0's stored sender switches genome and gains fitness: its entries keep the
+    # fitness stored at the last step it was met with that genome.
+    who = int(sender[1, 0])
+    stored = float(fit[1, 0])
+    g.genome[who] = int(genome[9])
+    task[who] = 40.0
+    w.fitness.task.from_numpy(task)
+    g.gather_2019(ids, 3, *out, n)
+    assert float(out[1][1, 0]) == pytest.approx(stored) and out[0][1, 0] == genome[who]
+    g.fitness_all(live)
+    assert live[who] == pytest.approx(1 + 8 * 40)
+
+
 def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu):
     # 2019 stores references to individuals; agents that adopted one individual share the
     # object and each writes its fitness into it in agent order: others see the last writer's.
