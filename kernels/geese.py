@@ -15,7 +15,8 @@ Per agent (struct of arrays):
 
 Fitness (docs/MODEL.md §5, paper Eq. 1) is computed where it is needed, from the accounting of
 :mod:`gebt.kernels.fitness`: ``A = beta * A_prev + wO * O + wE * E + wP * P``, plus ``wB * B`` with BT
-feedback (``B``: the Selectors that returned SUCCESS in the agent's last tick, BeTr-GEESE).
+feedback (``B``: the Selectors that returned SUCCESS in the agent's last tick, BeTr-GEESE) and
+``wG * G`` with progress along the delivery chain (``fitness.progress_weight``).
 
 Exchange (one launch a step, after the world's step has binned the agents): every agent whose
 repository has room receives from the agents sharing its cell (or within ``exchange_range``

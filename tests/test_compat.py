@@ -267,6 +267,66 @@ def test_a_full_2019_storage_counts_what_it_drops_and_keeps_stored_fitness_of_sw
     assert live[who] == pytest.approx(1 + 8 * 40)
 
 
+def test_the_2019_storage_counts_exchanges_and_its_genomes_are_live_and_start_clears_it(ti_cpu):
+    # Every step each of 3 cellmates stores the 3 of them: 9 exchanges a step. The pool keeps
+    # the stored genomes (live ids), including those of senders that switched genome since;
+    # a new start forgets every storage.
+    e = _evo("compat.exchange_2019=true", "ge.min_generation_steps=1000", "ge.stall_steps=1000")
+    g = e.geese
+    genome = e.genomes().copy()
+    g.start(genome, 0)
+    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
+    xy[:3] = [5, 5]
+    _place(e, xy)
+    g.exchange(0)
+    g.exchange(1)
+    assert int(g.exchanges[None]) == 2 * 9
+    switched = genome.copy()
+    switched[2] = genome[9]  # agent 2 runs another genome now; its old one is still stored
+    g.genome.from_numpy(switched)
+    assert set(e._live_ids().tolist()) == set(switched.tolist()) | {int(genome[2])}
+    g.start(switched, 5)
+    assert int(g.exchanges[None]) == 0 and int(g.st_dropped[None]) == 0
+    assert not g.st_n.to_numpy().any() and not g.st_total.to_numpy().any()
+    assert set(e._live_ids().tolist()) == set(switched.tolist())
+    assert (g.gen_start.to_numpy()[:10] == 5).all() and not g.generation.to_numpy().any()
+
+
+@pytest.mark.parametrize("busy", ["carrying", "delivered"])
+def test_a_2019_stall_needs_an_idle_agent_and_a_full_storage_a_delivery_free_one(ti_cpu, busy):
+    # geese2019 under the paper's repositories: with nothing received, an agent stalls after
+    # more than stall_steps only if idle (no load, no delivery, one cell); with a repository
+    # full it breeds after more than min_generation_steps, unless it has delivered.
+    e = _evo("ge.min_generation_steps=3", "ge.stall_steps=4")
+    g, fit, s = e.geese, e.world.fitness, e.world.state
+    g.start(e.genomes(), 0)
+    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
+    xy[:2] = [5, 5]  # 0 and 1 share a cell: each fills its repository (trigger 1) at once
+    _place(e, xy)
+    task = np.zeros(10, np.float32)
+    carried = np.zeros(10, np.int32)
+    if busy == "carrying":
+        carried[[1, 5]] = 2000  # P = 2: not idle, and a load is not a delivery
+    else:
+        task[[1, 5]] = 3.0  # O = 3: not idle, and it delivered
+    fit.task.from_numpy(task)
+    s.agent_carried_fx.from_numpy(carried)
+    flagged = []
+    for step in range(6):
+        fit.explore.from_numpy(np.ones(10, np.int32))
+        n = g.exchange(step)
+        ids, kinds = np.empty(10, np.int32), np.empty(10, np.int32)
+        g.flagged_list(ids, kinds, n)
+        flagged.append(dict(zip(ids[:n].tolist(), kinds[:n].tolist())))
+    assert flagged[:3] == [{}, {}, {}]  # ages 1..3: not more than min_generation_steps
+    full = {0: 1} if busy == "delivered" else {0: 1, 1: 1}
+    assert flagged[3] == full  # age 4 > 3 with a repository full; a delivery holds agent 1 back
+    # Age 5 > 4: the idle agents stall, agent 0 too (a stall is checked first); the busy ones
+    # (1 and 5) do not, and agent 1 still breeds on its full repository only if it delivered nothing.
+    stalled = {a: 2 for a in range(10) if a not in (1, 5)}
+    assert flagged[4] == {**stalled, **({1: 1} if busy == "carrying" else {})} and flagged[5] == flagged[4]
+
+
 def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu):
     # 2019 stores references to individuals; agents that adopted one individual share the
     # object and each writes its fitness into it in agent order: others see the last writer's.
