@@ -285,6 +285,9 @@ def test_the_2019_storage_counts_exchanges_and_its_genomes_are_live_and_start_cl
     switched[2] = genome[9]  # agent 2 runs another genome now; its old one is still stored
     g.genome.from_numpy(switched)
     assert set(e._live_ids().tolist()) == set(switched.tolist()) | {int(genome[2])}
+    # Adopting starts the agent's storage afresh; the others keep theirs.
+    g.adopt(np.array([1], np.int32), np.array([int(genome[7])], np.int32), 1, 2)
+    assert g.st_n.to_numpy()[:3].tolist() == [3, 0, 3] and g.st_total.to_numpy()[:3].tolist() == [6, 0, 6]
     g.start(switched, 5)
     assert int(g.exchanges[None]) == 0 and int(g.st_dropped[None]) == 0
     assert not g.st_n.to_numpy().any() and not g.st_total.to_numpy().any()
