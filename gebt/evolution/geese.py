@@ -207,10 +207,12 @@ class Evolution:
         return ids, forest
 
     def _live_ids(self):
+        """Every genome id still referenced, duplicates included (the pool's sweep marks them
+        in a mask: no sort needed)."""
         per_agent = 1 + max(self.trigger, self.storage_slots)
         out = np.empty(self.n_agents * per_agent + self.world.n_items, np.int32)
         n = self.geese.live_ids(out)
-        return np.unique(out[:n])
+        return out[:n]
 
     def _trees_of(self, ids):
         """The Forest of stored genomes ``ids`` (mapped again, through the cache)."""
