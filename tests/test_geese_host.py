@@ -158,3 +158,22 @@ def test_a_phenotype_hash_does_not_depend_on_the_array_width():
     # and different rows (or lengths) still differ
     assert np.unique(row_hash(narrow, lengths)).size == 20
     assert row_hash(rows[:1], [5])[0] != row_hash(rows[:1], [6])[0]
+
+
+def test_small_evolutions_start_with_room_and_large_ones_fit_their_programs(ti_cpu, monkeypatch):
+    # Below TIGHT_PROGRAMS agents the program buffer is 32 words an agent whatever the seed
+    # (one kernel size per config, rarely outgrown); from there it is sized to the first
+    # programs, filled to 0.9 (memory at 1e6 agents).
+    from gebt.bt.store import bucket_words
+    from gebt.evolution import geese
+
+    sizes = {Evolution(config_from_dict({"task": "foraging"}, ["arenas=2", f"seed={s}"])).store.capacity_words
+             for s in (1, 2)}
+    assert sizes == {bucket_words(32 * 200)}
+    monkeypatch.setattr(geese, "TIGHT_PROGRAMS", 100)
+    e = Evolution(config_from_dict({"task": "foraging"}, ["arenas=2", "seed=1"]))
+    st = e.store
+    assert st.max_fill == 0.9 and st.slot_words == 2
+    # The smallest recurring size (tests/test_store.py) for programs at 0.9 fill, not 32 words an agent.
+    assert st.capacity_words == bucket_words(int(st.live_words / 0.9)) < bucket_words(32 * 200)
+    assert st.live_words <= 0.9 * st.capacity_words + 1

@@ -74,6 +74,11 @@ class _Clock:
             self.seconds[phase] += time.perf_counter() - t0 - (self.seconds[less] - before)
 
 
+# Evolutions of at least this many agents size their program buffer to the programs (memory);
+# smaller ones start with room to spare (no recompile of the step when trees grow).
+TIGHT_PROGRAMS = 65536
+
+
 class _TimedMapper:
     """A Mapper whose batch mappings count as the ``mapping`` phase."""
 
@@ -126,11 +131,16 @@ class Evolution:
         tiles = cfg.world.tiles[0] * cfg.world.tiles[1]
         self.agents_per_arena = per_tile * tiles
         n = K * self.agents_per_arena
-        # Programs packed a node apart. 8 words an agent to start with: the first programs'
-        # upload grows the buffer to fit them (before any tick, so nothing compiles twice),
-        # and it grows again if trees grow. Nothing reads an evolution's visit counts;
-        # Selector counts only BT feedback does.
-        self.store = ProgramStore(n, capacity_words=8 * n, keep_visits=False, slot_words=bc.WORDS_PER_NODE, max_fill=0.9,
+        # Programs packed a node apart. The code field's size is compiled into the step, and
+        # a buffer that grows compiles it again (about 10 s cold). Below TIGHT_PROGRAMS agents
+        # memory is cheap and that compile is not: 32 words an agent, the same size for every
+        # seed of a config (its kernels come from the cache) and rarely outgrown. From there,
+        # 8 words an agent to start with: the first programs' upload grows the buffer to fit
+        # them (before any tick, so nothing compiles twice), and it grows again if trees grow.
+        # Nothing reads an evolution's visit counts; Selector counts only BT feedback does.
+        tight = n >= TIGHT_PROGRAMS
+        self.store = ProgramStore(n, capacity_words=(8 if tight else 32) * n, keep_visits=False,
+                                  slot_words=bc.WORDS_PER_NODE, max_fill=0.9 if tight else 0.8,
                                   keep_selectors=cfg.fitness.feedback_weight > 0)
         self.world = World(cfg, runs=range(K), phase="evolution", seed=self.seed, programs=self.store.programs,
                            binning=binning)
