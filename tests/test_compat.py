@@ -188,6 +188,12 @@ def test_exploration_minus_one(ti_cpu):
     minus = _evo("compat.details_2019=true")
     # geese2019: A = E + 4P + 8O; a fresh agent has visited its own cell only.
     assert clean.fitness().tolist() == [1.0] * 10 and minus.fitness().tolist() == [0.0] * 10
+    # Beyond the first cell: E - 1 exactly (a fresh sample of 8c5719f found `e - 2` unseen).
+    explore = np.array([1, 2, 3, 7, 12, 1, 1, 1, 1, 40], np.int32)
+    for e in (clean, minus):
+        e.world.fitness.explore.from_numpy(explore)
+    assert clean.fitness().tolist() == explore.tolist()
+    assert minus.fitness().tolist() == (explore - 1).tolist()
     assert minus.params.mutation_within_used and not clean.params.mutation_within_used
 
 
