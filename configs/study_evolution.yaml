@@ -17,7 +17,8 @@
 # much as on the host (an estimate, not measured).
 # Fitness for progress along the delivery chain (fitness.progress_weight, docs/MODEL.md §5) was
 # built and added as the `progress` group on 2026-12-22 after the seed was fixed, before any
-# run of it; the seed did not change.
+# run of it; the seed did not change. The `sample_by_task` group (sampling.rank: task) was
+# added at 13:25 the same day, after 9 jobs had finished; see its title.
 seed: 20261222
 record_every: 500
 sweep:
@@ -80,4 +81,11 @@ sweep:
       task: [foraging, maintenance]
       ge.adoption: [breed, fittest]
     set: {arenas: 64, fitness.progress_weight: 1}
+    runs: 1
+  - name: sample_by_task
+    title: "Sampling the agents that delivered (sampling.rank: task) instead of the fittest; added at 13:25 on 2026-12-22, after the first 9 jobs had finished: with the same seed, each evolution is that of the point without it, so only the sampled trees differ (a follow-up, and said so)"
+    vary:
+      task: [foraging, maintenance]
+      world.exchange_range: [0, 2]
+    set: {arenas: 64, sampling.rank: task}
     runs: 1

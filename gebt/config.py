@@ -56,6 +56,7 @@ PLACEMENTS = ("site", "hub", "uniform")
 GENOME_SELECTIONS = ("diversity", "random", "simplified")
 SAMPLINGS = ("top", "best")
 COMBINES = ("deal", "parallel")
+SAMPLE_RANKS = ("fitness", "task")
 TRIGGER_RULES = ("repository", "geese2019", "betr")
 # What BT feedback B counts (BeTr-GEESE, ../shared/BETR.md): the successful Selectors only, as
 # released, or also + postconditions that succeeded - 2 x constraints that failed, as intended.
@@ -457,6 +458,7 @@ class FitnessConfig:
 class SamplingConfig:
     method: str = _f("top", Choice(SAMPLINGS), "best: every test agent runs the best BT; top: the best ceil(f N) BTs dealt out")
     fraction: float = _f(0.1, Float(0, 1, lo_open=True), "f, the top fraction sampled")
+    rank: str = _f("fitness", Choice(SAMPLE_RANKS), "what ranks the agents sampled: fitness = A, Eq. 1 (the paper); task = O, the weight the agent delivered this generation, ties by A (this project's own variant)")
     combine: str = _f("deal", Choice(COMBINES), "deal: the sampled BTs dealt out to the test agents in turn (GEESE-BT); parallel: every test agent runs all of them under one Parallel root, in its own shuffled order (BeTr-GEESE)")
 
 
@@ -784,6 +786,9 @@ def _cross_checks(cfg, source):
     if cfg.ge.adoption == "fittest" and cfg.compat.adoption_2019:
         raise GebtError(f"{source}: ge.adoption 'fittest' replaces the genetic step that compat.adoption_2019 "
                         "changes: set one of them")
+    if cfg.sampling.rank == "task" and cfg.compat.sample_food_stamps:
+        raise GebtError(f"{source}: sampling.rank 'task' ranks agents, and compat.sample_food_stamps also ranks "
+                        "the phenotypes stamped on items, which have no task fitness: set one of them")
     for i, g in enumerate(w.items):
         if g.placement == "site" and not w.sites:
             raise GebtError(f"{source}: world.items[{i}].placement is 'site' but world.sites is empty")

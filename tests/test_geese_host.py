@@ -177,3 +177,28 @@ def test_small_evolutions_start_with_room_and_large_ones_fit_their_programs(ti_c
     # The smallest recurring size (tests/test_store.py) for programs at 0.9 fill, not 32 words an agent.
     assert st.capacity_words == bucket_words(int(st.live_words / 0.9)) < bucket_words(32 * 200)
     assert st.live_words <= 0.9 * st.capacity_words + 1
+
+
+def test_sampling_by_task_takes_the_agents_that_delivered_most(ti_cpu):
+    # sampling.rank: task ranks an arena's agents by O (ties by A, then by agent); the
+    # default ranks by A alone. Arena 0: agents 1 and 4 delivered 3; 4 is fitter. Arena 1:
+    # nobody delivered, so A decides, as by default.
+    from gebt.errors import GebtError
+
+    e = _evo("arenas=2", "sampling.rank=task")
+    ids = e.genomes()
+    A = np.array([9.0, 1.0, 8.0, 7.0, 2.0, 6.0, 1.0, 5.0, 4.0, 3.0, 2.0, 6.5])
+    _fitness(e, A)
+    O = np.zeros(12, np.float32)
+    O[[1, 4, 5]] = [3.0, 3.0, 1.0]
+    e.world.fitness.task.from_numpy(O)
+    a0, a1 = e.sample("top", fraction=0.5)  # 3 of 6 an arena
+    assert a0["genomes"] == [e.pool.genome(int(ids[a])) for a in (4, 1, 5)]
+    assert a0["fitness"] == pytest.approx([2.0, 1.0, 6.0])  # what is reported is still A
+    assert a1["genomes"] == [e.pool.genome(int(ids[a])) for a in (11, 7, 8)]
+    by_fitness = _evo("arenas=2")
+    _fitness(by_fitness, A)
+    by_fitness.world.fitness.task.from_numpy(O)
+    assert by_fitness.sample("top", fraction=0.5)[0]["fitness"] == pytest.approx([9.0, 8.0, 7.0])
+    with pytest.raises(GebtError, match="sampling.rank 'task'"):
+        config_from_dict({"task": "foraging"}, ["sampling.rank=task", "compat.sample_food_stamps=true"])

@@ -414,10 +414,13 @@ class Evolution:
 
     def sample(self, method=None, fraction=None):
         """Per arena, the sampled trees (canonical JSON), best first: the single best agent's
-        tree (``best``) or the best ceil(f N) agents' trees (``top``)."""
+        tree (``best``) or the best ceil(f N) agents' trees (``top``), ranked by fitness A or,
+        with ``sampling.rank: task``, by the weight delivered this generation (O; ties by A,
+        then by agent)."""
         method = method or self.cfg.sampling.method
         fraction = self.cfg.sampling.fraction if fraction is None else fraction
         fit = self.fitness()
+        task = self.world.fitness_numpy()[0] if self.cfg.sampling.rank == "task" else None
         ids = self.genomes()
         A = self.agents_per_arena
         count = 1 if method == "best" else max(1, math.ceil(fraction * A))
@@ -428,7 +431,10 @@ class Evolution:
             else:
                 agents = slice(k * A, (k + 1) * A)
                 gids, f = ids[agents], fit[agents]
-            order = np.lexsort((np.arange(len(f)), -np.asarray(f, np.float64)))[:count]
+            keys = (np.arange(len(f)), -np.asarray(f, np.float64))
+            if task is not None:  # O first (the last key is the primary one)
+                keys += (-np.asarray(task[k * A:(k + 1) * A], np.float64),)
+            order = np.lexsort(keys)[:count]
             genomes = [self.pool.genome(int(gids[i])) for i in order]
             out.append({"trees": [self.mapper.map(g).tree for g in genomes], "fitness": [float(f[i]) for i in order],
                         "genomes": genomes})
