@@ -187,6 +187,14 @@ def pair_counter(world, r=0):
     return PairCounter(world, r)
 
 
+def lone_row(n=10, together=(), at=(5.0, 5.0)):
+    """Positions for ``n`` agents of a 100 x 100 arena, each alone in its own cell along the
+    bottom row, except those in ``together``, who share the cell at ``at``."""
+    xy = np.stack([np.linspace(-45, 45, n), np.full(n, -45.0)], axis=1)
+    xy[list(together)] = at
+    return xy
+
+
 # ---- the range lab: sensing radii > 0 (tests/test_radius.py) ----------------------------------
 #
 # With a radius of 1 or 2 cells an agent of the 6 x 6 lab would sense most of its arena, parks

@@ -3,6 +3,7 @@
 
 import numpy as np
 import pytest
+from _worlds import lone_row
 
 from gebt.config import config_from_dict
 from gebt.errors import GebtError
@@ -35,8 +36,7 @@ def test_betr_breeds_as_soon_as_enough_genomes_are_stored(ti_cpu):
     g = e.geese
     assert e.storage_slots > 0
     g.start(e.genomes(), 0)
-    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
-    xy[:2] = [5, 5]
+    xy = lone_row(together=range(2))
     _place(e, xy)
     task = np.zeros(10, np.float32)
     task[0] = 7.0  # a delivery does not hold BeTr's trigger back
@@ -55,7 +55,7 @@ def test_betr_stalls_after_the_steps_with_fewer_than_three_cells(ti_cpu, exchang
     assert (e.storage_slots > 0) == (exchange == "storage")
     g, fit = e.geese, e.world.fitness
     g.start(e.genomes(), 0)
-    _place(e, np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1))
+    _place(e, lone_row())
     explore = np.array([1, 2, 3, 1, 4, 2, 1, 1, 1, 9], np.int32)
     for step in range(5):
         fit.explore.from_numpy(explore)
@@ -71,8 +71,7 @@ def test_the_storage_exchange_under_the_paper_trigger_breeds_at_trigger_genomes_
     e = _evo("ge.trigger=4", "ge.trigger_rule=repository", "ge.stall_steps=1")
     g = e.geese
     g.start(e.genomes(), 0)
-    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
-    xy[:2] = [5, 5]
+    xy = lone_row(together=range(2))
     _place(e, xy)
     task = np.zeros(10, np.float32)
     task[1] = 3.0

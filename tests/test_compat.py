@@ -12,7 +12,7 @@ import sys
 
 import numpy as np
 import pytest
-from _worlds import FOOD, OBSTACLE, SITE, F, S, lab_config, probe, put_agent, put_item, resolve, settle
+from _worlds import FOOD, OBSTACLE, SITE, F, S, lab_config, lone_row, probe, put_agent, put_item, resolve, settle
 
 from gebt.kernels.world_state import MEM_OBSTACLES, MEM_SITES
 
@@ -201,8 +201,7 @@ def test_the_2019_exchange_stores_every_cellmate_every_step(ti_cpu):
     e = _evo("compat.exchange_2019=true", "ge.min_generation_steps=1000", "ge.stall_steps=1000")
     g = e.geese
     g.start(e.genomes(), 0)
-    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
-    xy[:3] = [5, 5]  # agents 0, 1, 2 share a cell; the others are alone
+    xy = lone_row(together=range(3))  # agents 0, 1, 2 share a cell; the others are alone
     _place(e, xy)
     for step in range(1, 4):
         g.exchange(step)
@@ -240,8 +239,7 @@ def test_a_full_2019_storage_counts_what_it_drops_and_keeps_stored_fitness_of_sw
     g.configure(0.0, 8.0, 1.0, 4.0, 1, 5, rule=RULE_2019, stall_steps=1000, min_generation_steps=1000)
     genome = e.genomes().copy()
     g.start(genome, 0)
-    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
-    xy[:3] = [5, 5]
+    xy = lone_row(together=range(3))
     _place(e, xy)
     task = np.zeros(10, np.float32)
     task[:3] = [1, 2, 3]
@@ -281,8 +279,7 @@ def test_the_2019_storage_counts_exchanges_and_its_genomes_are_live_and_start_cl
     g = e.geese
     genome = e.genomes().copy()
     g.start(genome, 0)
-    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
-    xy[:3] = [5, 5]
+    xy = lone_row(together=range(3))
     _place(e, xy)
     g.exchange(0)
     g.exchange(1)
@@ -309,8 +306,7 @@ def test_a_2019_stall_needs_an_idle_agent_and_a_full_storage_a_delivery_free_one
     e = _evo("ge.min_generation_steps=3", "ge.stall_steps=4")
     g, fit, s = e.geese, e.world.fitness, e.world.state
     g.start(e.genomes(), 0)
-    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
-    xy[:2] = [5, 5]  # 0 and 1 share a cell: each fills its repository (trigger 1) at once
+    xy = lone_row(together=range(2))  # 0 and 1 share a cell: each fills its repository (trigger 1) at once
     _place(e, xy)
     task = np.zeros(10, np.float32)
     carried = np.zeros(10, np.int32)
@@ -344,8 +340,7 @@ def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu):
     genome = e.genomes().copy()
     genome[[1, 3, 6]] = genome[0]  # agents 0, 1, 3 and 6 run one genome
     g.start(genome, 0)
-    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
-    xy[[0, 2]] = [5, 5]
+    xy = lone_row(together=[0, 2])
     _place(e, xy)
     g.exchange(1)
     task = np.zeros(10, np.float32)
@@ -386,8 +381,7 @@ def test_the_2019_triggers_read_the_storage_total(ti_cpu):
     e = _evo("compat.exchange_2019=true", "ge.min_generation_steps=5", "ge.stall_steps=50")
     g = e.geese
     g.start(e.genomes(), 0)
-    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
-    xy[:2] = [5, 5]
+    xy = lone_row(together=range(2))
     _place(e, xy)
     for step in range(0, 5):
         assert g.exchange(step) == 0  # age 1..5: not more than 5 steps yet
@@ -407,7 +401,7 @@ def test_a_2019_stall_comes_after_more_than_stall_steps(ti_cpu, exchange):
     e = _evo(f"ge.exchange={exchange}", "ge.min_generation_steps=1000", "ge.stall_steps=5")
     g, fit = e.geese, e.world.fitness
     g.start(e.genomes(), 0)
-    _place(e, np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1))
+    _place(e, lone_row())
     explore = np.array([1, 2, 1, 1, 3, 1, 1, 1, 1, 1], np.int32)  # 1 and 4 explored: not idle
     for step in range(5):
         fit.explore.from_numpy(explore)
@@ -447,8 +441,7 @@ def test_adoption_2019_copies_a_fit_stored_genome(ti_cpu):
              "ge.stall_steps=1000")
     g = e.geese
     g.start(e.genomes(), 0)
-    xy = np.stack([np.linspace(-45, 45, 10), np.full(10, -45.0)], axis=1)
-    xy[:2] = [5, 5]
+    xy = lone_row(together=range(2))
     _place(e, xy)
     before = e.genomes().copy()
     e.world.fitness.task.from_numpy(np.array([0, 5, 0, 0, 0, 0, 0, 0, 0, 0], np.float32))  # agent 1: 8 x 5 = 40
