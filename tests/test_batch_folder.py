@@ -212,3 +212,20 @@ def test_the_jobs_of_one_dask_worker_share_its_kernel_cache(tmp_path, monkeypatc
     batch.execute(dataclasses.replace(job, cache_shared=True), slot=1)  # GEBT_KERNEL_CACHE: the root itself
     assert caches == [str(tmp_path / "kc" / slot), str(tmp_path / "kc" / "slot1"),
                       str(tmp_path / "kc" / f"pid{os.getpid()}"), str(tmp_path / "kc")]
+
+
+def test_a_key_newer_than_a_finished_run_is_no_change_at_its_default():
+    # A run folder written before a key existed lacks it. At the key's schema default the
+    # resumed config runs what that run ran (no change); set otherwise, it is a change.
+    from gebt.config import config_from_dict, to_dict
+    from gebt.experiments.batch import first_difference
+
+    new = to_dict(config_from_dict({"task": "foraging"}))
+    old = {k: (dict(v) if isinstance(v, dict) else v) for k, v in new.items()}
+    del old["fitness"]["progress_weight"], old["sampling"]["rank"]
+    assert first_difference(old, new) is None
+    changed = to_dict(config_from_dict({"task": "foraging"}, ["sampling.rank=task"]))
+    assert first_difference(old, changed) == ("sampling.rank", "<absent>", "task")
+    # A key the new config lacks, or a changed value, is a change as before.
+    assert first_difference(new, old) == ("fitness.progress_weight", 0.0, "<absent>")
+    assert first_difference(old, to_dict(config_from_dict({"task": "foraging"}, ["fitness.beta=0.5"])))[0] == "fitness.beta"

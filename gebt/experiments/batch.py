@@ -379,18 +379,29 @@ def job_config(job):
                                                                                   f"threads={job.threads}"]))
 
 
-def first_difference(old, new, prefix=""):
+def first_difference(old, new, prefix="", _bare=None):
     """The first dotted key (in ``new``'s order, then keys only ``old`` has) where two resolved
-    configs differ, with both values; None when they agree outside :data:`PROVENANCE`."""
+    configs differ, with both values; None when they agree outside :data:`PROVENANCE`.
+
+    A key the old config lacks is no change while the new value is that key's schema default:
+    the old run was written by a gebt without the key, and a new key's default keeps what the
+    code did before (a preset that sets it otherwise is a change)."""
+    if _bare is None:
+        from gebt.config import Config, to_dict
+
+        _bare = to_dict(Config())
     for key in list(new) + [k for k in old if k not in new]:
         name = f"{prefix}{key}"
         if name in PROVENANCE:
             continue
         a, b = old.get(key, "<absent>"), new.get(key, "<absent>")
+        bare = _bare.get(key, "<absent>") if isinstance(_bare, dict) else "<absent>"
         if isinstance(a, dict) and isinstance(b, dict):
-            found = first_difference(a, b, f"{name}.")
+            found = first_difference(a, b, f"{name}.", bare)
             if found:
                 return found
+        elif a == "<absent>" and b == bare:
+            continue
         elif a != b:
             return name, a, b
     return None
