@@ -32,7 +32,8 @@ def test_first_difference_names_the_dotted_key_and_ignores_threads():
     new = {**old, "evolution": {"steps": 21, "agents": 13}}
     assert first_difference(old, new) == ("evolution.steps", 20, 21)
     assert first_difference(old, {**old, "ge": {}}) == ("ge.grammar", "sf", "<absent>")
-    assert first_difference({"seed": 1}, {"seed": 1, "arch": "cpu"}) == ("arch", "<absent>", "cpu")
+    assert first_difference({"seed": 1}, {"seed": 1, "arch": "cuda"}) == ("arch", "<absent>", "cuda")
+    assert first_difference({"seed": 1}, {"seed": 1, "arch": "cpu"}) is None  # absent, and at its default
 
 
 def test_a_resume_with_a_changed_config_stops_before_running_anything(tmp_path, capsys):

@@ -431,9 +431,9 @@ class Evolution:
             else:
                 agents = slice(k * A, (k + 1) * A)
                 gids, f = ids[agents], fit[agents]
-            keys = (np.arange(len(f)), -np.asarray(f, np.float64))
+            keys = [np.arange(len(f)), -np.asarray(f, np.float64)]
             if task is not None:  # O first (the last key is the primary one)
-                keys += (-np.asarray(task[k * A:(k + 1) * A], np.float64),)
+                keys.append(-np.asarray(task[k * A:(k + 1) * A], np.float64))
             order = np.lexsort(keys)[:count]
             genomes = [self.pool.genome(int(gids[i])) for i in order]
             out.append({"trees": [self.mapper.map(g).tree for g in genomes], "fitness": [float(f[i]) for i in order],
