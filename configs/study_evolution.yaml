@@ -7,7 +7,8 @@
 # hand-coded tree in the same worlds.
 #   gebt batch configs/study_evolution.yaml -o results/study && gebt plot results/study
 #
-# The seed was fixed on 2026-12-22, before any run of this file. NOT RUN YET: a pilot on
+# The seed was fixed on 2026-12-22, before any run of this file. Running since 11:46 that day
+# (docs/RESULTS.md gives the points finished so far). Before it ran, a pilot on
 # the 2-core VM (gebt evolve configs/foraging.yaml --steps 2000 --arenas 8 --set preset=betr
 # --set test.runs=2 --set test.steps=100) takes 45 s for 176,231 genetic steps since the
 # host's loops were compiled (67 s before, side by side; the 151 s first quoted here was most
@@ -42,7 +43,7 @@ sweep:
     set: {task: transport, arenas: 32}
     runs: 1
   - name: fittest_met
-    title: "Social learning: adopt the fittest genome met, mutated (ge.adoption: fittest; added after the seed was fixed, no run yet)"
+    title: "Social learning: adopt the fittest genome met, mutated (ge.adoption: fittest; added after the seed was fixed, before any of its runs)"
     vary:
       task: [foraging, maintenance]
       ge.exchange: [repository, storage]
@@ -76,7 +77,7 @@ sweep:
     set: {arenas: 64, world.size: [50, 50], world.sites: [{position: [15, -15], radius: 5}]}
     runs: 1
   - name: progress
-    title: "Progress along the delivery chain: Eq. 1 plus G (fitness.progress_weight 1), alone and with fittest adoption (added after the seed was fixed, no run yet)"
+    title: "Progress along the delivery chain: Eq. 1 plus G (fitness.progress_weight 1), alone and with fittest adoption (added after the seed was fixed, before any of its runs)"
     vary:
       task: [foraging, maintenance]
       ge.adoption: [breed, fittest]
