@@ -41,6 +41,7 @@ reference implementation (it counts such ordered pairs) used by the tests.
 
 import numpy as np
 import taichi as ti
+from taichi.lang.util import to_taichi_type
 
 from gebt.kernels.world_state import BLOCK_SOLID, BLOCK_TRAP, CLAIM_NONE, N_ITEM_TYPES, N_MEM, NO_ID
 
@@ -86,7 +87,7 @@ class Field:
         # Static footprints per local cell (shared by all arenas): lowest covering id per type,
         # int16 while the ids fit (a large world's table is as big as its cells).
         self._cover_dtype = cover_dtype(d.n_static)
-        self.cover = ti.field(ti.i16 if self._cover_dtype == np.int16 else ti.i32, (self.CPA, N_MEM))
+        self.cover = ti.field(to_taichi_type(self._cover_dtype), (self.CPA, N_MEM))
         # BLOCK_* bits per local cell (a 1-cell stub in worlds without solid obstacles or traps).
         self.BLOCKING = d.blocking
         self.block = ti.field(ti.i32, self.CPA if self.BLOCKING else 1)

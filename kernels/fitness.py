@@ -78,13 +78,19 @@ class Fitness:
         ok = False  # pragma: no mutate (both branches set it; Taichi wants it defined first)
         if s.item_type[i] == bc.OBJ_DEBRIS:
             if ti.static(s.DEBRIS):  # a world without debris stores no homes
-                h = s.item_home[i]
-                dx = x - s.static_x[h]
-                dy = y - s.static_y[h]
-                ok = dx * dx + dy * dy > s.boundary * s.boundary
+                ok = self.home_dist2(i, x, y) > s.boundary * s.boundary
         else:
             ok = self.f.covers(self.f.cell_of(s.item_arena_of(i), x, y), MEM_HUB) >= 0
         return ti.cast(ok, ti.i32)
+
+    @ti.func
+    def home_dist2(self, i, x, y):
+        """Squared distance of (x, y) from debris item ``i``'s home hub."""
+        s = self.s
+        h = s.item_home[i]
+        dx = x - s.static_x[h]
+        dy = y - s.static_y[h]
+        return dx * dx + dy * dy
 
     @ti.func
     def to_goal(self, i, x, y):
@@ -94,10 +100,7 @@ class Fitness:
         out = 0.0
         if s.item_type[i] == bc.OBJ_DEBRIS:
             if ti.static(s.DEBRIS):
-                h = s.item_home[i]
-                dx = x - s.static_x[h]
-                dy = y - s.static_y[h]
-                out = ti.max(s.boundary - ti.sqrt(dx * dx + dy * dy), 0.0)
+                out = ti.max(s.boundary - ti.sqrt(self.home_dist2(i, x, y)), 0.0)
         else:
             out = 3.0e38
             for h in range(s.S):

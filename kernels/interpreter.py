@@ -49,7 +49,9 @@ when the program store grows the buffer, the new field gets its own compiled ker
 of a stale pointer. Replacing programs never recompiles anything.
 """
 
+import numpy as np
 import taichi as ti
+from taichi.lang.util import to_numpy_type
 
 from gebt.kernels import bytecode as bc
 
@@ -115,10 +117,10 @@ class ProgramBuffer:
     def nbytes(self):
         """Device bytes held: the code buffer and the per-agent state. (The retired fields
         hold none, and must never be touched: their SNode tree is destroyed.)"""
-        per_agent = ((self.offset, 4), (self.length, 2), (self.running_leaf, 2), (self.visited, 4), (self.status, 1),
-                     (self.selectors, 4))
+        per_agent = (self.offset, self.length, self.running_leaf, self.visited, self.status, self.selectors)
         children = 2 * 4 * (self.n_agents * self.parallel_slots if self.parallel_slots else 1)
-        return 4 * self.capacity_words + sum(f.shape[0] * size for f, size in per_agent) + children
+        return (4 * self.capacity_words + children
+                + sum(f.shape[0] * np.dtype(to_numpy_type(f.dtype)).itemsize for f in per_agent))
 
     def _allocate_code(self, capacity_words):
         # Its own SNode tree, so that growing can free the old one.

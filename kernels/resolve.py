@@ -172,8 +172,7 @@ class Resolver:
         ti.loop_config(serialize=s.SERIAL)
         for a in range(s.N):
             self.finish(a, step)
-        if ti.static(self.fit.PROGRESS):
-            self.fit.progress_loops()
+        self.fit.progress_loops()
         if ti.static(s.CREDIT_STATE):
             self.fit.credit_state_loops()
         self.f.bin_loops()

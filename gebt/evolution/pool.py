@@ -32,12 +32,13 @@ class GenomePool:
         self.max_fill = float(max_fill)
         self.sweeps = 0
         self.packs = 0
+        self._start_dtype = np.int32  # int64 once the flat array passes 2**31 codons
         self._alloc(int(capacity))
         self._new_flat(max(1, int(capacity) * self.max_length if words is None else int(words)))
         self.top = 0  # first codon of the flat array never written since the last packing
 
     def _alloc(self, capacity):
-        self.start = np.zeros(capacity, np.int64 if getattr(self, "flat", np.zeros(0)).size >= 2**31 else np.int32)
+        self.start = np.zeros(capacity, self._start_dtype)
         self.lengths = np.zeros(capacity, np.int32 if self.max_length > np.iinfo(np.int16).max else np.int16)
         self.used = np.zeros(capacity, self.lengths.dtype)
         self.mask = np.zeros(capacity, np.int32)  # behaviour-name bits of the genome's tree
@@ -105,7 +106,6 @@ class GenomePool:
         self.mask[ids] = mask
         self.pheno[ids] = pheno
         self.tree_size[ids] = size
-        self.alive[ids] = True
         return ids
 
     def sweep(self, live_ids):
@@ -160,7 +160,8 @@ class GenomePool:
             size = max(int(size * 1.5), int((total + need) / self.max_fill) + 1)
         if size != self.words:
             self._new_flat(size)
-            if size >= 2**31 and self.start.dtype != np.int64:
+            if size >= 2**31 and self._start_dtype != np.int64:
+                self._start_dtype = np.int64
                 self.start = self.start.astype(np.int64)
         self.flat[:total] = packed
         self.start[held] = new_start
