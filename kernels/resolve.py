@@ -38,6 +38,20 @@ from gebt.kernels.world_state import CLAIM_NONE, F_CLAIM, F_CUE, F_SIGNAL, HEADI
 
 
 @ti.data_oriented
+class Extras:
+    """Several ``extra`` objects fused into one step: their ``loops`` run in the order given
+    (the genome exchange of an evolving swarm, then a replay's frame buffer, say)."""
+
+    def __init__(self, *parts):
+        self.parts = tuple(parts)
+
+    @ti.func
+    def loops(self, step):
+        for part in ti.static(self.parts):
+            part.loops(step)
+
+
+@ti.data_oriented
 class Resolver:
     """The post-tick loops of one world; with an interpreter, also the fused whole step.
 
@@ -47,7 +61,8 @@ class Resolver:
             behaviours; needed only by :meth:`step`
         extra: optional ``@ti.data_oriented`` object with a ``@ti.func loops(self, step)``
             made of top-level loops (the genome exchange, say): :meth:`step` runs them after
-            the binning, in the same launch, with the fresh cell lists
+            the binning, in the same launch, with the fresh cell lists (:class:`Extras` fuses
+            several)
     """
 
     def __init__(self, state, field, fitness, interpreter=None, extra=None):

@@ -351,3 +351,103 @@ def test_live_window_under_xvfb(tmp_path):
     assert len(rgb) == 640 * 640
     agent = np.abs(rgb - _hex(AGENT_COLOURS["idle"])).max(axis=1) <= 8
     assert agent.sum() > 30  # agents drawn in the window
+
+
+# ---- an evolving swarm (gebt replay --evolution) ---------------------------------------------
+
+# A small evolution with genetic steps from the start (exchange within 1 cell) and food strewn
+# over a small tile, so that arenas' scores differ from each other and change as agents move it.
+EVOLVING = ["arenas=3", "seed=5", "record_every=50", "evolution.steps=300", "world.size=[40, 40]",
+            "world.sites=[{position: [10, -10], radius: 5}]", "world.exchange_range=1",
+            "world.items=[{type: food, count: null, weight: 5, placement: uniform}]", "test.steps=150", "test.runs=2"]
+
+
+@pytest.fixture(scope="module")
+def plain_evolution():
+    """The EVOLVING evolution without recording: its history, genomes and last positions."""
+    from gebt.config import config_from_dict
+    from gebt.evolution.geese import Evolution
+    from gebt.sim.runtime import init_taichi
+
+    cfg = config_from_dict({"task": "foraging"}, EVOLVING)
+    init_taichi(cfg.arch, cfg.threads)
+    evo = Evolution(cfg)
+    evo.run(300)
+    xy = evo.world.agents_numpy()
+    return {"cfg": cfg, "history": evo.history, "genetic_steps": evo.genetic_steps, "A": evo.agents_per_arena,
+            "genomes": [evo.pool.genome(int(i)) for i in evo.genomes()], "xy": np.stack([xy["x"], xy["y"]], axis=1)}
+
+
+def test_recording_an_evolution_leaves_it_the_same(ti_cpu, plain_evolution):
+    from gebt.evolution.geese import Evolution
+    from gebt.sim.replay import evolution_recorder
+
+    plain = plain_evolution
+    evo = Evolution(plain["cfg"])
+    replay = evolution_recorder(evo, arena=1, every=50).record(300)
+    assert plain["genetic_steps"] > 1000 and evo.genetic_steps == plain["genetic_steps"]
+    assert evo.history == plain["history"]
+    assert [evo.pool.genome(int(i)) for i in evo.genomes()] == plain["genomes"]
+    # Each frame is arena 1 at that step: its score is the history's, at every row.
+    assert replay.steps.tolist() == [h["step"] for h in plain["history"]] == list(range(0, 301, 50))
+    scores = [h["arena_task_scores"][1] for h in plain["history"]]
+    assert replay.score.tolist() == pytest.approx(scores, abs=1e-9)
+    assert len(set(scores)) > 1 and scores != [h["arena_task_scores"][0] for h in plain["history"]]
+    A = plain["A"]
+    np.testing.assert_array_equal(replay.agent_xy[-1], plain["xy"][A:2 * A])
+
+
+@pytest.fixture(scope="module")
+def evolved_run(tmp_path_factory, plain_evolution):
+    """A run folder of the EVOLVING config, with the summary.json a run of it writes (its
+    arenas' scores at the end of evolution, from the plain evolution)."""
+    scores = plain_evolution["history"][-1]["arena_task_scores"]
+    d = tmp_path_factory.mktemp("evolved") / "run"
+    d.mkdir()
+    (d / "config.yaml").write_text(dump_yaml(plain_evolution["cfg"]))
+    summary = {"evolution": {"task_score": float(np.mean(scores)),
+                             "arenas": [{"arena": k, "task_score": s} for k, s in enumerate(scores)]}}
+    (d / "summary.json").write_text(json.dumps(summary))
+    return d, scores
+
+
+def test_replay_of_an_evolving_swarm(ti_cpu, evolved_run, capsys):
+    from PIL import Image
+
+    run, scores = evolved_run
+    best = int(np.argmax(scores))
+    assert sorted(scores)[-1] > sorted(scores)[-2]  # a best arena, not picked by a tie
+    assert main(["replay", str(run), "--evolution", "--arena", "best", "--every", "100"]) == 0
+    out = capsys.readouterr().out
+    assert f"the evolving swarm of arena {best}:" in out
+    assert _final_score(out) == pytest.approx(scores[best], abs=0.005)
+    assert f"has {scores[best]:.2f} % for arena {best} at the end of evolution: the same" in out
+    assert Image.open(run / "evolution.gif").n_frames == 4  # steps 0, 100, 200, 300
+
+
+def test_a_summary_of_another_evolution_is_said_to_differ():
+    from gebt.cli.commands.replay import summary_check
+
+    same, text = summary_check(12.004, 12.0, 4)
+    assert same and text.endswith("for arena 4 at the end of evolution: the same")
+    same, text = summary_check(12.006, 12.0, 4)
+    assert not same and "this replay 12.01 %: not the same evolution" in text
+
+
+def test_replay_evolution_errors(evolved_run, tmp_path, capsys):
+    run, _ = evolved_run
+
+    def err(argv):
+        code = main(["replay", *map(str, argv)])
+        e = capsys.readouterr().err
+        assert code == 2 and e.count("\n") == 1, e
+        return e
+
+    gif = ["-o", tmp_path / "x.gif"]
+    assert "drop --bt" in err([run, "--evolution", "--bt", "handcoded", *gif])
+    assert "--run picks a test run" in err([run, "--evolution", "--run", "1", *gif])
+    assert "every agent runs its own" in err([run, "--evolution", "--colour", "tree", *gif])
+    assert "use it with --evolution" in err([run, "--arena", "best", *gif])
+    assert "an arena index or 'best', not 'x'" in err([run, "--evolution", "--arena", "x", *gif])
+    assert "arena 3 is not in this evolution (it has 3" in err([run, "--evolution", "--arena", "3", *gif])
+    assert "needs a finished run folder" in err([FORAGING, "--evolution", "--arena", "best", *gif])

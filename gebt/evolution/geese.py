@@ -258,6 +258,12 @@ class Evolution:
             self._genetic_step(n)
             self.host_seconds += time.perf_counter() - t1
 
+    def fuse(self, extra):
+        """Fuse ``extra.loops(step)`` into the world's step after the genome exchange (a
+        replay's frame buffer: ``gebt.sim.replay.evolution_recorder``); it must only read the
+        world, so that the evolution stays the same. Recompiles the step kernel once."""
+        self.world.set_extra(self.geese, extra)
+
     def run(self, steps, record_every=None, progress=None):
         """Run ``steps`` evolution steps, recording every ``record_every``; returns the history rows."""
         every = int(record_every or self.cfg.record_every)

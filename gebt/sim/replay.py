@@ -12,6 +12,10 @@ A :class:`Replay` is plain numpy data (frames, the static layout, the codes' mea
 :mod:`gebt.analysis.replay` draws it (GIF, MP4, or live in Taichi's GUI) without the
 simulator.
 
+An evolving swarm is recorded the same way (:func:`evolution_recorder`, ``gebt replay
+--evolution``): the buffer is fused after the genome exchange and the recorder steps the
+evolution, genetic steps included.
+
 Typical use (what ``gebt replay`` does)::
 
     world, buffer = replay_world(cfg, [run], seed)   # or any World: Recorder(world) fuses one in
@@ -83,6 +87,21 @@ def attach_buffer(world, capacity=None):
     return buf
 
 
+def evolution_recorder(evo, arena=0, every=DEFAULT_EVERY, capacity=None, progress=None):
+    """A :class:`Recorder` of arena ``arena`` of an evolving swarm (a fresh
+    ``gebt.evolution.geese.Evolution``): the frame buffer is fused into its step after the
+    genome exchange, and the recorder steps it with ``Evolution.run`` (history rows, genetic
+    steps and ``progress`` as in a plain evolution). Recording only reads the world, so the
+    evolution is the one ``gebt run`` makes with the same config."""
+    from gebt.kernels.frames import FrameBuffer
+
+    world = evo.world
+    buf = FrameBuffer(world.state, world.fitness, int(capacity or default_capacity(world)))
+    buf.configure(0, 0)
+    evo.fuse(buf)
+    return Recorder(world, arena=arena, every=every, buffer=buf, advance=lambda n: evo.run(n, progress=progress))
+
+
 _WORLDS = None  # a gebt.sim.runtime.WorldCache of worlds with a frame buffer, made on first use
 _KEEP_WORLDS = 2
 
@@ -112,17 +131,22 @@ class Recorder:
         agent_tree: which tree each of the arena's agents runs (for colouring by tree;
             default: every agent runs tree 0), and ``n_trees``
         buffer: the :class:`gebt.kernels.frames.FrameBuffer` already fused into ``world``'s step
-            (:func:`attach_buffer`, :func:`replay_world`); default: fuse a new one in
+            (:func:`attach_buffer`, :func:`replay_world`, :func:`evolution_recorder`); default:
+            fuse a new one in
+        advance: what makes ``n`` steps (default ``world.step``; an evolving swarm's
+            ``Evolution.run``, whose genetic steps come between the world's steps)
 
     ``agent_states`` and ``item_bits`` say what the frames' codes mean (as on :class:`Replay`).
     """
 
-    def __init__(self, world, *, arena=0, every=DEFAULT_EVERY, capacity=None, agent_tree=None, n_trees=1, buffer=None):
+    def __init__(self, world, *, arena=0, every=DEFAULT_EVERY, capacity=None, agent_tree=None, n_trees=1, buffer=None,
+                 advance=None):
         if not 0 <= int(arena) < world.n_arenas:
             raise InternalError(f"arena {arena} is not in this world (it has {world.n_arenas})")
         if int(every) < 1:
             raise GebtError("the frame interval (--every) must be at least 1 step")
         self.world = world
+        self.advance = world.step if advance is None else advance
         self.arena = int(arena)
         self.every = int(every)
         d = world.dims
@@ -188,11 +212,11 @@ class Recorder:
             while n < end:
                 first = (n // every + 1) * every  # the next frame's step count
                 if first > end:  # no more frames at multiples of `every`: step to the end
-                    world.step(end - n)
+                    self.advance(end - n)
                     n = end
                     break
                 last = min(first + (cap - 1) * every, (end // every) * every)
-                world.step(last - n)
+                self.advance(last - n)
                 n = last
                 yield self._copy(list(range(first, last + 1, every)))
             if n != start and n % every != 0:  # the last step is no multiple of `every`

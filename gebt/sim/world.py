@@ -247,10 +247,14 @@ class World:
 
     # ---- programs ----------------------------------------------------------------------------
 
-    def set_extra(self, extra):
-        """Run ``extra.loops(step)`` (a ``@ti.func`` of top-level loops, e.g. the genome
-        exchange) at the end of every step, in the same kernel launch, after the binning.
+    def set_extra(self, *extras):
+        """Run each ``extra.loops(step)`` (a ``@ti.func`` of top-level loops, e.g. the genome
+        exchange, a replay's frame buffer) at the end of every step, in the same kernel
+        launch, after the binning, in the order given; these replace any fused before.
         Recompiles the step kernel once."""
+        from gebt.kernels.resolve import Extras
+
+        extra = None if not extras else extras[0] if len(extras) == 1 else Extras(*extras)
         self.resolver = self._resolver_cls(self.state, self.field, self.fitness, self.interpreter, extra)
 
     def set_trees(self, trees, assignment=None):
