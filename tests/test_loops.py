@@ -110,3 +110,22 @@ def test_auto_mode_starts_numba_only_past_its_threshold(monkeypatch):
     monkeypatch.setenv("GEBT_JIT", "sometimes")
     with pytest.raises(ValueError, match="GEBT_JIT='sometimes'"):
         map_batch("bt", np.ones((1, 5), np.int64))
+
+
+def test_the_pool_gathers_the_same_rows_compiled_and_with_numpy(monkeypatch):
+    from gebt.evolution.pool import GenomePool
+
+    rng = np.random.default_rng(5)
+    pool = GenomePool(64, max_length=12, codon_dtype=np.int16, words=256)
+    lengths = rng.integers(1, 13, size=40)
+    codons = np.where(np.arange(12) < lengths[:, None], rng.integers(0, 2000, size=(40, 12)), 0)
+    ids = pool.add(codons, lengths, np.minimum(lengths, 5), rng.integers(0, 8, size=40))
+    pick = rng.choice(ids, size=(7, 9))
+    py, jit = _both(monkeypatch, lambda: pool.get(pick))
+    for a, b in zip(py, jit):
+        assert a.dtype == b.dtype == np.int64 and np.array_equal(a, b)
+    assert py[0].shape == (7, 9, 12)
+    order = {int(g): k for k, g in enumerate(ids)}
+    for idx in np.ndindex(7, 9):
+        k = order[int(pick[idx])]
+        assert py[0][idx].tolist() == codons[k].tolist()  # the genome's codons, zeros past its length

@@ -14,6 +14,8 @@ it. Which ids a genome gets depends on the sweeps alone, never on the packing.
 
 import numpy as np
 
+from gebt.ge import loops
+
 
 class GenomePool:
     """Genomes by id.
@@ -173,8 +175,14 @@ class GenomePool:
         codons past a genome's length are 0."""
         ids = np.asarray(ids, np.int64)
         lengths = self.lengths[ids]
-        rows = self._windows[self.start[ids]]  # max_length codons from each start: a row gather
-        rows = np.where(np.arange(self.max_length) < lengths[..., None], rows, 0).astype(np.int64)
+        if loops.compiled(ids.size * self.max_length // 8):
+            # A dense step gathers ~10 candidates of ~1,000 agents: one pass, no int64 temporaries.
+            rows = np.empty((ids.size, self.max_length), np.int64)
+            loops.run("gather_rows", 0, self.flat, self.start, self.lengths, ids.reshape(-1), rows)
+            rows = rows.reshape(ids.shape + (self.max_length,))
+        else:
+            rows = self._windows[self.start[ids]]  # max_length codons from each start: a row gather
+            rows = np.where(np.arange(self.max_length) < lengths[..., None], rows, 0).astype(np.int64)
         return rows, lengths.astype(np.int64), self.used[ids].astype(np.int64), self.mask[ids].astype(np.int64)
 
     def genome(self, gid):

@@ -35,6 +35,17 @@ def run(name, work, *args):
     return globals()[name](*args)
 
 
+def compiled(work):
+    """Whether :func:`run` would call the compiled loop now, given ``work`` more (counted as
+    :func:`run` counts it): for callers whose uncompiled path is numpy, not the plain loop."""
+    global _work
+    mode = os.environ.get("GEBT_JIT", "auto")
+    if mode not in _MODES:
+        raise ValueError(f"GEBT_JIT={mode!r}: expected one of {', '.join(_MODES)}")
+    _work += int(work)
+    return mode == "always" or (mode == "auto" and bool(_compiled or _work > JIT_AFTER))
+
+
 def _jit(name):
     fn = _compiled.get(name)
     if fn is None:
@@ -179,3 +190,17 @@ def splice_pairs(codons, lengths, prow, pa, pb, cut_a, cut_b, pairs, children, o
             tail = min(ly - cy, width - head)
             if tail > 0:
                 out[row, head : head + tail] = codons[i, y, cy : cy + tail]
+
+
+def gather_rows(flat, start, lengths, ids, out):
+    """Row r of ``out`` (width L) is genome ``ids[r]``: its first ``min(lengths[g], L)``
+    codons from ``flat[start[g]:]``, then zeros."""
+    width = out.shape[1]
+    for r in range(ids.shape[0]):
+        g = ids[r]
+        s = start[g]
+        n = min(lengths[g], width)
+        for j in range(n):
+            out[r, j] = flat[s + j]
+        for j in range(n, width):
+            out[r, j] = 0
