@@ -60,14 +60,17 @@ def finals_with_arena(scores, arenas):
     return {int(a): last[ok & (arenas == a)] for a in np.unique(arenas[ok])}
 
 
-def learning_trials(runs):
+def learning_trials(runs, key="learning_success"):
     """Per learning trial (an arena of a run) of the loaded runs: whether it succeeded, as
-    summary.json's ``evolution.arenas`` says (the evolving swarm's task score above 5 % at the
-    end of evolution). Runs written before that entry existed give none."""
+    summary.json's ``evolution.arenas`` says (``learning_success``: the evolving swarm's task
+    score above 5 % at the end of evolution; ``delivered_success``: the weight it delivered
+    during evolution above 5 %, BeTr-GEESE's measure). Runs written before an entry existed
+    give none for it."""
     out = []
     for r in runs:
         for a in r.get("summary", {}).get("evolution", {}).get("arenas", []):
-            out.append(bool(a["learning_success"]))
+            if key in a:
+                out.append(bool(a[key]))
     return out
 
 
@@ -83,8 +86,8 @@ def binomial_interval(k, n):
 
 
 def evolution_rows(groups, points):
-    """Per group, task and point: the learning trials' success rate with its 95 % interval,
-    the evolutions' test medians (median, IQR), the fraction of evolutions above 0 with its
+    """Per group, task and point: the learning trials' success rate with its 95 % interval
+    (and by the weight delivered, ``delivered_*``, where the runs report it), the evolutions' test medians (median, IQR), the fraction of evolutions above 0 with its
     95 % interval, and the Mann-Whitney U test against the group's first point of that task."""
     rows = []
     for g in groups:
@@ -99,12 +102,16 @@ def evolution_rows(groups, points):
                 trials = learning_trials(points[p])
                 won = sum(trials)
                 slo, shi = binomial_interval(won, len(trials))
+                moved = learning_trials(points[p], "delivered_success")
+                dlo, dhi = binomial_interval(sum(moved), len(moved))
                 rows.append({"group": g["name"], "task": task, "point": p, "learning_trials": len(trials),
                              "learning_successes": won, "success_rate": won / len(trials) if trials else None,
                              "success_lo": slo, "success_hi": shi, "evolutions": len(med),
                              "median": s["median"], "q1": s["q1"], "q3": s["q3"], "above_0": k,
                              "fraction_above_0": k / len(med) if len(med) else None, "fraction_lo": lo,
-                             "fraction_hi": hi, "against": pts[0], "mwu_u": mw["u"], "mwu_p": mw["p"]})
+                             "fraction_hi": hi, "against": pts[0], "mwu_u": mw["u"], "mwu_p": mw["p"],
+                             "delivered_trials": len(moved), "delivered_successes": sum(moved),
+                             "delivered_lo": dlo, "delivered_hi": dhi})
     return rows
 
 

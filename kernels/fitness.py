@@ -144,7 +144,7 @@ class Fitness:
 
     @ti.func
     def progress_of(self, a):
-        return ti.cast(self.progress_fx[a], ti.f32) / WEIGHT_SCALE
+        return ti.cast(self.progress_fx[a], ti.f32) * (1.0 / WEIGHT_SCALE)
 
     @ti.func
     def account(self, a, cell):
@@ -177,7 +177,7 @@ class Fitness:
                     if s.item_stamp_pheno[i] == s.agent_pheno[t] and self.in_goal(i, s.item_x[i], s.item_y[i]):
                         ti.atomic_add(self.task_fx[t], s.item_weight_fx[i])
             for a in range(s.N):
-                self.task[a] = ti.cast(self.task_fx[a], ti.f32) / WEIGHT_SCALE
+                self.task[a] = ti.cast(self.task_fx[a], ti.f32) * (1.0 / WEIGHT_SCALE)
 
     @ti.func
     def account_loop(self):
@@ -188,7 +188,7 @@ class Fitness:
     @ti.func
     def prospective_of(self, a):
         s = self.s
-        p = ti.cast(s.agent_carried_fx[a], ti.f32) / WEIGHT_SCALE
+        p = ti.cast(s.agent_carried_fx[a], ti.f32) * (1.0 / WEIGHT_SCALE)
         if ti.static(s.HEAVY):  # only heavy items are attached to
             att = s.agent_attached[a]
             if att >= 0:

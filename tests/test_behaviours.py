@@ -420,6 +420,9 @@ def test_single_carry_and_capacity(w):
 
 
 def test_drop_where_the_agent_stands_and_task_credit(w):
+    weights = w.state.item_weight.to_numpy()[: w.dims.items_per_arena]
+    share = 100.0 * float(weights[FOOD[3]]) / float(weights.sum())  # of arena 0's item weight
+    assert w.delivered()[0] == 0.0
     put_item(w, FOOD[3], -15, 5)
     carry(w, 0, FOOD[3])
     assert probe(w, [0], "CompositeDrop", "Debris") == [F]
@@ -431,11 +434,19 @@ def test_drop_where_the_agent_stands_and_task_credit(w):
     assert int(w.state.item_carrier[FOOD[3]]) == -1
     assert (float(w.state.item_x[FOOD[3]]), float(w.state.item_y[FOOD[3]])) == (6.0, 4.0)
     assert float(w.fitness.task[0]) == 5.0  # food delivered to the hub
+    assert w.delivered()[0] == pytest.approx(share) and share > 0
     # Picking it up again and dropping it in the hub again earns nothing: credited once.
     carry(w, 0, FOOD[3], step=1)
     assert probe(w, [0], "CompositeDrop", "Food", step=1) == [S]
     resolve(w, 1)
     assert float(w.fitness.task[0]) == 5.0
+    # Carried out of the hub again, it leaves the task score but stays delivered.
+    in_hub = w.scores()[0]
+    carry(w, 0, FOOD[3], step=2)
+    put_agent(w, 0, -15, 5)
+    settle(w)
+    assert w.scores()[0] == pytest.approx(in_hub - share)
+    assert w.delivered()[0] == pytest.approx(share)
 
 
 def test_drop_debris_beyond_the_boundary_credits_maintenance(w):

@@ -198,6 +198,12 @@ def test_a_learning_trial_succeeds_above_five_percent():
                    "arenas": [{"arena": 0, "task_score": 5.0, "learning_success": False},
                               {"arena": 1, "task_score": 6.0, "learning_success": True}]}
     assert learning_summary({"task_score": 5.0})["arenas"] == [{"arena": 0, "task_score": 5.0, "learning_success": False}]
+    # With the weight delivered so far (the BeTr-GEESE scripts' measure), beside each score.
+    got = learning_summary({"task_score": 1.0, "arena_task_scores": [0.0, 2.0], "delivered": 5.5,
+                            "arena_delivered": [4.0, 7.0]})
+    assert got["delivered"] == 5.5 and got["delivered_success"] is True and got["learning_success"] is False
+    assert [(a["delivered"], a["delivered_success"], a["learning_success"]) for a in got["arenas"]] == [
+        (4.0, False, False), (7.0, True, False)]
 
 
 def test_sampled_trees_combined_under_a_parallel_root(tmp_path, monkeypatch):

@@ -103,6 +103,12 @@ def test_prospective_is_the_share_of_a_heavy_item_or_the_load(ti_cpu):
     s.item_attached[int(s.agent_attached[0])] = 2
     _, _, P = w.fitness_numpy()
     assert P[[0, 2]].tolist() == [6.0, 6.0]
+    # A load is its fixed-point weight times float32(1 / 1000), the product an optimised
+    # compile makes of a division by the constant: the same P in every compile mode (a
+    # division would give 6.0 unoptimised and 6.0000005 optimised).
+    s.agent_carried_fx[1] = 6000
+    _, _, P = w.fitness_numpy()
+    assert P[1] == np.float32(6000) * np.float32(1 / 1000) and P[1] != np.float32(6.0)
 
 
 def test_an_arena_without_items_scores_zero(ti_cpu):

@@ -393,6 +393,11 @@ def test_recording_an_evolution_leaves_it_the_same(ti_cpu, plain_evolution):
     scores = [h["arena_task_scores"][1] for h in plain["history"]]
     assert replay.score.tolist() == pytest.approx(scores, abs=1e-9)
     assert len(set(scores)) > 1 and scores != [h["arena_task_scores"][0] for h in plain["history"]]
+    # Food strewn over the tile lies in the hub from the start: it scores, but nobody delivered it.
+    first = plain["history"][0]
+    assert first["task_score"] > 0 and first["delivered"] == 0 and first["arena_delivered"] == [0.0, 0.0, 0.0]
+    delivered = [h["arena_delivered"] for h in plain["history"]]
+    assert all(b >= a for r, s in zip(delivered, delivered[1:]) for a, b in zip(r, s))  # deliveries stay counted
     A = plain["A"]
     np.testing.assert_array_equal(replay.agent_xy[-1], plain["xy"][A:2 * A])
 

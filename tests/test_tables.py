@@ -37,6 +37,7 @@ E_FINALS = {0: [0.0, 1.0], 1: [0.0, 0.0], 2: [3.0, 4.0]}
 # not above 5 %): what summary.json's evolution.arenas reports.
 END_SCORES = (0.0, 2.5, 5.0, 5.5, 40.0)
 TRIALS: dict = {}
+DELIVERED: dict = {}  # the weight each trial delivered during evolution (another measure, other values)
 # The evolution histories (history.csv) per point: [(seed, [(step, task score, genetic steps)])].
 COURSES: dict = {}
 
@@ -47,9 +48,12 @@ def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
     (d / "meta.json").write_text(json.dumps({"seed": seed}))
     ends = [END_SCORES[(seed + 2 * a + shift) % len(END_SCORES)] for a in range(arenas)]
     TRIALS.setdefault(d.parent.name, []).extend(ends)
+    moved = [END_SCORES[(seed + a + 3 * shift + 1) % len(END_SCORES)] for a in range(arenas)]
+    DELIVERED.setdefault(d.parent.name, []).extend(moved)
     (d / "summary.json").write_text(json.dumps({"evolution": {
         "task_score": sum(ends) / arenas,
-        "arenas": [{"arena": a, "task_score": s, "learning_success": s > 5} for a, s in enumerate(ends)]}}))
+        "arenas": [{"arena": a, "task_score": s, "learning_success": s > 5, "delivered": v, "delivered_success": v > 5}
+                   for a, (s, v) in enumerate(zip(ends, moved))]}}))
     with open(d / "test_scores.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["team", "arena", "run", "step", "score"])
@@ -343,6 +347,12 @@ def test_plot_evolution_rows_treat_every_arena_as_one_evolution(batch, capsys):
             assert r["success_rate"] == "" and point == "e"
             success = "-"
         assert md[point][3] == success
+        moved = DELIVERED.get(point, [])
+        got = sum(v > 5.0 for v in moved)
+        assert (int(r["delivered_trials"]), int(r["delivered_successes"])) == (len(moved), got)
+        if moved:
+            dci = binomtest(got, len(moved)).proportion_ci(method="wilson")
+            assert (float(r["delivered_lo"]), float(r["delivered_hi"])) == pytest.approx((dci.low, dci.high), abs=1e-12)
         if point != first:  # against the group's first point of the task
             u, p = _mwu(med, ref)
             assert float(r["mwu_u"]) == u and float(r["mwu_p"]) == pytest.approx(p, rel=1e-9)
@@ -352,6 +362,7 @@ def test_plot_evolution_rows_treat_every_arena_as_one_evolution(batch, capsys):
             assert md[point][4:7] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac]
     assert TRIALS["a"] and 0 < sum(s > 5.0 for s in TRIALS["a"]) < len(TRIALS["a"])
     assert 5.0 in [s for v in TRIALS.values() for s in v]
+    assert any(sum(v > 5 for v in DELIVERED[p]) != sum(s > 5 for s in TRIALS[p]) for p in DELIVERED)
     assert rows["e"]["above_0"] == "2"
 
 

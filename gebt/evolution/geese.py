@@ -396,14 +396,16 @@ class Evolution:
         return self.geese.genome.to_numpy()[: self.n_agents]
 
     def record(self):
-        """Append one history row (step, task score, mean and best fitness, genetic steps,
-        exchanges, distinct phenotypes, mean tree size) and return it."""
+        """Append one history row (step, task score, weight delivered so far, mean and best
+        fitness, genetic steps, exchanges, distinct phenotypes, mean tree size) and return it."""
         fit = self.fitness()
         ids = self.genomes()
         scores = self.world.scores()
+        delivered = self.world.delivered()
         rec: dict = {
             "step": int(self.world.step_index),
             "task_score": float(np.mean(scores)),
+            "delivered": float(np.mean(delivered)),
             "mean_fitness": float(fit.mean()),
             "best_fitness": float(fit.max()),
             "genetic_steps": int(self.genetic_steps),
@@ -413,6 +415,7 @@ class Evolution:
         }
         if len(scores) > 1:
             rec["arena_task_scores"] = [float(s) for s in scores]
+            rec["arena_delivered"] = [float(v) for v in delivered]
         self.history.append(rec)
         return rec
 

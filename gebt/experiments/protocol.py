@@ -27,12 +27,23 @@ def learning_summary(record):
     """The ``evolution`` entries of summary.json judged from the history row at the end of
     evolution: ``task_score`` (percent, the mean over arenas), ``learning_success`` (that
     mean above 5 %) and, per arena, ``arenas``: ``[{arena, task_score, learning_success}]``;
-    each arena is one learning trial."""
+    each arena is one learning trial.
+
+    Rows that carry the weight delivered so far (``delivered``, ``World.delivered``) add it
+    beside each score, with ``delivered_success`` (above 5 %): the measure BeTr-GEESE's
+    scripts apply, in whose world a delivered item vanishes, so that their score at the end
+    counts every delivery of the evolution."""
     mean = float(record["task_score"])
     scores = [float(s) for s in record.get("arena_task_scores", [mean])]
-    return {"task_score": mean, "learning_success": mean > LEARNING_SUCCESS_PERCENT,
-            "arenas": [{"arena": k, "task_score": s, "learning_success": s > LEARNING_SUCCESS_PERCENT}
-                       for k, s in enumerate(scores)]}
+    out = {"task_score": mean, "learning_success": mean > LEARNING_SUCCESS_PERCENT,
+           "arenas": [{"arena": k, "task_score": s, "learning_success": s > LEARNING_SUCCESS_PERCENT}
+                      for k, s in enumerate(scores)]}
+    if record.get("delivered") is not None:
+        total = float(record["delivered"])
+        out.update(delivered=total, delivered_success=total > LEARNING_SUCCESS_PERCENT)
+        for a, v in zip(out["arenas"], record.get("arena_delivered", [total])):
+            a.update(delivered=float(v), delivered_success=float(v) > LEARNING_SUCCESS_PERCENT)
+    return out
 
 
 def seed_for_tests(cfg):

@@ -242,8 +242,9 @@ class World:
         self.programs.reset_state()
 
     def _mark_credited_at_start(self):
-        # Items placed in their goal can never earn credit.
+        # Items placed in their goal can never earn credit (nor count as delivered).
         self.fitness.mark_initial_credit()
+        self._credited_at_start = self.state.item_credited.to_numpy() != 0 if self.dims.n_items else np.zeros(0, bool)
 
     # ---- programs ----------------------------------------------------------------------------
 
@@ -329,6 +330,22 @@ class World:
     def scores(self):
         """The task score of every arena, percent (numpy array of length K)."""
         return self.fitness.scores()
+
+    def delivered(self):
+        """The share of every arena's item weight delivered since placement, percent (numpy
+        array of length K): items that reached their goal (food dropped in a hub, debris
+        dropped beyond the boundary, a heavy item arriving attached), wherever they are now;
+        items placed in their goal do not count. BeTr-GEESE's scripts judge a learning trial
+        by this (a delivered item vanishes there: ``swarms/behaviors/sbehaviors.py``
+        Drop.update), where :meth:`scores` is the weight in goal now."""
+        d = self.dims
+        if not d.n_items:
+            return np.zeros(d.n_arenas)
+        s = self.state
+        done = (s.item_credited.to_numpy() != 0) & ~self._credited_at_start
+        w = s.item_weight_fx.to_numpy().astype(np.float64).reshape(d.n_arenas, d.items_per_arena)
+        total = s.arena_total_fx.to_numpy().astype(np.float64)
+        return 100.0 * (w * done.reshape(w.shape)).sum(axis=1) / np.maximum(total, 1)
 
     def check_invariants(self):
         """Raise :class:`InvariantError` naming the failed checks, if any."""
