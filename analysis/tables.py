@@ -155,16 +155,18 @@ def course_markdown(rows):
 
 def evolution_markdown(rows):
     out = ("| group | task | point | learning success (95 % interval) | evolutions | median [IQR] of their test "
-           "medians | above 0 (95 % interval) | against | Mann-Whitney U | p |\n"
-           "|---|---|---|---|---|---|---|---|---|---|\n")
+           "medians | above 0 (95 % interval) | against | Mann-Whitney U | p | delivered above 5 % (95 % interval) |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|\n")
     for r in rows:
         if not r["evolutions"]:
             continue
         frac = _fraction(r["above_0"], r["evolutions"], r["fraction_lo"], r["fraction_hi"])
         won = _fraction(r.get("learning_successes"), r.get("learning_trials"), r.get("success_lo"), r.get("success_hi"))
         vs = "-" if r["mwu_u"] is None else r["against"]
+        moved = _fraction(r.get("delivered_successes"), r.get("delivered_trials"), r.get("delivered_lo"),
+                          r.get("delivered_hi"))
         out += (f"| {r['group']} | {r['task']} | {r['point']} | {won} | {r['evolutions']} | {r['median']:.1f} "
-                f"[{r['q1']:.1f}-{r['q3']:.1f}] | {frac} | {vs} | {_u(r['mwu_u'])} | {format_p(r['mwu_p'])} |\n")
+                f"[{r['q1']:.1f}-{r['q3']:.1f}] | {frac} | {vs} | {_u(r['mwu_u'])} | {format_p(r['mwu_p'])} | {moved} |\n")
     return out
 
 

@@ -353,12 +353,15 @@ def test_plot_evolution_rows_treat_every_arena_as_one_evolution(batch, capsys):
         if moved:
             dci = binomtest(got, len(moved)).proportion_ci(method="wilson")
             assert (float(r["delivered_lo"]), float(r["delivered_hi"])) == pytest.approx((dci.low, dci.high), abs=1e-12)
+            assert md[point][-1] == f"{got}/{len(moved)} = {100 * got / len(moved):.0f} % ({100 * dci.low:.0f}-{100 * dci.high:.0f} %)"
+        else:
+            assert md[point][-1] == "-"
         if point != first:  # against the group's first point of the task
             u, p = _mwu(med, ref)
             assert float(r["mwu_u"]) == u and float(r["mwu_p"]) == pytest.approx(p, rel=1e-9)
-            assert md[point][4:] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac, first, f"{u:.0f}", _p(p)]
+            assert md[point][4:-1] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac, first, f"{u:.0f}", _p(p)]
         else:
-            assert r["mwu_u"] == "" and md[point][7:] == ["-", "-", "-"]
+            assert r["mwu_u"] == "" and md[point][7:-1] == ["-", "-", "-"]
             assert md[point][4:7] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac]
     assert TRIALS["a"] and 0 < sum(s > 5.0 for s in TRIALS["a"]) < len(TRIALS["a"])
     assert 5.0 in [s for v in TRIALS.values() for s in v]
@@ -418,4 +421,4 @@ def test_the_evolution_table_leaves_out_a_point_without_evolutions_wherever_it_s
 
     lines = evolution_markdown([row("a", 2), row("none", 0), row("c", 3)]).splitlines()
     assert [line.split("|")[3].strip() for line in lines[2:]] == ["a", "c"]
-    assert lines[3] == "| g | foraging | c | - | 3 | 1.0 [0.5-2.0] | 3/3 = 100 % (50-100 %) | a | 3 | 0.5 |"
+    assert lines[3] == "| g | foraging | c | - | 3 | 1.0 [0.5-2.0] | 3/3 = 100 % (50-100 %) | a | 3 | 0.5 | - |"
