@@ -363,10 +363,12 @@ class GenomeExchange:
 
     @ti.func
     def _receive(self, a, n, trig, step):
+        """Take up to ``trig - n`` genomes from the agents around ``a`` it has not stored yet,
+        lowest priority ``(hash, sender)`` first: one scan that keeps the lowest keys met in
+        a small sorted buffer (an insertion sort of at most ``R`` entries)."""
         c = self.f.agent_cell[a]
-        last_h, last_b = ti.u32(0), -1
         added = 0
-        passes = trig - n
+        passes = ti.min(trig, self.R) - n
         if self.range == 0 and self.f.cell_agent_count[c] <= 1:
             passes = 0  # alone in its cell (the common case): nobody to receive from
         if passes > 0:
@@ -374,8 +376,10 @@ class GenomeExchange:
             if around == self.seen_hash[a] and n == self.seen_n[a]:
                 passes = 0  # the same neighbours as last time, all already considered
             self.seen_hash[a] = around
-        for _pass in range(passes):
-            best_h, best_b = ti.u32(0xFFFFFFFF), -1
+        if passes > 0:
+            key_h = ti.Vector([ti.u32(0)] * self.R)
+            key_b = ti.Vector([-1] * self.R)
+            m = 0
             for dy in range(-self.range, self.range + 1):
                 for dx in range(-self.range, self.range + 1):
                     nc = self.f.neighbour_cell_rt(c, dx, dy)
@@ -383,20 +387,32 @@ class GenomeExchange:
                         lo, hi = self.f.agent_span(nc)
                         for k in range(lo, hi):
                             b = self.f.cell_agents[k]
-                            if b != a and self.genome[b] >= 0 and self._known(a, b, n + added) == 0:
+                            if b != a and self.genome[b] >= 0 and self._known(a, b, n) == 0:
                                 h = self._priority(a, b, step)
-                                after_last = last_b < 0 or h > last_h or (h == last_h and b > last_b)
-                                better = best_b < 0 or h < best_h or (h == best_h and b < best_b)
-                                if after_last and better:
-                                    best_h, best_b = h, b
-            if best_b < 0:
-                break
-            slot = n + added
-            self.repo_id[a, slot] = self.genome[best_b]
-            self.repo_fit[a, slot] = self.fitness_of(best_b)
-            self.repo_sender[a, slot] = ti.cast(self._sender_key(best_b), self.repo_sender.dtype)
-            added += 1
-            last_h, last_b = best_h, best_b
+                                # No agent is met twice: it is in one cell, and distinct
+                                # offsets name distinct cells (no wrap-around).
+                                keep = m < passes
+                                if not keep:  # full: only a key below the largest kept
+                                    keep = h < key_h[m - 1] or (h == key_h[m - 1] and b < key_b[m - 1])
+                                if keep:
+                                    j = m
+                                    if m == passes:
+                                        j = m - 1  # the largest key drops out
+                                    else:
+                                        m += 1
+                                    while j > 0 and (key_h[j - 1] > h or (key_h[j - 1] == h and key_b[j - 1] > b)):
+                                        key_h[j] = key_h[j - 1]
+                                        key_b[j] = key_b[j - 1]
+                                        j -= 1
+                                    key_h[j] = h
+                                    key_b[j] = b
+            for j in range(m):
+                b = key_b[j]
+                slot = n + j
+                self.repo_id[a, slot] = self.genome[b]
+                self.repo_fit[a, slot] = self.fitness_of(b)
+                self.repo_sender[a, slot] = ti.cast(self._sender_key(b), self.repo_sender.dtype)
+            added = m
         self.seen_n[a] = n + added
         return added
 
