@@ -188,6 +188,11 @@ def test_learning_success_is_judged_per_arena_at_the_end_of_evolution(tmp_path):
     assert [a["learning_success"] for a in evo["arenas"]] == [s > 5.0 for s in scores]
     assert evo["task_score"] == pytest.approx(sum(scores) / 2) == pytest.approx(float(rows[-1][1]), abs=1e-6)
     assert evo["learning_success"] == (evo["task_score"] > 5)
+    # The weight delivered rides along: per arena, its mean, and history.csv keeps its columns.
+    moved = [a["delivered"] for a in evo["arenas"]]
+    assert all(0 <= v <= 100 for v in moved) and evo["delivered"] == pytest.approx(sum(moved) / 2)
+    assert [a["delivered_success"] for a in evo["arenas"]] == [v > 5.0 for v in moved]
+    assert "delivered" not in rows[0]
 
 
 def test_a_learning_trial_succeeds_above_five_percent():
