@@ -255,3 +255,23 @@ def test_sampled_trees_combined_under_a_parallel_root(tmp_path, monkeypatch):
     rows = [line.split(",") for line in (tmp_path / "parallel" / "test_scores.csv").read_text().splitlines()[1:]]
     finals = [float(r[4]) for r in rows if r[0] == "evolved" and int(r[3]) == cfg.test.steps]
     assert finals == [r["final_score"] for r in dealt["runs"]]
+
+
+def test_meta_records_the_revision_the_run_started_with(tmp_path, monkeypatch):
+    # A checkout may move while a long run goes on: the revision is the one read at the start.
+    import gebt.experiments.protocol as protocol
+
+    checkout = {"rev": "at-start"}
+    monkeypatch.setattr(protocol, "_git_revision", lambda: checkout["rev"])
+    run_all = protocol.run_all
+
+    def moving(*args, **kw):  # the checkout moves while the run goes on
+        out = run_all(*args, **kw)
+        checkout["rev"] = "later"
+        return out
+
+    monkeypatch.setattr(protocol, "run_all", moving)
+    p = tmp_path / "tiny.yaml"
+    p.write_text(tiny(steps=10, test_runs=1))
+    assert main(["run", str(p), "-o", str(tmp_path / "run"), "--no-plots"]) == 0
+    assert json.loads((tmp_path / "run" / "meta.json").read_text())["git"] == "at-start"

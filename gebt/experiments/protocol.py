@@ -189,6 +189,7 @@ def run_protocol(cfg, out, progress=False):
     out.mkdir(parents=True, exist_ok=True)
     atomic_write(out / "config.yaml", dump_yaml(cfg))
     t0 = time.time()
+    git = _git_revision()  # the code that runs: read before, as a checkout may move meanwhile
     result = run_all(cfg, progress=progress)
     hist_fields = ["step", "task_score", "mean_fitness", "best_fitness", "genetic_steps", "exchanges",
                    "distinct_phenotypes", "mean_tree_size"]
@@ -217,7 +218,7 @@ def run_protocol(cfg, out, progress=False):
     from gebt.provenance import provenance, versions
 
     write_json(out / "meta.json", {
-        "seed": cfg.seed, "task": cfg.task, "preset": cfg.preset, "versions": versions(), "git": _git_revision(),
+        "seed": cfg.seed, "task": cfg.task, "preset": cfg.preset, "versions": versions(), "git": git,
         "threads": _threads(cfg), "arch": cfg.arch, "started": t0, "wall_s": time.time() - t0,
         "timings": result["timings"], **provenance(cfg),
     })
