@@ -25,19 +25,15 @@ _compiled: dict = {}
 def run(name, work, *args):
     """Call loop ``name`` of this module on ``args``; ``work`` (about the codons it touches)
     counts towards starting numba in ``auto`` mode."""
-    global _work
-    mode = os.environ.get("GEBT_JIT", "auto")
-    if mode not in _MODES:
-        raise ValueError(f"GEBT_JIT={mode!r}: expected one of {', '.join(_MODES)}")
-    _work += int(work)
-    if mode == "always" or (mode == "auto" and (_compiled or _work > JIT_AFTER)):
+    if compiled(work):
         return _jit(name)(*args)
     return globals()[name](*args)
 
 
 def compiled(work):
-    """Whether :func:`run` would call the compiled loop now, given ``work`` more (counted as
-    :func:`run` counts it): for callers whose uncompiled path is numpy, not the plain loop."""
+    """Whether a loop runs compiled now, given ``work`` more (the codons it touches, counted
+    towards starting numba): :func:`run` asks it, and so do callers whose uncompiled path is
+    numpy, not the plain loop."""
     global _work
     mode = os.environ.get("GEBT_JIT", "auto")
     if mode not in _MODES:

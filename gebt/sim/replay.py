@@ -76,14 +76,15 @@ def default_capacity(world):
     return max(1, min(256, MAX_BUFFER_VALUES // max(d.agents_per_arena + d.items_per_arena, 1)))
 
 
-def attach_buffer(world, capacity=None):
+def attach_buffer(world, capacity=None, fuse=None):
     """Fuse a new :class:`gebt.kernels.frames.FrameBuffer` into ``world``'s step (recording off
-    until a :class:`Recorder` turns it on); returns it. The step kernel is compiled anew once."""
+    until a :class:`Recorder` turns it on) through ``fuse`` (default ``world.set_extra``);
+    returns it. The step kernel is compiled anew once."""
     from gebt.kernels.frames import FrameBuffer
 
     buf = FrameBuffer(world.state, world.fitness, int(capacity or default_capacity(world)))
     buf.configure(0, 0)
-    world.set_extra(buf)
+    (world.set_extra if fuse is None else fuse)(buf)
     return buf
 
 
@@ -93,13 +94,8 @@ def evolution_recorder(evo, arena=0, every=DEFAULT_EVERY, capacity=None, progres
     genome exchange, and the recorder steps it with ``Evolution.run`` (history rows, genetic
     steps and ``progress`` as in a plain evolution). Recording only reads the world, so the
     evolution is the one ``gebt run`` makes with the same config."""
-    from gebt.kernels.frames import FrameBuffer
-
-    world = evo.world
-    buf = FrameBuffer(world.state, world.fitness, int(capacity or default_capacity(world)))
-    buf.configure(0, 0)
-    evo.fuse(buf)
-    return Recorder(world, arena=arena, every=every, buffer=buf, advance=lambda n: evo.run(n, progress=progress))
+    buf = attach_buffer(evo.world, capacity, fuse=evo.fuse)
+    return Recorder(evo.world, arena=arena, every=every, buffer=buf, advance=lambda n: evo.run(n, progress=progress))
 
 
 _WORLDS = None  # a gebt.sim.runtime.WorldCache of worlds with a frame buffer, made on first use

@@ -76,6 +76,17 @@ def _sampled_trees(run_dir, arena):
     return trees
 
 
+def _overrides(args):
+    """The config overrides of ``--set`` and ``--threads``."""
+    return list(args.set) + ([f"threads={args.threads}"] if args.threads is not None else [])
+
+
+def _summary_arenas(summary):
+    """summary.json's per-arena evolution rows (one row for a summary without them)."""
+    evo = summary["evolution"]
+    return evo.get("arenas") or [{"arena": 0, "task_score": evo["task_score"]}]
+
+
 def _arena(args, summary):
     """The arena index ``--arena`` names (``best``: from the run's summary.json)."""
     from gebt.errors import GebtError
@@ -85,8 +96,7 @@ def _arena(args, summary):
             raise GebtError("--arena best picks an evolving swarm: use it with --evolution")
         if summary is None:
             raise GebtError("--arena best needs a finished run folder (its summary.json); give an arena index")
-        arenas = summary.get("evolution", {}).get("arenas") or [{"arena": 0, "task_score": summary["evolution"]["task_score"]}]
-        best = max(arenas, key=lambda a: (float(a["task_score"]), -int(a["arena"])))  # ties: the lowest index
+        best = max(_summary_arenas(summary), key=lambda a: (float(a["task_score"]), -int(a["arena"])))  # ties: lowest
         return int(best["arena"])
     try:
         k = int(args.arena)
@@ -123,9 +133,7 @@ def _setup_evolution(args):
     if args.colour == "tree":
         raise GebtError("--colour tree colours agents by sampled tree; in an evolving swarm every agent runs its own")
     src = pathlib.Path(args.source)
-    overrides = list(args.set)
-    if args.threads is not None:
-        overrides.append(f"threads={args.threads}")
+    overrides = _overrides(args)
     summary = None
     if src.is_dir():
         if not (src / "config.yaml").exists():
@@ -141,8 +149,7 @@ def _setup_evolution(args):
         raise GebtError(f"arena {arena} is not in this evolution (it has {cfg.arenas}: arenas)")
     expected = None
     if summary is not None and not args.set:
-        rows = summary.get("evolution", {}).get("arenas") or [{"arena": 0, "task_score": summary["evolution"]["task_score"]}]
-        expected = next((float(r["task_score"]) for r in rows if int(r["arena"]) == arena), None)
+        expected = next((float(r["task_score"]) for r in _summary_arenas(summary) if int(r["arena"]) == arena), None)
     return cfg, arena, expected, f"{cfg.task}: the evolving swarm of arena {arena}"
 
 
@@ -153,9 +160,7 @@ def _setup(args):
     from gebt.sim.simulate import load_tree
 
     src = pathlib.Path(args.source)
-    overrides = list(args.set)
-    if args.threads is not None:
-        overrides.append(f"threads={args.threads}")
+    overrides = _overrides(args)
     if src.is_dir():
         if not (src / "config.yaml").exists():
             raise GebtError(f"{src} is not a run folder (no config.yaml; make one with gebt run)")
