@@ -300,6 +300,10 @@ def test_bench_bt_smoke(ti_cpu, capsys):
     for r in rows:
         assert r["agent_ticks_per_s"] > 0 and r["py_trees_ticks_per_s"] > 0
         assert r["distinct_programs"] == r["agents"] and 20 <= r["mean_tree_nodes"] <= 40
+        # The memory-copy yardstick: a tick's time over one copy pass over the ticked state.
+        assert r["memcopy_s"] > 0
+        assert r["tick_over_memcopy"] == pytest.approx(r["agents"] / r["agent_ticks_per_s"] / r["memcopy_s"])
+    assert rows[1]["state_bytes"] == pytest.approx(rows[0]["state_bytes"] * 700 / 300, rel=1e-3)
 
 
 def test_distinct_programs_counts_duplicates():

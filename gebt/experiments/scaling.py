@@ -25,7 +25,9 @@ def _shape(cfg_agents, n, mode):
     return {"arenas": 1, "tiles": [side, side]}
 
 
-def _memcopy_seconds(nbytes, repeats=5):
+def memcopy_seconds(nbytes, repeats=5):
+    """Median seconds of one ``np.copyto`` pass over ``nbytes`` bytes: the yardstick that the
+    scaling table and the benchmarks divide a step by (how many passes over memory it costs)."""
     src = np.ones(max(1, int(nbytes)), np.uint8)
     dst = np.empty_like(src)
     times = []
@@ -91,7 +93,7 @@ def _point(config, overrides, n, mode, phase, threads):
     from gebt.evolution.geese import memory_bytes
 
     nbytes = memory_bytes(holder)
-    memcopy = _memcopy_seconds(nbytes)
+    memcopy = memcopy_seconds(nbytes)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # kilobytes on Linux
     return {
         "agents": int(agents),

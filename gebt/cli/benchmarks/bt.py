@@ -133,6 +133,7 @@ def run(args):
     from gebt.bt.compiler import compile_many
     from gebt.bt.store import ProgramStore
     from gebt.bt.tree import random_forest
+    from gebt.experiments.scaling import memcopy_seconds
     from gebt.kernels import bytecode as bc
 
     sizes = sorted(set(agents_of(args)))
@@ -197,11 +198,16 @@ def run(args):
             rates.append(n * ticks / (time.perf_counter() - t))
         visited = programs.visited.to_numpy()[:n].astype(np.int64).sum() / (n * ticks * args.runs)
         rate, py_rate = float(np.median(rates)), float(np.median(py_rates))
+        nbytes = programs.nbytes() * n / n_max  # the code and tick state of the n agents ticked
+        copy_s = memcopy_seconds(nbytes)
         rows.append(dict(
             agents=n,
             agent_ticks_per_s=rate,
             py_trees_ticks_per_s=py_rate,
             ratio=rate / py_rate,
+            state_bytes=int(nbytes),
+            memcopy_s=copy_s,
+            tick_over_memcopy=(n / rate) / copy_s if copy_s > 0 else None,
             runs=args.runs,
             ticks_per_run=ticks,
             min_agent_ticks_per_s=float(min(rates)),
@@ -225,9 +231,10 @@ def run(args):
               f"depth <= {BENCH_TREES['max_depth']}; setup {prep_s:.1f} s (not timed); "
               f"py_trees on {sample} of the same trees, one thread")
         print(f"{'agents':>9} {'agent-ticks/s':>14} {'py_trees/s':>11} {'ratio':>7} "
-              f"{'nodes/tree':>10} {'visited/tick':>12} {'distinct':>9}")
+              f"{'nodes/tree':>10} {'visited/tick':>12} {'distinct':>9} {'x memcpy':>9}")
         for r in rows:
             print(f"{r['agents']:>9} {r['agent_ticks_per_s']:>14.3e} {r['py_trees_ticks_per_s']:>11.0f} "
                   f"{r['ratio']:>7.0f} {r['mean_tree_nodes']:>10.1f} {r['nodes_visited_per_tick']:>12.1f} "
-                  f"{r['distinct_programs']:>9}")
+                  f"{r['distinct_programs']:>9} {r['tick_over_memcopy']:>9.2f}")
+        print("x memcpy: a tick's time over one np.copyto pass over the ticked agents' code and tick state")
     return 0

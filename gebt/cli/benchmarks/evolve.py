@@ -28,7 +28,8 @@ def _steps_for(n):
 
 def measure(n, blocks=3, config=None, overrides=()):
     from gebt.config import config_from_dict, load_config
-    from gebt.evolution.geese import Evolution
+    from gebt.evolution.geese import Evolution, memory_bytes
+    from gebt.experiments.scaling import memcopy_seconds
 
     base = load_config(config, list(overrides)) if config else config_from_dict({"task": "foraging"}, list(overrides))
     per_arena = base.evolution_agents()
@@ -49,10 +50,16 @@ def measure(n, blocks=3, config=None, overrides=()):
         rates.append(steps * evo.n_agents / dt)
         host, dev = evo.host_seconds - h0, evo.device_seconds - d0
         shares.append(host / max(host + dev, 1e-12))
+    rate = statistics.median(rates)
+    nbytes = memory_bytes(evo)
+    copy_s = memcopy_seconds(nbytes)
     return {
         "agents": evo.n_agents,
         "arenas": arenas,
-        "agent_steps_per_s": statistics.median(rates),
+        "agent_steps_per_s": rate,
+        "state_bytes": nbytes,
+        "memcopy_s": copy_s,
+        "step_over_memcopy": (evo.n_agents / rate) / copy_s if copy_s > 0 else None,
         "block_rates": rates,
         "host_share": statistics.median(shares),
         "bytes_per_agent": evo.bytes_per_agent(),
@@ -73,9 +80,10 @@ def run(args):
         print_json(rows)
         return 0
     print(f"evolution phase (foraging, paper preset unless --set), median of {args.blocks} blocks")
-    print(f"{'agents':>10} {'agent-steps/s':>15} {'host share':>11} {'bytes/agent':>12} {'genetic steps':>14}")
+    print(f"{'agents':>10} {'agent-steps/s':>15} {'host share':>11} {'bytes/agent':>12} {'genetic steps':>14} {'x memcpy':>9}")
     for r in rows:
         print(f"{r['agents']:>10,} {r['agent_steps_per_s']:>15,.0f} {100 * r['host_share']:>10.1f}% "
-              f"{r['bytes_per_agent']:>12,.0f} {r['genetic_steps']:>14,}")
+              f"{r['bytes_per_agent']:>12,.0f} {r['genetic_steps']:>14,} {r['step_over_memcopy']:>9.2f}")
+    print("x memcpy: a step's time over one np.copyto pass over the evolution's state, timed in the same process")
     print("targets: >= 1e7 agent-steps/s at 1e6 agents, >= 1e6 at 1e3 (the 2019 code: about 6,000); <= 1 KiB/agent")
     return 0

@@ -27,9 +27,13 @@ def add_arguments(parser):
 
 
 def measure(task="foraging", sizes=DEFAULT_SIZES, steps=100, warmup=20, repeats=3, threads=0):
-    """``[{"agents": N, "agent_steps_per_s": v}, ...]`` (medians over ``repeats``)."""
+    """``[{"agents": N, "agent_steps_per_s": v, "step_over_memcopy": r, ...}, ...]`` (medians
+    over ``repeats``; ``r``: a step's time over one memory-copy pass over the world's state,
+    timed in the same process)."""
     from gebt.config import default_config
     from gebt.errors import GebtError
+    from gebt.evolution.geese import memory_bytes
+    from gebt.experiments.scaling import _WorldHolder, memcopy_seconds
     from gebt.sim.runtime import init_taichi
     from gebt.sim.world import World
     from gebt.tasks import handcoded_tree
@@ -54,7 +58,11 @@ def measure(task="foraging", sizes=DEFAULT_SIZES, steps=100, warmup=20, repeats=
             world.step(steps)
             ti.sync()
             rates.append(world.n_agents * steps / (time.perf_counter() - t0))
-        out.append({"agents": world.n_agents, "agent_steps_per_s": statistics.median(rates)})
+        rate = statistics.median(rates)
+        nbytes = memory_bytes(_WorldHolder(world))
+        copy_s = memcopy_seconds(nbytes)
+        out.append({"agents": world.n_agents, "agent_steps_per_s": rate, "state_bytes": nbytes, "memcopy_s": copy_s,
+                    "step_over_memcopy": (world.n_agents / rate) / copy_s if copy_s > 0 else None})
         del world
     return out
 
@@ -68,7 +76,9 @@ def run(args):
         return 0
     print(f"world, test phase ({args.task}, hand-coded tree, 100 agents per arena at the hub; "
           f"steps {args.warmup}-{args.warmup + args.steps}, median of {args.repeats})")
-    print(f"{'agents':>10}  {'agent-steps/s':>14}  {'steps/s':>9}")
+    print(f"{'agents':>10}  {'agent-steps/s':>14}  {'steps/s':>9}  {'x memcpy':>8}")
     for row in rows:
-        print(f"{row['agents']:>10}  {row['agent_steps_per_s']:>14.3g}  {row['agent_steps_per_s'] / row['agents']:>9.1f}")
+        print(f"{row['agents']:>10}  {row['agent_steps_per_s']:>14.3g}  {row['agent_steps_per_s'] / row['agents']:>9.1f}"
+              f"  {row['step_over_memcopy']:>8.2f}")
+    print("x memcpy: a step's time over one np.copyto pass over the world's state, timed in the same process")
     return 0

@@ -4,7 +4,7 @@ import importlib
 import pkgutil
 
 NAME = "bench"
-HELP = "measure throughput (mapping, bt, world, evolve) and replay overhead; --json for machine-readable output"
+HELP = "measure throughput (mapping, bt, world, evolve), replay overhead and the paper batch's time; --json for machine-readable output"
 
 
 def _targets():
