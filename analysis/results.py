@@ -4,10 +4,12 @@ A run folder (written by ``gebt run``) holds ``config.yaml``, ``meta.json``,
 ``history.csv`` (evolution records), ``test_scores.csv`` (columns team, run, step, score;
 team is ``evolved`` or ``handcoded``), ``summary.json``, ``sampled/`` (trees as JSON and DOT)
 and ``DONE``. A batch folder holds ``batch.json`` and one run folder per point and seed
-under ``runs/``.
+under ``runs/``. Any of the CSV files may be gzipped instead (``test_scores.csv.gz``: a
+record kept in git, such as docs/study); every reader here takes either.
 """
 
 import csv
+import gzip
 import json
 import pathlib
 
@@ -23,9 +25,22 @@ def is_run(path):
     return (pathlib.Path(path) / "DONE").exists()
 
 
+def csv_file(folder, name):
+    """``folder/name``, or ``folder/name.gz`` where only the gzipped copy is there; None if
+    neither is."""
+    path = pathlib.Path(folder) / name
+    for p in (path, path.with_name(path.name + ".gz")):
+        if p.exists():
+            return p
+    return None
+
+
 def read_csv(path):
-    """The rows of a CSV file as dicts of strings (``to_frame`` gives typed tables)."""
-    with open(path, newline="") as fh:
+    """The rows of a CSV file (plain or gzipped, by its ``.gz`` suffix) as dicts of strings
+    (``to_frame`` gives typed tables)."""
+    path = pathlib.Path(path)
+    opener = gzip.open if path.suffix == ".gz" else open
+    with opener(path, "rt", newline="") as fh:
         return list(csv.DictReader(fh))
 
 
@@ -33,7 +48,7 @@ def read_test_scores(run_dir, arenas=False):
     """{team: (steps [T], scores [runs, T])} from a run's test_scores.csv (a row per
     (arena, run): every evolution arena's test runs are runs of the team). With ``arenas``
     the tuples carry a third item, the arena of every row (-1 where the team has none)."""
-    rows = read_csv(pathlib.Path(run_dir) / "test_scores.csv")
+    rows = read_csv(csv_file(run_dir, "test_scores.csv") or pathlib.Path(run_dir) / "test_scores.csv")
     out = {}
     for team in sorted({r["team"] for r in rows}):
         mine = [r for r in rows if r["team"] == team]
@@ -65,9 +80,9 @@ def load_run(run_dir):
         "config": yaml.safe_load((d / "config.yaml").read_text()),
         "meta": json.loads((d / "meta.json").read_text()),
         "summary": json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {},
-        "history": read_csv(d / "history.csv") if (d / "history.csv").exists() else [],
-        "test": read_test_scores(d) if (d / "test_scores.csv").exists() else {},
-        "test_arenas": {t: v[2] for t, v in read_test_scores(d, arenas=True).items()} if (d / "test_scores.csv").exists() else {},
+        "history": read_csv(csv_file(d, "history.csv")) if csv_file(d, "history.csv") else [],
+        "test": read_test_scores(d) if csv_file(d, "test_scores.csv") else {},
+        "test_arenas": {t: v[2] for t, v in read_test_scores(d, arenas=True).items()} if csv_file(d, "test_scores.csv") else {},
         "sampled": [json.loads(p.read_text()) for p in sorted((d / "sampled").glob("*.json"))]
         if (d / "sampled").exists() else [],
     }
@@ -165,10 +180,10 @@ def to_frame(folder, table="runs"):
     else:
         parts = []
         for row in runs:
-            path = folder / row["path"] / f"{table}.csv"
-            if not path.exists():
+            path = csv_file(folder / row["path"], f"{table}.csv")
+            if path is None:
                 continue
-            part = pd.read_csv(path)
+            part = pd.read_csv(path)  # pandas reads a .gz by its suffix
             ids = {k: v for k, v in row.items() if k not in ("path",) and not k.endswith(("_median", "_q1", "_q3", "_n",
                                                                                            "_s", "_version"))
                    and k not in ("mann_whitney_u", "p", "threads", "git", "evolution_task_score", "learning_trials",

@@ -422,3 +422,25 @@ def test_the_evolution_table_leaves_out_a_point_without_evolutions_wherever_it_s
     lines = evolution_markdown([row("a", 2), row("none", 0), row("c", 3)]).splitlines()
     assert [line.split("|")[3].strip() for line in lines[2:]] == ["a", "c"]
     assert lines[3] == "| g | foraging | c | - | 3 | 1.0 [0.5-2.0] | 3/3 = 100 % (50-100 %) | a | 3 | 0.5 | - |"
+
+
+def test_a_batch_whose_csv_files_are_gzipped_gives_the_same_tables(batch, tmp_path, capsys):
+    """A record kept in git (docs/study) holds test_scores.csv.gz and history.csv.gz: gebt plot
+    reads them and writes the tables it writes from the plain files, byte for byte."""
+    import gzip
+    import shutil
+
+    plain, packed = tmp_path / "plain", tmp_path / "packed"
+    shutil.copytree(batch, plain, ignore=shutil.ignore_patterns("figures"))
+    shutil.copytree(batch, packed, ignore=shutil.ignore_patterns("figures"))
+    n = 0
+    for f in sorted(packed.glob("runs/*/seed-*/*.csv")):
+        f.with_name(f.name + ".gz").write_bytes(gzip.compress(f.read_bytes()))
+        f.unlink()
+        n += 1
+    assert n > len(POINTS)  # every run's test_scores.csv and the histories
+    assert main(["plot", str(plain)]) == 0 and main(["plot", str(packed)]) == 0
+    capsys.readouterr()
+    tables = ("summary.csv", "summary.md", "evolutions.csv", "course.csv", "pairwise.csv")
+    for name in tables:
+        assert (packed / "figures" / name).read_bytes() == (plain / "figures" / name).read_bytes(), name
