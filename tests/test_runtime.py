@@ -1,5 +1,8 @@
 """The process's Taichi runtime: counting field trees and refusing a world near Taichi's limit."""
 
+import os
+import platform
+
 import pytest
 
 from gebt.errors import GebtError
@@ -55,3 +58,35 @@ def test_a_world_grows_its_code_to_a_power_of_two(ti_cpu):
     assert words > 64 and cap & (cap - 1) == 0 and words <= cap < 2 * words
     w.set_trees(trees[:1])  # smaller: no new field
     assert w.programs.capacity_words == cap
+
+
+_WHERE = """
+import numpy as np
+from gebt.sim.runtime import keep_freed_memory
+applied = keep_freed_memory()
+a = np.empty(200 * 2**20, np.uint8)
+a.fill(1)
+addr = a.ctypes.data
+heap = [line.split()[0] for line in open("/proc/self/maps") if line.rstrip().endswith("[heap]")]
+lo, hi = (int(x, 16) for x in heap[0].split("-")) if heap else (0, 0)
+print(int(applied), int(lo <= addr < hi))
+"""
+
+
+def _served_from_heap(env):
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-c", _WHERE], env=env, capture_output=True, text=True, check=True).stdout
+    applied, in_heap = map(int, out.split())
+    return bool(applied), bool(in_heap)
+
+
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="mallopt is glibc's")
+def test_large_arrays_come_from_the_kept_heap_unless_gebt_malloc_is_system():
+    """After keep_freed_memory a 200 MB array is served from the C heap (where a freed one is
+    reused without the kernel mapping and zeroing it again); with GEBT_MALLOC=system glibc
+    maps it on its own, outside the heap."""
+    env = {k: v for k, v in os.environ.items() if k != "GEBT_MALLOC"}
+    assert _served_from_heap(env) == (True, True)
+    assert _served_from_heap({**env, "GEBT_MALLOC": "system"}) == (False, False)

@@ -13,7 +13,9 @@ Everything that sets Taichi up lives here, and nothing else calls ``ti.init``:
 - :class:`WorldCache`: test-phase worlds kept for reuse within the process (they die with the
   runtime, so :func:`init_taichi` with ``reinit`` empties every cache);
 - :func:`field_trees`, :func:`check_field_room`: how many Taichi field trees this process holds,
-  and a clear error before it runs out of them (Taichi crashes beyond its limit).
+  and a clear error before it runs out of them (Taichi crashes beyond its limit);
+- :func:`keep_freed_memory`: the C heap keeps freed memory for reuse (``GEBT_MALLOC``),
+  called by :func:`init_taichi`.
 
 Importing this module imports neither taichi nor numpy.
 """
@@ -63,6 +65,38 @@ def compile_options():
     return dict(_COMPILE_MODES[mode])
 
 
+MALLOC_ENV = "GEBT_MALLOC"
+_MALLOC_STATE = {"applied": None}
+
+
+def keep_freed_memory():
+    """Make glibc's malloc serve every allocation from its heap and keep freed memory there
+    (``mallopt``: no mmap, no trimming), once per process; returns whether that holds now.
+
+    Why: the genetic step allocates arrays of tens to hundreds of MB every step (a dense
+    evolution's candidates: rows x candidates x codons). glibc maps each allocation above 32 MB
+    afresh and unmaps it on free, so every step pays page faults on all of it (a betr foraging
+    evolution of 64 arenas spent 13 % of its time in the kernel; with this, 2 %, and 8-10 %
+    less wall time, docs/PERFORMANCE.md). Results cannot change: only where memory comes from
+    does. The cost: a process keeps its peak heap until it exits. ``GEBT_MALLOC=system``
+    leaves malloc alone; on a C library without ``mallopt`` nothing happens.
+    """
+    if _MALLOC_STATE["applied"] is not None:
+        return _MALLOC_STATE["applied"]
+    applied = False
+    if os.environ.get(MALLOC_ENV, "").strip().lower() != "system":
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None)
+            m_trim_threshold, m_mmap_max = -1, -4  # malloc.h
+            applied = bool(libc.mallopt(m_mmap_max, 0)) and bool(libc.mallopt(m_trim_threshold, 2**31 - 1))
+        except (OSError, AttributeError):  # not glibc
+            applied = False
+    _MALLOC_STATE["applied"] = applied
+    return applied
+
+
 def init_taichi(arch="cpu", threads=0, debug=False, reinit=False, profiler=False):
     """``ti.init`` once per process (later calls with other arguments are ignored, with the
     first call's settings kept). ``threads`` 0 means all cores. Returns the taichi module.
@@ -71,6 +105,7 @@ def init_taichi(arch="cpu", threads=0, debug=False, reinit=False, profiler=False
     these settings; a worker that runs many jobs in one process uses it between jobs.
     """
     quiet_environment()
+    keep_freed_memory()
     import taichi as ti
 
     if reinit and _TI_STATE["initialised"]:
