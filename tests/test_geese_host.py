@@ -126,6 +126,13 @@ def test_stamped_sampling_reads_each_arena_s_own_items_and_agents(ti_cpu):
     s.item_stamp_fit.from_numpy(f)
     a0, _ = e.sample("top")
     assert a0["fitness"] == [6.0, 4.0] and a0["genomes"][0] == e.pool.genome(0)
+    # The pool keeps what the stamps reference: every stamped item's genome is a live id, once
+    # for each stamp, after the agents' own genomes and their repositories' entries.
+    repo_n = e.geese.repo_n.to_numpy()[: e.n_agents]
+    repo = e.geese.repo_id.to_numpy()[: e.n_agents]
+    stamps = sorted(int(x) for x in g if x >= 0)
+    want = sorted(ids.tolist() + [int(repo[a, r]) for a in range(e.n_agents) for r in range(repo_n[a])] + stamps)
+    assert len(stamps) == 3 and sorted(e._live_ids().tolist()) == want
 
 
 def test_an_adoption_under_the_2019_exchange_passes_the_writer_to_the_stamps(ti_cpu):

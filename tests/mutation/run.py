@@ -46,6 +46,7 @@ MODULES = {
                                 "tests/test_experiment.py::test_learning_success_is_judged_per_arena_at_the_end_of_evolution",
                                 f"{GOLDEN}[maintenance-paper]", f"{GOLDEN}[foraging-geese2019]"]),
     "kernels.geese": ("kernels/geese.py", ["tests/test_betr.py", "tests/test_geese.py", "tests/test_compat.py", "tests/test_radius.py",
+                                           "tests/test_geese_host.py::test_stamped_sampling_reads_each_arena_s_own_items_and_agents",
                                            f"{GOLDEN}[maintenance-geese2019]"]),
     "fitness": ("kernels/fitness.py", ["tests/test_fitness.py", "tests/test_resolve.py", "tests/test_geese.py",
                                        "tests/test_compat.py", "tests/test_behaviours.py", "tests/test_tasks.py",
