@@ -137,6 +137,14 @@ def test_bt_feedback_adds_the_selectors_of_the_last_tick(ti_cpu):
     want = 0.25 * prev + 3 * O + 0.5 * E + 2 * P + 2.5 * B
     assert np.allclose(evo.fitness(), want, rtol=1e-5) and B.max() >= 2 and (B == 0).any()
     assert evo.history and "arena_task_scores" not in evo.history[0]  # one arena: no per-arena list
+    # Any positive weight turns the feedback on, a fraction as well (betr's is 1).
+    half = Evolution(config_from_dict({"task": "foraging", "world": {"size": [60, 60]}},
+                                      [*sets, "fitness.feedback_weight=0.5"]))
+    half.run(40)
+    O, E, P = half.world.fitness_numpy()
+    B = half.store.programs.selectors.to_numpy()[: half.n_agents].astype(np.float64)
+    want = 0.25 * half.geese.fit_prev.to_numpy()[: half.n_agents] + 3 * O + 0.5 * E + 2 * P + 0.5 * B
+    assert B.max() >= 2 and np.allclose(half.fitness(), want, rtol=1e-5)
 
     # fitness.feedback=intended: B also gains +1 per postcondition leaf that returned SUCCESS
     # and -2 per constraint leaf that returned FAILURE (exactly: tests/test_differential.py).
