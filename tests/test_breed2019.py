@@ -560,3 +560,17 @@ def test_too_few_parents_or_no_acceptable_pair_is_an_error():
     short = _params(crossover_p=0.0, max_length=int(lengths.min()) - 1)
     with pytest.raises(RuntimeError, match="rounds"):
         _run(short, codons, lengths, used, fitness, np.full((k, m), 2))
+
+
+def test_behaviour_counts_count_a_behaviour_named_by_production_zero():
+    """A grammar whose very first production is a leaf (production id 0): its leaves count too."""
+    from gebt.ge.grammar import parse_grammar
+
+    g = parse_grammar("<s> ::= Explore | Sequence(<s> <s>) | Selector(<s> <s>)\n")
+    codons = np.array([[0, 0, 0, 0, 0], [1, 0, 0, 0, 0], [2, 0, 1, 0, 0]])
+    mapped = map_batch(g, codons, np.array([1, 3, 5]))
+    assert not mapped.invalid.any() and mapped.derivations[0, 0] == 0
+    counts = behaviour_counts(mapped)
+    want = np.zeros((3, len(BEHAVIOURS)), np.int64)
+    want[:, BEHAVIOUR_ID["Explore"]] = [1, 2, 3]  # Explore; Sequence(Explore Explore); Selector(Explore Sequence(..))
+    assert np.array_equal(counts, want)
