@@ -75,7 +75,7 @@ def _point(config, overrides, n, mode, phase, threads):
         def step():
             world.step()
 
-        holder = _WorldHolder(world)
+        holder = WorldHolder(world)
     build = time.perf_counter() - t_build
     t = time.perf_counter()
     step()
@@ -113,7 +113,7 @@ def _point(config, overrides, n, mode, phase, threads):
     }
 
 
-class _WorldHolder:
+class WorldHolder:
     """Gives memory_bytes the same view of a test-phase world as of an Evolution."""
 
     def __init__(self, world):

@@ -85,5 +85,5 @@ def run(args):
         print(f"{r['agents']:>10,} {r['agent_steps_per_s']:>15,.0f} {100 * r['host_share']:>10.1f}% "
               f"{r['bytes_per_agent']:>12,.0f} {r['genetic_steps']:>14,} {r['step_over_memcopy']:>9.2f}")
     print("x memcpy: a step's time over one np.copyto pass over the evolution's state, timed in the same process")
-    print("targets: >= 1e7 agent-steps/s at 1e6 agents, >= 1e6 at 1e3 (the 2019 code: about 6,000); <= 1 KiB/agent")
+    print("targets: >= 2e7 agent-steps/s at 1e6 agents and <= 512 B/agent (issue 18), >= 1e6 at 1e3 (the 2019 code: about 6,000)")
     return 0
