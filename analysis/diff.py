@@ -3,19 +3,23 @@
 A run is a pure function of its config and seed, so the same batch run twice, by two
 revisions that should not change results, or in another order, must write the same
 ``test_scores.csv`` and ``history.csv`` in every run folder. Timings (``meta.json``) and
-anything derived from them are left out on purpose.
+anything derived from them are left out on purpose. A gzipped copy (``history.csv.gz``, as
+a record kept in git holds them) is compared by its contents, so a record can be checked
+against the runs it was made from.
 """
 
+import gzip
 import hashlib
 import pathlib
 
-from gebt.analysis.results import find_runs
+from gebt.analysis.results import csv_file, find_runs
 
 FILES = ("test_scores.csv", "history.csv")
 
 
 def _digest(path):
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    data = path.read_bytes()
+    return hashlib.sha256(gzip.decompress(data) if path.suffix == ".gz" else data).hexdigest()
 
 
 def diff_folders(a, b, files=FILES):
@@ -31,11 +35,11 @@ def diff_folders(a, b, files=FILES):
     same = 0
     for rel in sorted(runs_a.keys() & runs_b.keys()):
         for name in files:
-            fa, fb = runs_a[rel] / name, runs_b[rel] / name
-            if not fa.exists() and not fb.exists():
+            fa, fb = csv_file(runs_a[rel], name), csv_file(runs_b[rel], name)
+            if fa is None and fb is None:
                 continue
-            if fa.exists() != fb.exists():
-                problems.append(f"{rel}/{name}: only in {a if fa.exists() else b}")
+            if (fa is None) != (fb is None):
+                problems.append(f"{rel}/{name}: only in {a if fa else b}")
             elif _digest(fa) != _digest(fb):
                 problems.append(f"{rel}/{name}: differs")
             else:

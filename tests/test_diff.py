@@ -71,3 +71,20 @@ def test_two_lone_run_folders_and_a_chosen_file(tmp_path, capsys):
 def test_a_folder_that_does_not_exist_is_refused(tmp_path, capsys):
     assert main(["diff", str(tmp_path), str(tmp_path / "nope")]) == 2
     assert "no such results folder" in capsys.readouterr().err
+
+
+def test_a_gzipped_record_is_compared_by_its_contents(batch, tmp_path, capsys):
+    """docs/study keeps runs with gzipped CSVs: gebt diff checks such a record against the runs."""
+    import gzip
+
+    record = tmp_path / "record"
+    shutil.copytree(batch, record)
+    for f in sorted(record.glob("runs/*/seed-*/*.csv")):
+        f.with_name(f.name + ".gz").write_bytes(gzip.compress(f.read_bytes()))
+        f.unlink()
+    assert main(["diff", str(batch), str(record)]) == 0
+    assert capsys.readouterr().out.strip() == "identical: 4 file(s)"
+    packed = record / "runs" / "task=foraging" / "seed-1" / "history.csv.gz"
+    packed.write_bytes(gzip.compress(b"step,fitness\n0,2.1\n"))
+    assert main(["diff", str(batch), str(record)]) == 1
+    assert capsys.readouterr().out.splitlines()[0] == "runs/task=foraging/seed-1/history.csv: differs"
