@@ -75,14 +75,17 @@ def load_run(run_dir):
         raise NotARunFolder(f"{d} is not a finished run folder (no DONE marker)")
     import yaml
 
+    scores = csv_file(d, "test_scores.csv")
+    test = read_test_scores(d, arenas=True) if scores else {}  # one read: (steps, scores, arenas) a team
+    history = csv_file(d, "history.csv")
     run = {
         "path": d,
         "config": yaml.safe_load((d / "config.yaml").read_text()),
         "meta": json.loads((d / "meta.json").read_text()),
         "summary": json.loads((d / "summary.json").read_text()) if (d / "summary.json").exists() else {},
-        "history": read_csv(csv_file(d, "history.csv")) if csv_file(d, "history.csv") else [],
-        "test": read_test_scores(d) if csv_file(d, "test_scores.csv") else {},
-        "test_arenas": {t: v[2] for t, v in read_test_scores(d, arenas=True).items()} if csv_file(d, "test_scores.csv") else {},
+        "history": read_csv(history) if history else [],
+        "test": {t: v[:2] for t, v in test.items()},
+        "test_arenas": {t: v[2] for t, v in test.items()},
         "sampled": [json.loads(p.read_text()) for p in sorted((d / "sampled").glob("*.json"))]
         if (d / "sampled").exists() else [],
     }

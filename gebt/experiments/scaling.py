@@ -38,6 +38,13 @@ def memcopy_seconds(nbytes, repeats=5):
     return statistics.median(times)
 
 
+def against_memcopy(nbytes, seconds, name="step"):
+    """``{"state_bytes", "memcopy_s", "<name>_over_memcopy"}``: ``seconds`` (one step or tick)
+    over one copy pass over ``nbytes``, the copy timed here, in the caller's process."""
+    copy_s = memcopy_seconds(nbytes)
+    return {"state_bytes": nbytes, "memcopy_s": copy_s, f"{name}_over_memcopy": seconds / copy_s if copy_s > 0 else None}
+
+
 def _point(config, overrides, n, mode, phase, threads):
     import resource
 
@@ -93,7 +100,6 @@ def _point(config, overrides, n, mode, phase, threads):
     from gebt.evolution.geese import memory_bytes
 
     nbytes = memory_bytes(holder)
-    memcopy = memcopy_seconds(nbytes)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # kilobytes on Linux
     return {
         "agents": int(agents),
@@ -108,8 +114,7 @@ def _point(config, overrides, n, mode, phase, threads):
         "bytes_per_agent": nbytes / agents,
         "compile_s": max(0.0, first - per_step),
         "build_s": build,
-        "memcopy_s": memcopy,
-        "step_over_memcopy": per_step / memcopy if memcopy > 0 else None,
+        **{k: v for k, v in against_memcopy(nbytes, per_step).items() if k != "state_bytes"},
     }
 
 

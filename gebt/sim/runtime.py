@@ -76,8 +76,8 @@ def keep_freed_memory():
     Why: the genetic step allocates arrays of tens to hundreds of MB every step (a dense
     evolution's candidates: rows x candidates x codons). glibc maps each allocation above 32 MB
     afresh and unmaps it on free, so every step pays page faults on all of it (a betr foraging
-    evolution of 64 arenas spent 13 % of its time in the kernel; with this, 2 %, and 8-10 %
-    less wall time, docs/PERFORMANCE.md). Results cannot change: only where memory comes from
+    evolution of 64 arenas spent 11-13 % of its time in the kernel; with this, 2 %, and about
+    11 % less wall time, docs/PERFORMANCE.md). Results cannot change: only where memory comes from
     does. The cost: a process keeps its peak heap until it exits. ``GEBT_MALLOC=system``
     leaves malloc alone; on a C library without ``mallopt`` nothing happens.
     """
@@ -91,8 +91,8 @@ def keep_freed_memory():
             libc = ctypes.CDLL(None)
             m_trim_threshold, m_mmap_max = -1, -4  # malloc.h
             applied = bool(libc.mallopt(m_mmap_max, 0)) and bool(libc.mallopt(m_trim_threshold, 2**31 - 1))
-        except (OSError, AttributeError):  # not glibc
-            applied = False
+        except (OSError, AttributeError):  # not glibc: applied stays False
+            pass
     _MALLOC_STATE["applied"] = applied
     return applied
 

@@ -133,7 +133,7 @@ def run(args):
     from gebt.bt.compiler import compile_many
     from gebt.bt.store import ProgramStore
     from gebt.bt.tree import random_forest
-    from gebt.experiments.scaling import memcopy_seconds
+    from gebt.experiments.scaling import against_memcopy
     from gebt.kernels import bytecode as bc
 
     sizes = sorted(set(agents_of(args)))
@@ -198,16 +198,13 @@ def run(args):
             rates.append(n * ticks / (time.perf_counter() - t))
         visited = programs.visited.to_numpy()[:n].astype(np.int64).sum() / (n * ticks * args.runs)
         rate, py_rate = float(np.median(rates)), float(np.median(py_rates))
-        nbytes = programs.nbytes() * n / n_max  # the code and tick state of the n agents ticked
-        copy_s = memcopy_seconds(nbytes)
         rows.append(dict(
             agents=n,
             agent_ticks_per_s=rate,
             py_trees_ticks_per_s=py_rate,
             ratio=rate / py_rate,
-            state_bytes=int(nbytes),
-            memcopy_s=copy_s,
-            tick_over_memcopy=(n / rate) / copy_s if copy_s > 0 else None,
+            # the code and tick state of the n agents ticked
+            **against_memcopy(int(programs.nbytes() * n / n_max), n / rate, name="tick"),
             runs=args.runs,
             ticks_per_run=ticks,
             min_agent_ticks_per_s=float(min(rates)),

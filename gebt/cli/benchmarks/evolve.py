@@ -29,7 +29,7 @@ def _steps_for(n):
 def measure(n, blocks=3, config=None, overrides=()):
     from gebt.config import config_from_dict, load_config
     from gebt.evolution.geese import Evolution, memory_bytes
-    from gebt.experiments.scaling import memcopy_seconds
+    from gebt.experiments.scaling import against_memcopy
 
     base = load_config(config, list(overrides)) if config else config_from_dict({"task": "foraging"}, list(overrides))
     per_arena = base.evolution_agents()
@@ -51,15 +51,11 @@ def measure(n, blocks=3, config=None, overrides=()):
         host, dev = evo.host_seconds - h0, evo.device_seconds - d0
         shares.append(host / max(host + dev, 1e-12))
     rate = statistics.median(rates)
-    nbytes = memory_bytes(evo)
-    copy_s = memcopy_seconds(nbytes)
     return {
         "agents": evo.n_agents,
         "arenas": arenas,
         "agent_steps_per_s": rate,
-        "state_bytes": nbytes,
-        "memcopy_s": copy_s,
-        "step_over_memcopy": (evo.n_agents / rate) / copy_s if copy_s > 0 else None,
+        **against_memcopy(memory_bytes(evo), evo.n_agents / rate),
         "block_rates": rates,
         "host_share": statistics.median(shares),
         "bytes_per_agent": evo.bytes_per_agent(),

@@ -33,7 +33,7 @@ def measure(task="foraging", sizes=DEFAULT_SIZES, steps=100, warmup=20, repeats=
     from gebt.config import default_config
     from gebt.errors import GebtError
     from gebt.evolution.geese import memory_bytes
-    from gebt.experiments.scaling import WorldHolder, memcopy_seconds
+    from gebt.experiments.scaling import WorldHolder, against_memcopy
     from gebt.sim.runtime import init_taichi
     from gebt.sim.world import World
     from gebt.tasks import handcoded_tree
@@ -59,10 +59,8 @@ def measure(task="foraging", sizes=DEFAULT_SIZES, steps=100, warmup=20, repeats=
             ti.sync()
             rates.append(world.n_agents * steps / (time.perf_counter() - t0))
         rate = statistics.median(rates)
-        nbytes = memory_bytes(WorldHolder(world))
-        copy_s = memcopy_seconds(nbytes)
-        out.append({"agents": world.n_agents, "agent_steps_per_s": rate, "state_bytes": nbytes, "memcopy_s": copy_s,
-                    "step_over_memcopy": (world.n_agents / rate) / copy_s if copy_s > 0 else None})
+        out.append({"agents": world.n_agents, "agent_steps_per_s": rate,
+                    **against_memcopy(memory_bytes(WorldHolder(world)), world.n_agents / rate)})
         del world
     return out
 
