@@ -2,14 +2,16 @@
 
     python tests/mutation/run.py [--modules breed,kernels.geese,...] [--workers 2]
                                  [--out results/mutation] [--count-only] [--resume]
-                                 [--sample K [--seed S]] [--no-select]
+                                 [--sample K [--seed S]] [--no-select] [--shards N]
 
 For each module it copies the committed tree (``--revision``, default HEAD) into a scratch
 folder, so the checkout is never mutated, and runs cosmic-ray there: ``init``, the
 operator and ``# pragma: no mutate`` filters, ``exec`` with the module's own test files
 (``pytest -x``: the first failing test kills a mutant). Sessions of different modules run side
 by side (``--workers``). Results: ``OUT/<module>.json`` (counts and every surviving mutant with
-its diff) and ``OUT/summary.md``.
+its diff) and ``OUT/summary.md``. ``--shards N`` splits each module's mutants into N sessions
+(every N-th in source order), each with its own copy of the tree, so that one module keeps
+every worker busy; their results are merged into the module's one score.
 
 The mutation operators are cosmic-ray's, cut down to one replacement per operator, as mutmut
 makes them (``+`` -> ``-``, ``<`` -> ``<=``, ``and`` -> ``or``, numbers +-1, ...): the other
@@ -168,17 +170,39 @@ def _keep_sample(db, k, seed):
     return len(pending)
 
 
+def _keep_shard(db, shard, shards):
+    """Leave the pending mutants of shard ``shard`` of ``shards`` (every ``shards``-th in
+    source order, as ``_keep_sample`` orders them) and mark the others skipped: each shard's
+    session runs a disjoint part, and together they run every mutant once."""
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import WorkerOutcome, WorkResult
+
+    with use_db(str(db), WorkDB.Mode.open) as wdb:
+        def key(item):
+            m = item.mutations[0]
+            return (str(m.module_path), tuple(m.start_pos), m.operator_name, m.occurrence)
+
+        for i, item in enumerate(sorted(wdb.pending_work_items, key=key)):
+            if i % shards != shard:
+                wdb.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED,
+                                                       output=f"in another shard than {shard} of {shards}"))
+
+
+def _work_dir(out, name, shard, shards):
+    return out / "work" / (name if shards == 1 else f"{name}.shard{shard}")
+
+
 def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False, select=True, sample=None,
-               seed=0):
+               seed=0, shard=0, shards=1):
     module, tests = MODULES[name]
-    work = out / "work" / name
+    work = _work_dir(out, name, shard, shards)
     repo = work / "repo"
     db = work / "session.sqlite"
     cfg = work / "cosmic-ray.toml"
     env = dict(os.environ, PYTHONPATH=str(repo), TI_SKIP_VERSION_CHECK="ON",
                TI_OFFLINE_CACHE_FILE_PATH=str(work / "ticache"))
     if resume and (work / "done-init").exists():
-        return _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env)
+        return _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env, shard, shards)
     if work.exists():
         shutil.rmtree(work)
     shutil.copytree(snapshot, repo)
@@ -210,12 +234,16 @@ def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False
     _cr(repo, env, db, tool="cr-filter-pragma")
     if sample:
         (work / "population").write_text(str(_keep_sample(db, sample, seed)))
+    if shards > 1:
+        if not sample:  # every shard names the whole module's population
+            (work / "population").write_text(str(sum(1 for item, res in _dump(repo, db) if res is None)))
+        _keep_shard(db, shard, shards)
     (work / "seconds").write_text(str(round(time.time() - t0)))
     (work / "done-init").write_text(snapshot_revision(snapshot))
     if count_only:
         pending = sum(1 for item, res in _dump(repo, db) if res is None)
         return {"module": module, "mutants": pending, "baseline_s": round(baseline, 1)}
-    return _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env)
+    return _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env, shard, shards)
 
 
 def _cr(repo, env, *args, tool="cosmic-ray"):
@@ -227,19 +255,24 @@ def _dump(repo, db):
         [_bin("cosmic-ray"), "dump", str(db)], cwd=repo, capture_output=True, text=True, check=True).stdout.splitlines()]
 
 
-def _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env):
-    """Run the mutants still pending (all of them, or those an interrupted run left) and
-    write OUT/<name>.json. The time is summed over the runs that worked on the session."""
+def _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env, shard=0, shards=1,
+                      run=True):
+    """Run the mutants still pending (all of them, or those an interrupted run left; none with
+    ``run=False``, a report of what is done so far) and write OUT/<name>.json
+    (OUT/<name>.shard<i>.json for a shard). The time is summed over the runs that worked on
+    the session."""
     if (work / "done-init").read_text().strip() != snapshot_revision(snapshot):
         raise SystemExit(f"{name}: its session mutates {(work / 'done-init').read_text().strip()}, "
                          f"the snapshot is {snapshot_revision(snapshot)}: run without --resume")
-    t0 = time.time()
-    try:
-        _cr(repo, env, "exec", cfg, db)
-    finally:
-        spent = float((work / "seconds").read_text()) + time.time() - t0
-        (work / "seconds").write_text(str(round(spent)))
+    if run:
+        t0 = time.time()
+        try:
+            _cr(repo, env, "exec", cfg, db)
+        finally:
+            spent = float((work / "seconds").read_text()) + time.time() - t0
+            (work / "seconds").write_text(str(round(spent)))
     rows = _dump(repo, db)
+    pending = sum(1 for item, res in rows if res is None)
     outcome = {}
     survivors = []
     for item, res in rows:
@@ -259,8 +292,30 @@ def _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, e
     result = {"module": module, "revision": snapshot_revision(snapshot), "tests": tests, "mutants": total,
               "population": population, "killed": killed, "outcomes": outcome,
               "score": killed / total if total else None, "interval_95": _wilson(killed, total),
-              "seconds": round(float((work / "seconds").read_text())),
+              "seconds": round(float((work / "seconds").read_text())), "pending": pending,
               "survivors": sorted(survivors, key=lambda s: s["line"])}
+    if shards > 1:
+        result["shard"] = [shard, shards]
+    (out / (f"{name}.json" if shards == 1 else f"{name}.shard{shard}.json")).write_text(json.dumps(result, indent=1))
+    return result
+
+
+def merge_shards(name, parts, out):
+    """One module's result from its shards' (disjoint parts of one population): counts and
+    core-seconds summed, survivors together; OUT/<name>.json."""
+    parts = sorted(parts, key=lambda r: r["shard"][0])
+    outcome = {}
+    for r in parts:
+        for k, v in r["outcomes"].items():
+            outcome[k] = outcome.get(k, 0) + v
+    total = sum(r["mutants"] for r in parts)
+    killed = sum(r["killed"] for r in parts)
+    result = {"module": parts[0]["module"], "revision": parts[0]["revision"], "tests": parts[0]["tests"],
+              "mutants": total, "population": parts[0]["population"], "killed": killed,
+              "outcomes": outcome, "score": killed / total if total else None,
+              "interval_95": _wilson(killed, total), "seconds": sum(r["seconds"] for r in parts),
+              "pending": sum(r["pending"] for r in parts), "shards": len(parts),
+              "survivors": sorted((s for r in parts for s in r["survivors"]), key=lambda s: s["line"])}
     (out / f"{name}.json").write_text(json.dumps(result, indent=1))
     return result
 
@@ -281,7 +336,13 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
     ap.add_argument("--resume", action="store_true",
                     help="go on with the sessions of an earlier, interrupted run in OUT (same snapshot)")
+    ap.add_argument("--shards", type=int, default=1, metavar="N",
+                    help="split each module's mutants into N sessions run side by side (default 1)")
+    ap.add_argument("--report", action="store_true",
+                    help="write OUT's results so far (an interrupted or running run), run nothing")
     args = ap.parse_args(argv)
+    if args.shards < 1:
+        ap.error("--shards must be at least 1")
     names = [m for m in args.modules.split(",") if m]
     unknown = [m for m in names if m not in MODULES]
     if unknown:
@@ -293,6 +354,8 @@ def main(argv=None):
     if missing:
         ap.error(f"missing {', '.join(missing)}: pip install cosmic-ray coverage")
     out = pathlib.Path(args.out)
+    if args.report:
+        return report(names, out, args.shards)
     out.mkdir(parents=True, exist_ok=True)
     # One snapshot of the tree for every module, taken now: later edits do not leak in.
     snapshot = out / "snapshot"
@@ -306,21 +369,53 @@ def main(argv=None):
         revision = copy_tree(snapshot, args.revision)
         (snapshot / ".revision").write_text(revision)
         print(f"snapshot of {revision}", flush=True)
+    shards = 1 if args.count_only else args.shards
     with concurrent.futures.ThreadPoolExecutor(args.workers) as pool:
         futures = {pool.submit(run_module, n, out, snapshot, args.count_only, args.timeout, args.resume,
-                               not args.no_select, args.sample, args.seed): n for n in names}
+                               not args.no_select, args.sample, args.seed, s, shards): (n, s)
+                   for n in names for s in range(shards)}
+        parts = {}
         results = {}
         for f in concurrent.futures.as_completed(futures):
-            results[futures[f]] = r = f.result()
+            n, s = futures[f]
+            r = f.result()
+            parts.setdefault(n, []).append(r)
             print(json.dumps({k: v for k, v in r.items() if k != "survivors"}), flush=True)
+            if len(parts[n]) == shards:
+                results[n] = parts[n][0] if shards == 1 else merge_shards(n, parts[n], out)
     if not args.count_only:
-        lines = ["| module | mutants | killed | survived | score | time |", "|---|---|---|---|---|---|"]
-        for n in names:
-            r = results[n]
-            lines.append(f"| `{r['module']}` | {r['mutants']} | {r['killed']} | {r['outcomes'].get('survived', 0)} | "
-                         f"{100 * r['score']:.1f} % | {r['seconds'] // 60} min |")
-        (out / "summary.md").write_text("\n".join(lines) + "\n")
-        print("\n".join(lines))
+        summary(names, results, out)
+    return 0
+
+
+def summary(names, results, out):
+    lines = ["| module | mutants | killed | survived | score | pending | time |", "|---|---|---|---|---|---|---|"]
+    for n in names:
+        r = results[n]
+        score = "-" if r["score"] is None else f"{100 * r['score']:.1f} %"
+        lines.append(f"| `{r['module']}` | {r['mutants']} | {r['killed']} | {r['outcomes'].get('survived', 0)} | "
+                     f"{score} | {r.get('pending', 0)} | {r['seconds'] // 60} min |")
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+def report(names, out, shards):
+    """Results so far of the sessions in OUT (each module's shards merged), written as a
+    finished run's are; the sessions are read, not changed."""
+    snapshot = out / "snapshot"
+    results = {}
+    for n in names:
+        module, tests = MODULES[n]
+        parts = []
+        for s in range(shards):
+            work = _work_dir(out, n, s, shards)
+            if not (work / "done-init").exists():
+                raise SystemExit(f"{n}: no session in {work}")
+            parts.append(_exec_and_collect(n, module, tests, out, snapshot, work, work / "repo",
+                                           work / "cosmic-ray.toml", work / "session.sqlite",
+                                           dict(os.environ), s, shards, run=False))
+        results[n] = parts[0] if shards == 1 else merge_shards(n, parts, out)
+    summary(names, results, out)
     return 0
 
 
