@@ -332,26 +332,33 @@ def test_a_2019_stall_needs_an_idle_agent_and_a_full_storage_a_delivery_free_one
     assert flagged[4] == {**stalled, **({1: 1} if busy == "carrying" else {})} and flagged[5] == flagged[4]
 
 
-def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu):
+@pytest.mark.parametrize("shared", ["agent 0's", "the largest id"])
+def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu, shared):
     # 2019 stores references to individuals; agents that adopted one individual share the
     # object and each writes its fitness into it in agent order: others see the last writer's.
+    # The shared genome is agent 0's, or the largest id that anyone runs (the last entry of
+    # the sorted lookup).
     e = _evo("compat.exchange_2019=true", "ge.min_generation_steps=1000", "ge.stall_steps=1000")
     g = e.geese
     genome = e.genomes().copy()
-    genome[[1, 3, 6]] = genome[0]  # agents 0, 1, 3 and 6 run one genome
+    one = genome[0] if shared == "agent 0's" else genome.max()
+    genome[[0, 1, 3, 6]] = one  # agents 0, 1, 3 and 6 (and whoever ran it) run one genome
+    writer = int(np.flatnonzero(genome == one).max())
+    assert writer >= 6 and int(genome[2]) != int(one)
     g.start(genome, 0)
     xy = lone_row(together=[0, 2])
     _place(e, xy)
     g.exchange(1)
     task = np.zeros(10, np.float32)
     task[[0, 1, 3, 6]] = [1, 2, 3, 4]
+    task[writer] = 4
     e.world.fitness.task.from_numpy(task)
     ids, fit, count, valid = e._gather(np.array([2], np.int32))
     held = {int(i): f for i, f, v in zip(ids[0], fit[0], valid[0]) if v}
     live = e.fitness()
-    assert held[int(genome[0])] == pytest.approx(live[6])  # agent 6: the highest index
+    assert held[int(one)] == pytest.approx(live[writer])  # the highest index running it
     assert held[int(genome[2])] == pytest.approx(live[2])
-    assert live[6] == pytest.approx(1 + 8 * 4)
+    assert live[writer] == pytest.approx(1 + 8 * 4)
 
 
 def test_a_stamp_shows_the_fitness_of_its_individuals_last_writer(ti_cpu):
