@@ -22,6 +22,41 @@ def test_the_clock_times_a_phase_less_what_a_nested_phase_took(monkeypatch):
             pass
     assert clock.seconds["mapping"] == 1.5
     assert clock.seconds["step"] == 7.0 - 1.5
+    # Once more, the nested phase already holding time: only what it gains inside counts.
+    now = iter([20.0, 21.0, 23.0, 24.0])
+    with clock.net("step", less="mapping"):
+        with clock("mapping"):
+            pass
+    assert clock.seconds["mapping"] == 1.5 + 2.0
+    assert clock.seconds["step"] == 7.0 - 1.5 + 4.0 - 2.0
+
+
+@pytest.mark.parametrize("agents, trigger", [(6, 1), (19, 1), (20, 2), (100, 10)])
+def test_the_default_trigger_is_a_tenth_of_an_arena_s_agents_and_at_least_one(ti_cpu, agents, trigger):
+    # SPEC §4: genomes collected that trigger the genetic step, agents / 10 when not set.
+    e = Evolution(config_from_dict({"task": "foraging"}, [f"evolution.agents={agents}", "ge.trigger=null",
+                                                          "arenas=2"]))
+    assert e.agents_per_arena == agents and e.trigger == trigger
+
+
+@pytest.mark.parametrize("codon_max, dtype", [(32766, np.int16), (32767, np.int16), (32768, np.int32)])
+def test_codons_are_int16_while_every_value_fits(ti_cpu, codon_max, dtype):
+    e = _evo(f"ge.codon_max={codon_max}")
+    codons, lengths, used, mask = e.pool.get(e.genomes())  # the first genomes, read back
+    assert e.pool.flat.dtype == dtype  # get() hands them out widened
+    assert 0 <= codons.min() and codons.max() <= codon_max and codons.max() > 0.9 * codon_max
+
+
+def test_the_progress_bar_counts_each_step_once(ti_cpu):
+    class Bar:
+        n = 0
+
+        def update(self, k):
+            self.n += k
+
+    bar = Bar()
+    _evo().run(7, progress=bar)
+    assert bar.n == 7
 
 
 def test_memory_bytes_counts_every_field_by_its_dtype_shape_and_components(ti_cpu):
