@@ -99,6 +99,13 @@ def test_memory_bytes_walks_gebt_objects_three_levels_deep(ti_cpu):
     assert memory_bytes(Fake()) == 5 * 4 + 7 * 8 + 11 * 2 + 19 * 4
 
 
+def test_bytes_per_agent_shares_the_evolution_s_bytes_among_its_agents(ti_cpu):
+    e = _evo("arenas=3")
+    assert e.n_agents == 18
+    assert e.bytes_per_agent() * 18 == pytest.approx(memory_bytes(e))
+    assert 100 < e.bytes_per_agent() < memory_bytes(e)
+
+
 def test_an_arena_of_non_square_tiles_has_every_tile_s_agents(ti_cpu):
     e = _evo("arenas=2", "world.tiles=[3, 1]")
     assert e.agents_per_arena == 6 * 3
