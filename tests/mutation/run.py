@@ -3,6 +3,7 @@
     python tests/mutation/run.py [--modules breed,kernels.geese,...] [--workers 2]
                                  [--out results/mutation] [--count-only] [--resume]
                                  [--sample K [--seed S]] [--no-select] [--shards N]
+                                 [--again EARLIER_OUT] [--report]
 
 For each module it copies the committed tree (``--revision``, default HEAD) into a scratch
 folder, so the checkout is never mutated, and runs cosmic-ray there: ``init``, the
@@ -11,7 +12,11 @@ operator and ``# pragma: no mutate`` filters, ``exec`` with the module's own tes
 by side (``--workers``). Results: ``OUT/<module>.json`` (counts and every surviving mutant with
 its diff) and ``OUT/summary.md``. ``--shards N`` splits each module's mutants into N sessions
 (every N-th in source order), each with its own copy of the tree, so that one module keeps
-every worker busy; their results are merged into the module's one score.
+every worker busy; their results are merged into the module's one score. ``--again
+EARLIER_OUT`` runs only the survivors of an earlier full run of the same module source (its
+mutants are then the same ones), with the tests of this revision: the earlier run's kills
+plus these give this revision's score over the whole population (tests were only added, so
+an earlier kill stands); ``OUT/<module>.json`` says so in ``again_of`` and ``score_full``.
 
 The mutation operators are cosmic-ray's, cut down to one replacement per operator, as mutmut
 makes them (``+`` -> ``-``, ``<`` -> ``<=``, ``and`` -> ``or``, numbers +-1, ...): the other
@@ -188,12 +193,41 @@ def _keep_shard(db, shard, shards):
                                                        output=f"in another shard than {shard} of {shards}"))
 
 
+def _keep_only(db, keys):
+    """Leave the pending mutants whose (operator, occurrence) is in ``keys``, skip the rest."""
+    from cosmic_ray.work_db import WorkDB, use_db
+    from cosmic_ray.work_item import WorkerOutcome, WorkResult
+
+    with use_db(str(db), WorkDB.Mode.open) as wdb:
+        for item in list(wdb.pending_work_items):
+            m = item.mutations[0]
+            if (m.operator_name, m.occurrence) not in keys:
+                wdb.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED,
+                                                       output="killed in the earlier run"))
+
+
+def earlier_run(name, earlier, snapshot):
+    """The finished full run of module ``name`` in folder ``earlier``, checked to have mutated
+    the same source as ``snapshot`` holds."""
+    module = MODULES[name][0]
+    path = pathlib.Path(earlier) / f"{name}.json"
+    if not path.exists():
+        raise SystemExit(f"{name}: no earlier result {path}")
+    prev = json.loads(path.read_text())
+    if prev.get("pending") or prev.get("population") != prev.get("mutants") or prev.get("again_of"):
+        raise SystemExit(f"{name}: {path} is not a finished full run")
+    if (pathlib.Path(snapshot) / module).read_bytes() != subprocess.run(
+            ["git", "show", f"{prev['revision']}:{module}"], cwd=ROOT, check=True, capture_output=True).stdout:
+        raise SystemExit(f"{name}: {module} differs between {prev['revision']} and the snapshot: run it all again")
+    return prev
+
+
 def _work_dir(out, name, shard, shards):
     return out / "work" / (name if shards == 1 else f"{name}.shard{shard}")
 
 
 def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False, select=True, sample=None,
-               seed=0, shard=0, shards=1):
+               seed=0, shard=0, shards=1, again=None):
     module, tests = MODULES[name]
     work = _work_dir(out, name, shard, shards)
     repo = work / "repo"
@@ -234,8 +268,14 @@ def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False
     _cr(repo, env, db, tool="cr-filter-pragma")
     if sample:
         (work / "population").write_text(str(_keep_sample(db, sample, seed)))
+    if again:
+        pending = sum(1 for item, res in _dump(repo, db) if res is None)
+        if pending != again["mutants"]:
+            raise SystemExit(f"{name}: {pending} mutants here, {again['mutants']} in the earlier run")
+        _keep_only(db, {(v["operator"], v["occurrence"]) for v in again["survivors"]})
+        (work / "again").write_text(json.dumps({k: again[k] for k in ("revision", "mutants", "killed")}))
     if shards > 1:
-        if not sample:  # every shard names the whole module's population
+        if not sample and not again:  # every shard names the whole module's population
             (work / "population").write_text(str(sum(1 for item, res in _dump(repo, db) if res is None)))
         _keep_shard(db, shard, shards)
     (work / "seconds").write_text(str(round(time.time() - t0)))
@@ -294,6 +334,11 @@ def _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, e
               "score": killed / total if total else None, "interval_95": _wilson(killed, total),
               "seconds": round(float((work / "seconds").read_text())), "pending": pending,
               "survivors": sorted(survivors, key=lambda s: s["line"])}
+    if (work / "again").exists():
+        prev = json.loads((work / "again").read_text())
+        result["again_of"] = prev
+        result["population"] = prev["mutants"]
+        result["score_full"] = (prev["killed"] + killed) / prev["mutants"]
     if shards > 1:
         result["shard"] = [shard, shards]
     (out / (f"{name}.json" if shards == 1 else f"{name}.shard{shard}.json")).write_text(json.dumps(result, indent=1))
@@ -316,6 +361,10 @@ def merge_shards(name, parts, out):
               "interval_95": _wilson(killed, total), "seconds": sum(r["seconds"] for r in parts),
               "pending": sum(r["pending"] for r in parts), "shards": len(parts),
               "survivors": sorted((s for r in parts for s in r["survivors"]), key=lambda s: s["line"])}
+    if "again_of" in parts[0]:
+        prev = parts[0]["again_of"]
+        result["again_of"] = prev
+        result["score_full"] = (prev["killed"] + killed) / prev["mutants"]
     (out / f"{name}.json").write_text(json.dumps(result, indent=1))
     return result
 
@@ -338,6 +387,8 @@ def main(argv=None):
                     help="go on with the sessions of an earlier, interrupted run in OUT (same snapshot)")
     ap.add_argument("--shards", type=int, default=1, metavar="N",
                     help="split each module's mutants into N sessions run side by side (default 1)")
+    ap.add_argument("--again", metavar="EARLIER_OUT",
+                    help="run only the survivors of the finished full runs in EARLIER_OUT (same module source)")
     ap.add_argument("--report", action="store_true",
                     help="write OUT's results so far (an interrupted or running run), run nothing")
     args = ap.parse_args(argv)
@@ -370,9 +421,10 @@ def main(argv=None):
         (snapshot / ".revision").write_text(revision)
         print(f"snapshot of {revision}", flush=True)
     shards = 1 if args.count_only else args.shards
+    again = {n: earlier_run(n, args.again, snapshot) for n in names} if args.again else {}
     with concurrent.futures.ThreadPoolExecutor(args.workers) as pool:
         futures = {pool.submit(run_module, n, out, snapshot, args.count_only, args.timeout, args.resume,
-                               not args.no_select, args.sample, args.seed, s, shards): (n, s)
+                               not args.no_select, args.sample, args.seed, s, shards, again.get(n)): (n, s)
                    for n in names for s in range(shards)}
         parts = {}
         results = {}
@@ -393,6 +445,8 @@ def summary(names, results, out):
     for n in names:
         r = results[n]
         score = "-" if r["score"] is None else f"{100 * r['score']:.1f} %"
+        if "score_full" in r:
+            score += f" of the earlier survivors; {100 * r['score_full']:.1f} % of all {r['population']}"
         lines.append(f"| `{r['module']}` | {r['mutants']} | {r['killed']} | {r['outcomes'].get('survived', 0)} | "
                      f"{score} | {r.get('pending', 0)} | {r['seconds'] // 60} min |")
     (out / "summary.md").write_text("\n".join(lines) + "\n")
