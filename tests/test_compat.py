@@ -355,6 +355,7 @@ def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu, shared):
     e.world.fitness.task.from_numpy(task)
     ids, fit, count, valid = e._gather(np.array([2], np.int32))
     held = {int(i): f for i, f, v in zip(ids[0], fit[0], valid[0]) if v}
+    assert sorted(held) == sorted({int(one), int(genome[2])})  # the entries in use, no more
     live = e.fitness()
     assert held[int(one)] == pytest.approx(live[writer])  # the highest index running it
     assert held[int(genome[2])] == pytest.approx(live[2])

@@ -3,6 +3,7 @@ per-arena sampling and the 2019 exchange's stamps (gaps the mutation run found).
 
 import numpy as np
 import pytest
+from _worlds import lone_row
 
 from gebt.config import config_from_dict
 from gebt.evolution import geese
@@ -251,3 +252,24 @@ def test_sampling_by_task_takes_the_agents_that_delivered_most(ti_cpu):
     assert by_fitness.sample("top", fraction=0.5)[0]["fitness"] == pytest.approx([9.0, 8.0, 7.0])
     with pytest.raises(GebtError, match="sampling.rank 'task'"):
         config_from_dict({"task": "foraging"}, ["sampling.rank=task", "compat.sample_food_stamps=true"])
+
+
+def test_a_gathered_repository_marks_its_filled_slots_and_the_own_genome(ti_cpu):
+    # Agents 0, 1 and 2 share a cell, the rest are alone; one exchange fills two of agent 0's
+    # ten repository slots and none of agent 3's. The gather marks exactly those, and the last
+    # column (the agent's own genome) always.
+    e = Evolution(config_from_dict({"task": "foraging"}, ["arenas=1", "evolution.agents=10",
+                                                          "ge.min_generation_steps=1000"]))
+    g = e.geese
+    genome = e.genomes().copy()
+    g.start(genome, 0)
+    xy = lone_row(together=[0, 1, 2])
+    s = e.world.state
+    s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
+    s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
+    e.world.field.rebuild()
+    g.exchange(1)
+    ids, fit, valid, mask = e._gather(np.array([0, 3], np.int32))
+    assert e.trigger == 10 and ids.shape == (2, 11)
+    assert valid.tolist() == [[1, 1] + [0] * 8 + [1], [0] * 10 + [1]]
+    assert sorted(ids[0, :2]) == sorted(genome[[1, 2]]) and ids[:, 10].tolist() == genome[[0, 3]].tolist()
