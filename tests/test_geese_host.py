@@ -217,13 +217,16 @@ def test_small_evolutions_start_with_room_and_large_ones_fit_their_programs(ti_c
     from gebt.bt.store import bucket_words
     from gebt.evolution import geese
 
-    sizes = {Evolution(config_from_dict({"task": "foraging"}, ["arenas=2", f"seed={s}"])).store.capacity_words
-             for s in (1, 2)}
-    assert sizes == {bucket_words(32 * 200)}
-    monkeypatch.setattr(geese, "TIGHT_PROGRAMS", 100)
+    small = [Evolution(config_from_dict({"task": "foraging"}, ["arenas=2", f"seed={s}"])).store for s in (1, 2)]
+    assert {st.capacity_words for st in small} == {bucket_words(32 * 200)}
+    # room after every compaction: the store grows once live programs pass 0.8 of it
+    assert {st.max_fill for st in small} == {0.8}
+    monkeypatch.setattr(geese, "TIGHT_PROGRAMS", 201)  # one agent short: still room
+    assert Evolution(config_from_dict({"task": "foraging"}, ["arenas=2", "seed=1"])).store.max_fill == 0.8
+    monkeypatch.setattr(geese, "TIGHT_PROGRAMS", 200)  # from exactly that many agents: tight
     e = Evolution(config_from_dict({"task": "foraging"}, ["arenas=2", "seed=1"]))
     st = e.store
-    assert st.max_fill == 0.9 and st.slot_words == 2
+    assert e.n_agents == 200 and st.max_fill == 0.9 and st.slot_words == 2
     # The smallest recurring size (tests/test_store.py) for programs at 0.9 fill, not 32 words an agent.
     assert st.capacity_words == bucket_words(int(st.live_words / 0.9)) < bucket_words(32 * 200)
     assert st.live_words <= 0.9 * st.capacity_words + 1
