@@ -166,6 +166,13 @@ def test_two_names_use_the_second_largest_count():
     assert diversity25(_row(**execution)[None, :], names)[0] == _div25(execution, names) == 24.75
 
 
+def test_one_name_takes_branch_1_or_the_share_of_names_present():
+    # B = 1: the names' counts alone are always "exact and even" (branch 1, 25); a leaf
+    # outside the list sends the tree to branch 3: 1 present / (ceil(3 / 1) * 1) x 25.
+    for execution, want in (({"Explore": 3}, 25.0), ({"Explore": 2, "MoveAway": 1}, 8.3333)):
+        assert diversity25(_row(**execution)[None, :], ["Explore"])[0] == _div25(execution, ["Explore"]) == want
+
+
 def test_check_ind_keeps_a_child_of_exactly_the_length_limit():
     import types
 
