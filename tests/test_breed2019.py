@@ -334,6 +334,7 @@ def test_the_elite_wins_ties_and_otherwise_the_first_best_child(crossover_p, mut
         else:
             first = score.index(best)
             assert res.from_child[a] and res.score[a] == best, (a, elite_fit, best)
+            assert res.candidate[a] == -1  # no candidate column: the child is adopted
             n = res.children_lengths[a, first]
             assert res.child_lengths[a] == n and np.array_equal(res.child_codons[a, :n], res.children[a, first, :n])
     assert ties > 10

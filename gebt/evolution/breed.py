@@ -55,7 +55,7 @@ class BreedResult:
     """Per agent: ``from_child`` tells whether the adopted genome is a new child (its codons,
     length, used codons and behaviour mask are in the ``child_*`` rows, and ``mapped`` holds
     its mapping with its derivation, row for row; rows of other agents there are empty) or an
-    existing candidate (its column in ``candidate``)."""
+    existing candidate (its column in ``candidate``; -1 where a child is adopted)."""
 
     from_child: np.ndarray
     candidate: np.ndarray
