@@ -341,6 +341,34 @@ def test_the_elite_wins_ties_and_otherwise_the_first_best_child(crossover_p, mut
     assert res.from_child.sum() > 10
 
 
+def test_the_crossover_round_keeps_the_accepted_pairs_in_draw_order():
+    # sample(parents, 2) per pair: two distinct positions x, y of the parent list, drawn as
+    # x = floor(u * n), y = floor(u' * (n - 1)) shifted past x. Crossover off, every pair
+    # accepted (copies of valid genomes within the limits): agent a's pair s is the copies of
+    # its s-th draw, child 2s of position x and child 2s + 1 of position y.
+    from gebt.evolution.breed2019 import _crossover_rounds
+
+    k, m = 8, 6
+    params = _params(crossover_p=0.0, mutation_p=0.0, codon_max=STEP * (m + 1) - 1)
+    codons, lengths, used = _population(k, m, seed=12)
+    mapper = Mapper(G, max_depth=params.max_depth, cache_size=0)
+    kids, kid_len, _, _ = _crossover_rounds(np.random.default_rng(5), codons, lengths, used, np.full(k, m),
+                                            lambda agent, pos: pos, mapper, params, reject_invalid=False)
+    n_pairs = params.children // 2
+    rng = np.random.default_rng(5)
+    draws = 4 * n_pairs  # the first round's batch per agent
+    x = (rng.random(k * draws) * m).astype(np.int64)
+    y = (rng.random(k * draws) * (m - 1)).astype(np.int64)
+    y += y >= x
+    x, y = x.reshape(k, draws), y.reshape(k, draws)
+    for a in range(k):
+        for s in range(n_pairs):
+            for j, src in ((0, x[a, s]), (1, y[a, s])):
+                n = kid_len[a, 2 * s + j]
+                assert _marks(kids[a, 2 * s + j], n) == {src} and n == lengths[a, src]
+                assert np.array_equal(kids[a, 2 * s + j, :n], codons[a, src, :n])
+
+
 def test_a_stored_genome_of_fitness_40_is_always_adopted():
     k, m = 200, 6
     codons, lengths, used = _population(k, m, seed=10, marked=False)
