@@ -341,19 +341,24 @@ def test_the_elite_wins_ties_and_otherwise_the_first_best_child(crossover_p, mut
     assert res.from_child.sum() > 10
 
 
-def test_the_crossover_round_keeps_the_accepted_pairs_in_draw_order():
+@pytest.mark.parametrize("limit", ["wide", "the longest parent"])
+def test_the_crossover_round_keeps_the_accepted_pairs_in_draw_order(limit):
     # sample(parents, 2) per pair: two distinct positions x, y of the parent list, drawn as
     # x = floor(u * n), y = floor(u' * (n - 1)) shifted past x. Crossover off, every pair
-    # accepted (copies of valid genomes within the limits): agent a's pair s is the copies of
-    # its s-th draw, child 2s of position x and child 2s + 1 of position y.
+    # accepted (copies of valid genomes within the limits, the longest exactly at the length
+    # limit in the second case): agent a's pair s is the copies of its s-th draw, child 2s of
+    # position x and child 2s + 1 of position y.
     from gebt.evolution.breed2019 import _crossover_rounds
 
     k, m = 8, 6
-    params = _params(crossover_p=0.0, mutation_p=0.0, codon_max=STEP * (m + 1) - 1)
     codons, lengths, used = _population(k, m, seed=12)
+    params = _params(crossover_p=0.0, mutation_p=0.0, codon_max=STEP * (m + 1) - 1,
+                     max_length=WIDTH if limit == "wide" else int(lengths.max()))
     mapper = Mapper(G, max_depth=params.max_depth, cache_size=0)
-    kids, kid_len, _, _ = _crossover_rounds(np.random.default_rng(5), codons, lengths, used, np.full(k, m),
-                                            lambda agent, pos: pos, mapper, params, reject_invalid=False)
+    kids, kid_len, kid_invalid, kid_used = _crossover_rounds(np.random.default_rng(5), codons, lengths, used,
+                                                             np.full(k, m), lambda agent, pos: pos, mapper, params,
+                                                             reject_invalid=False)
+    assert not kid_invalid.any()  # copies of valid genomes map as they did
     n_pairs = params.children // 2
     rng = np.random.default_rng(5)
     draws = 4 * n_pairs  # the first round's batch per agent
@@ -366,6 +371,7 @@ def test_the_crossover_round_keeps_the_accepted_pairs_in_draw_order():
             for j, src in ((0, x[a, s]), (1, y[a, s])):
                 n = kid_len[a, 2 * s + j]
                 assert _marks(kids[a, 2 * s + j], n) == {src} and n == lengths[a, src]
+                assert kid_used[a, 2 * s + j] == used[a, src]
                 assert np.array_equal(kids[a, 2 * s + j, :n], codons[a, src, :n])
 
 
