@@ -303,10 +303,13 @@ def test_two_copies_of_one_genome_can_be_paired():
 # -- the adoption ---------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("crossover_p, mutation_p", [(0.0, 0.0), (0.9, 0.1)])
-def test_the_elite_wins_ties_and_otherwise_the_first_best_child(crossover_p, mutation_p):
+@pytest.mark.parametrize("crossover_p, mutation_p, children", [(0.0, 0.0, 24), (0.9, 0.1, 24), (0.9, 0.1, 25)])
+def test_the_elite_wins_ties_and_otherwise_the_first_best_child(crossover_p, mutation_p, children):
+    # An odd GENERATION_SIZE makes one pair more than it keeps: the worst child is the one
+    # left out (children sorted best first, then cut to GENERATION_SIZE + ELITE_SIZE).
     k, m = 240, 6
-    params = _params(crossover_p=crossover_p, mutation_p=mutation_p, codon_max=STEP * (m + 1) - 1)
+    params = _params(crossover_p=crossover_p, mutation_p=mutation_p, codon_max=STEP * (m + 1) - 1,
+                     children=children)
     codons, lengths, used = _population(k, m, seed=8)
     rng = np.random.default_rng(2)
     count = rng.integers(1, 3, size=(k, m))
