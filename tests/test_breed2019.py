@@ -164,6 +164,9 @@ def test_two_names_use_the_second_largest_count():
     names = sorted(["Explore", "MoveAway"])
     execution = {"Explore": 1, "MoveAway": 3}
     assert diversity25(_row(**execution)[None, :], names)[0] == _div25(execution, names) == 24.75
+    # S = 3, odd: not branch 1 though the smallest count is int(S / B) = 1; branch 2 again.
+    execution = {"Explore": 1, "MoveAway": 2}
+    assert diversity25(_row(**execution)[None, :], names)[0] == _div25(execution, names) == 24.75
 
 
 def test_one_name_takes_branch_1_or_the_share_of_names_present():
