@@ -381,6 +381,20 @@ def test_the_crossover_round_keeps_the_accepted_pairs_in_draw_order(limit):
                 assert np.array_equal(kids[a, 2 * s + j, :n], codons[a, src, :n])
 
 
+def test_a_child_that_never_passes_the_checks_is_an_error():
+    # reject_invalid and no mutation: an invalid child stays invalid through every round, and
+    # the step says so instead of keeping it.
+    from gebt.evolution.breed2019 import _mutation_rounds
+
+    params = _params(mutation_p=0.0)
+    flat, lengths = np.zeros((3, WIDTH), np.int64), np.full(3, 1)
+    mapper = Mapper(G, max_depth=params.max_depth, cache_size=0)
+    assert mapper.map_batch(flat, lengths).invalid.all()
+    with pytest.raises(RuntimeError, match="children still fail the checks after 3 rounds"):
+        _mutation_rounds(np.random.default_rng(1), flat, lengths, np.ones(3, bool), np.ones(3, np.int64), mapper,
+                         params, reject_invalid=True, rounds=3)
+
+
 def test_a_stored_genome_of_fitness_40_is_always_adopted():
     k, m = 200, 6
     codons, lengths, used = _population(k, m, seed=10, marked=False)
