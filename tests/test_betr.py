@@ -46,6 +46,18 @@ def test_betr_breeds_as_soon_as_enough_genomes_are_stored(ti_cpu):
     assert _flagged(g, 2) == {0: 1, 1: 1}
 
 
+def test_betr_under_the_paper_repositories_breeds_in_the_step_that_fills_them(ti_cpu):
+    # trigger 2, three cellmates: each receives the other two in the first exchange, which
+    # fills its repository (0 held + 2 received >= 2): all three breed at once; lone agents not.
+    e = _evo("ge.exchange=repository", "ge.trigger=2", "ge.stall_steps=1000")
+    g = e.geese
+    assert e.storage_slots == 0 and e.trigger == 2
+    g.start(e.genomes(), 0)
+    _place(e, lone_row(together=range(3)))
+    n = g.exchange(0)
+    assert _flagged(g, n) == {0: 1, 1: 1, 2: 1}
+
+
 @pytest.mark.parametrize("exchange", ["storage", "repository"])
 def test_betr_stalls_after_the_steps_with_fewer_than_three_cells(ti_cpu, exchange):
     # Lone agents store nothing; after more than stall_steps (here 5) those that visited fewer
