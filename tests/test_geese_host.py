@@ -279,3 +279,32 @@ def test_a_gathered_repository_marks_its_filled_slots_and_the_own_genome(ti_cpu)
     # The live ids the pool's sweep keeps: every agent's genome and every repository entry.
     held = [*genome, *genome[[1, 2]], *genome[[0, 2]], *genome[[0, 1]]]
     assert sorted(e._live_ids().tolist()) == sorted(int(x) for x in held)
+
+
+@pytest.mark.parametrize("row", [-1, 1])
+def test_a_neighbour_replaced_within_the_exchange_range_is_received(ti_cpu, row):
+    # exchange_range 1: agent 0's neighbour one row below (or above) is agent 1 in the first
+    # exchange and agent 2 in the second (same count around agent 0, another agent): agent 0
+    # receives both, the cached neighbourhood notwithstanding.
+    e = Evolution(config_from_dict({"task": "foraging"}, ["arenas=1", "evolution.agents=10",
+                                                          "ge.min_generation_steps=1000",
+                                                          "world.exchange_range=1"]))
+    g = e.geese
+    genome = e.genomes().copy()
+    g.start(genome, 0)
+    s = e.world.state
+
+    def place(near):
+        xy = lone_row()
+        xy[0] = (5.0, 5.0)
+        xy[near] = (5.0, 5.0 + 10.0 * row)
+        s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
+        s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
+        e.world.field.rebuild()
+
+    place(1)
+    g.exchange(0)
+    place(2)
+    g.exchange(1)
+    ids, fit, valid, mask = e._gather(np.array([0], np.int32))
+    assert sorted(ids[0][valid[0].astype(bool)][:-1].tolist()) == sorted(genome[[1, 2]].tolist())
