@@ -362,6 +362,31 @@ def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu, shared):
     assert live[writer] == pytest.approx(1 + 8 * 4)
 
 
+def test_a_2019_storage_entry_is_one_sender_with_one_genome(ti_cpu):
+    # Cellmates 1 and 2 run one genome, 0 its own: agent 0 stores three entries (itself
+    # included), one per (sender, genome) pair, each met once. Agent 1 then runs another
+    # genome: its new pair is a fourth entry, and the old one keeps its count.
+    e = _evo("compat.exchange_2019=true", "ge.min_generation_steps=1000", "ge.stall_steps=1000")
+    g = e.geese
+    genome = e.genomes().copy()
+    genome[2] = genome[1]
+    g.start(genome, 0)
+    _place(e, lone_row(together=[0, 1, 2]))
+
+    def entries():
+        ids, fit, count, valid = e._gather(np.array([0], np.int32))
+        return sorted((int(i), int(c)) for i, c, v in zip(ids[0], count[0], valid[0]) if v)
+
+    g0, g1, g3 = int(genome[0]), int(genome[1]), int(genome[3])
+    g.exchange(1)
+    assert entries() == sorted([(g0, 1), (g1, 1), (g1, 1)])
+    switched = genome.copy()
+    switched[1] = genome[3]
+    g.genome.from_numpy(switched.astype(np.int32))
+    g.exchange(2)
+    assert entries() == sorted([(g0, 2), (g1, 1), (g1, 2), (g3, 1)])
+
+
 def test_a_stamp_shows_the_fitness_of_its_individuals_last_writer(ti_cpu):
     # The fitness a stamp carries is the shared individual's: the last agent (in agent order)
     # that runs the stamper's genome wrote it, so agent 0's stamp shows agent 6's fitness.
