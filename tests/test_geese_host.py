@@ -276,6 +276,8 @@ def test_a_gathered_repository_marks_its_filled_slots_and_the_own_genome(ti_cpu)
     assert e.trigger == 10 and ids.shape == (2, 11)
     assert valid.tolist() == [[1, 1] + [0] * 8 + [1], [0] * 10 + [1]]
     assert (ids[valid == 0] < 0).all()  # an unfilled slot names no pool id (ids are >= 0)
+    # The host's twin of the device's sender key names the senders the exchange wrote.
+    assert sorted(g.repo_sender.to_numpy()[0, :2].tolist()) == sorted(g.sender_code([1, 2]).tolist())
     assert sorted(ids[0, :2]) == sorted(genome[[1, 2]]) and ids[:, 10].tolist() == genome[[0, 3]].tolist()
     # The live ids the pool's sweep keeps: every agent's genome and every repository entry.
     held = [*genome, *genome[[1, 2]], *genome[[0, 2]], *genome[[0, 1]]]
