@@ -187,6 +187,14 @@ def pair_counter(world, r=0):
     return PairCounter(world, r)
 
 
+def place_agents(evo, xy):
+    """Put every agent of an Evolution at the given positions (N x 2) and re-bin them."""
+    s = evo.world.state
+    s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
+    s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
+    evo.world.field.rebuild()
+
+
 def lone_row(n=10, together=(), at=(5.0, 5.0)):
     """Positions for ``n`` agents of a 100 x 100 arena, each alone in its own cell along the
     bottom row, except those in ``together``, who share the cell at ``at``."""

@@ -3,7 +3,7 @@
 
 import numpy as np
 import pytest
-from _worlds import lone_row
+from _worlds import lone_row, place_agents
 
 from gebt.config import config_from_dict
 from gebt.errors import GebtError
@@ -14,13 +14,6 @@ def _evo(*overrides):
 
     return Evolution(config_from_dict({"task": "foraging"}, ["arenas=1", "evolution.agents=10", "ge.exchange=storage",
                                                              "ge.trigger_rule=betr", *overrides]))
-
-
-def _place(evo, xy):
-    s = evo.world.state
-    s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
-    s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
-    evo.world.field.rebuild()
 
 
 def _flagged(g, n):
@@ -37,7 +30,7 @@ def test_betr_breeds_as_soon_as_enough_genomes_are_stored(ti_cpu):
     assert e.storage_slots > 0
     g.start(e.genomes(), 0)
     xy = lone_row(together=range(2))
-    _place(e, xy)
+    place_agents(e, xy)
     task = np.zeros(10, np.float32)
     task[0] = 7.0  # a delivery does not hold BeTr's trigger back
     e.world.fitness.task.from_numpy(task)
@@ -53,7 +46,7 @@ def test_betr_under_the_paper_repositories_breeds_in_the_step_that_fills_them(ti
     g = e.geese
     assert e.storage_slots == 0 and e.trigger == 2
     g.start(e.genomes(), 0)
-    _place(e, lone_row(together=range(3)))
+    place_agents(e, lone_row(together=range(3)))
     n = g.exchange(0)
     assert _flagged(g, n) == {0: 1, 1: 1, 2: 1}
 
@@ -67,7 +60,7 @@ def test_betr_stalls_after_the_steps_with_fewer_than_three_cells(ti_cpu, exchang
     assert (e.storage_slots > 0) == (exchange == "storage")
     g, fit = e.geese, e.world.fitness
     g.start(e.genomes(), 0)
-    _place(e, lone_row())
+    place_agents(e, lone_row())
     explore = np.array([1, 2, 3, 1, 4, 2, 1, 1, 1, 9], np.int32)
     for step in range(5):
         fit.explore.from_numpy(explore)
@@ -84,7 +77,7 @@ def test_the_storage_exchange_under_the_paper_trigger_breeds_at_trigger_genomes_
     g = e.geese
     g.start(e.genomes(), 0)
     xy = lone_row(together=range(2))
-    _place(e, xy)
+    place_agents(e, xy)
     task = np.zeros(10, np.float32)
     task[1] = 3.0
     e.world.fitness.task.from_numpy(task)

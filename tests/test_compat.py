@@ -12,7 +12,21 @@ import sys
 
 import numpy as np
 import pytest
-from _worlds import FOOD, OBSTACLE, SITE, F, S, lab_config, lone_row, probe, put_agent, put_item, resolve, settle
+from _worlds import (
+    FOOD,
+    OBSTACLE,
+    SITE,
+    F,
+    S,
+    lab_config,
+    lone_row,
+    place_agents,
+    probe,
+    put_agent,
+    put_item,
+    resolve,
+    settle,
+)
 
 from gebt.kernels.world_state import MEM_OBSTACLES, MEM_SITES
 
@@ -176,13 +190,6 @@ def _evo(*overrides):
                                                              *overrides]))
 
 
-def _place(evo, xy):
-    s = evo.world.state
-    s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
-    s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
-    evo.world.field.rebuild()
-
-
 def test_exploration_minus_one(ti_cpu):
     clean = _evo()
     minus = _evo("compat.details_2019=true")
@@ -202,7 +209,7 @@ def test_the_2019_exchange_stores_every_cellmate_every_step(ti_cpu):
     g = e.geese
     g.start(e.genomes(), 0)
     xy = lone_row(together=range(3))  # agents 0, 1, 2 share a cell; the others are alone
-    _place(e, xy)
+    place_agents(e, xy)
     for step in range(1, 4):
         g.exchange(step)
     ids = np.arange(10, dtype=np.int32)
@@ -240,7 +247,7 @@ def test_a_full_2019_storage_counts_what_it_drops_and_keeps_stored_fitness_of_sw
     genome = e.genomes().copy()
     g.start(genome, 0)
     xy = lone_row(together=range(3))
-    _place(e, xy)
+    place_agents(e, xy)
     task = np.zeros(10, np.float32)
     task[:3] = [1, 2, 3]
     w.fitness.task.from_numpy(task)
@@ -280,7 +287,7 @@ def test_the_2019_storage_counts_exchanges_and_its_genomes_are_live_and_start_cl
     genome = e.genomes().copy()
     g.start(genome, 0)
     xy = lone_row(together=range(3))
-    _place(e, xy)
+    place_agents(e, xy)
     g.exchange(0)
     g.exchange(1)
     assert int(g.exchanges[None]) == 2 * 9
@@ -307,7 +314,7 @@ def test_a_2019_stall_needs_an_idle_agent_and_a_full_storage_a_delivery_free_one
     g, fit, s = e.geese, e.world.fitness, e.world.state
     g.start(e.genomes(), 0)
     xy = lone_row(together=range(2))  # 0 and 1 share a cell: each fills its repository (trigger 1) at once
-    _place(e, xy)
+    place_agents(e, xy)
     task = np.zeros(10, np.float32)
     carried = np.zeros(10, np.int32)
     if busy == "carrying":
@@ -347,7 +354,7 @@ def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu, shared):
     assert writer >= 6 and int(genome[2]) != int(one)
     g.start(genome, 0)
     xy = lone_row(together=[0, 2])
-    _place(e, xy)
+    place_agents(e, xy)
     g.exchange(1)
     task = np.zeros(10, np.float32)
     task[[0, 1, 3, 6]] = [1, 2, 3, 4]
@@ -371,7 +378,7 @@ def test_a_2019_storage_entry_is_one_sender_with_one_genome(ti_cpu):
     genome = e.genomes().copy()
     genome[2] = genome[1]
     g.start(genome, 0)
-    _place(e, lone_row(together=[0, 1, 2]))
+    place_agents(e, lone_row(together=[0, 1, 2]))
 
     def entries():
         ids, fit, count, valid = e._gather(np.array([0], np.int32))
@@ -415,7 +422,7 @@ def test_the_2019_triggers_read_the_storage_total(ti_cpu):
     g = e.geese
     g.start(e.genomes(), 0)
     xy = lone_row(together=range(2))
-    _place(e, xy)
+    place_agents(e, xy)
     for step in range(0, 5):
         assert g.exchange(step) == 0  # age 1..5: not more than 5 steps yet
     assert g.exchange(5) == 2  # age 6 > 5, storage 12 >= 1
@@ -434,7 +441,7 @@ def test_a_2019_stall_comes_after_more_than_stall_steps(ti_cpu, exchange):
     e = _evo(f"ge.exchange={exchange}", "ge.min_generation_steps=1000", "ge.stall_steps=5")
     g, fit = e.geese, e.world.fitness
     g.start(e.genomes(), 0)
-    _place(e, lone_row())
+    place_agents(e, lone_row())
     explore = np.array([1, 2, 1, 1, 3, 1, 1, 1, 1, 1], np.int32)  # 1 and 4 explored: not idle
     for step in range(5):
         fit.explore.from_numpy(explore)
@@ -475,7 +482,7 @@ def test_adoption_2019_copies_a_fit_stored_genome(ti_cpu):
     g = e.geese
     g.start(e.genomes(), 0)
     xy = lone_row(together=range(2))
-    _place(e, xy)
+    place_agents(e, xy)
     before = e.genomes().copy()
     e.world.fitness.task.from_numpy(np.array([0, 5, 0, 0, 0, 0, 0, 0, 0, 0], np.float32))  # agent 1: 8 x 5 = 40
     g.exchange(1)

@@ -6,6 +6,7 @@ import time
 
 import numpy as np
 import pytest
+from _worlds import place_agents
 
 from gebt.config import config_from_dict
 from gebt.evolution.geese import RECORD_KEYS, Evolution
@@ -23,14 +24,6 @@ def evo(ti_cpu):
     return Evolution(_cfg("ge.trigger=5"))
 
 
-def _place(evo, xy):
-    """Put every agent at the given positions (N x 2) and re-bin."""
-    s = evo.world.state
-    s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
-    s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
-    evo.world.field.rebuild()
-
-
 def test_exchange_fills_repositories_once_per_sender(evo):
     g = evo.geese
     n = evo.n_agents  # 2 arenas x 12 agents
@@ -40,7 +33,7 @@ def test_exchange_fills_repositories_once_per_sender(evo):
     xy[:4] = [5, 5]
     xy[4:12] = np.stack([np.linspace(-45, 45, 8), np.full(8, -45)], axis=1)
     xy[12:] = [-25, 25]
-    _place(evo, xy)
+    place_agents(evo, xy)
     listed = g.exchange(1)
     repo_n = g.repo_n.to_numpy()
     senders = g.senders()
@@ -66,7 +59,7 @@ def test_exchange_fills_repositories_once_per_sender(evo):
     assert np.array_equal(g.repo_n.to_numpy(), repo_n)
     # Agent 4 walks into the shared cell: it receives from the four there, and they from it.
     xy[4] = [5, 5]
-    _place(evo, xy)
+    place_agents(evo, xy)
     g.exchange(3)
     after = g.repo_n.to_numpy()
     assert after[4] == 4 and after[:4].tolist() == [4, 4, 4, 4]
@@ -83,7 +76,7 @@ def test_senders_held_by_arena_index_or_by_agent_number_fill_the_same_repositori
     e = Evolution(_cfg("arenas=3", "evolution.agents=12", "ge.trigger=4", "seed=21"))
     w = e.world
     rng = np.random.default_rng(2)
-    _place(e, rng.choice([-25.0, 5.0, 25.0], size=(e.n_agents, 2)))
+    place_agents(e, rng.choice([-25.0, 5.0, 25.0], size=(e.n_agents, 2)))
     got = []
     for local in (True, False):
         g = GenomeExchange(w.state, w.field, w.fitness, repo_size=4, local_senders=local)
@@ -108,7 +101,7 @@ def test_receivers_pick_by_priority_not_by_cell_order(ti_cpu):
     for binning in ("arena", "atomic"):
         e = Evolution(_cfg("ge.trigger=3", "arenas=1", "evolution.agents=20"), binning=binning)
         e.geese.start(e.genomes(), 0)
-        _place(e, np.full((e.n_agents, 2), 5.0))
+        place_agents(e, np.full((e.n_agents, 2), 5.0))
         e.geese.exchange(1)
         got.append(e.geese.senders().copy())
     assert np.array_equal(got[0], got[1])
@@ -212,7 +205,7 @@ def test_the_exchange_takes_the_senders_of_lowest_hash_priority(ti_cpu):
     e = Evolution(_cfg("ge.trigger=3", "arenas=1", "evolution.agents=20", "seed=1234"))
     g = e.geese
     g.start(e.genomes(), 0)
-    _place(e, np.full((e.n_agents, 2), 5.0))
+    place_agents(e, np.full((e.n_agents, 2), 5.0))
     fit = e.fitness()
     step = 17
     g.exchange(step)

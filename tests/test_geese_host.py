@@ -3,7 +3,7 @@ per-arena sampling and the 2019 exchange's stamps (gaps the mutation run found).
 
 import numpy as np
 import pytest
-from _worlds import lone_row
+from _worlds import lone_row, place_agents
 
 from gebt.config import config_from_dict
 from gebt.evolution import geese
@@ -266,11 +266,7 @@ def test_a_gathered_repository_marks_its_filled_slots_and_the_own_genome(ti_cpu)
     g = e.geese
     genome = e.genomes().copy()
     g.start(genome, 0)
-    xy = lone_row(together=[0, 1, 2])
-    s = e.world.state
-    s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
-    s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
-    e.world.field.rebuild()
+    place_agents(e, lone_row(together=[0, 1, 2]))
     g.exchange(1)
     ids, fit, valid, mask = e._gather(np.array([0, 3], np.int32))
     assert e.trigger == 10 and ids.shape == (2, 11)
@@ -295,15 +291,12 @@ def test_a_neighbour_replaced_within_the_exchange_range_is_received(ti_cpu, row)
     g = e.geese
     genome = e.genomes().copy()
     g.start(genome, 0)
-    s = e.world.state
 
     def place(near):
         xy = lone_row()
         xy[0] = (5.0, 5.0)
         xy[near] = (5.0, 5.0 + 10.0 * row)
-        s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
-        s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
-        e.world.field.rebuild()
+        place_agents(e, xy)
 
     place(1)
     g.exchange(0)

@@ -153,61 +153,56 @@ def _wilson(k, n, z=1.96):
     return [round(mid - half, 4), round(mid + half, 4)]
 
 
-def _keep_sample(db, k, seed):
-    """Leave ``k`` of the pending mutants, drawn with ``seed``, and mark the rest skipped: an
-    estimate of the score in a fraction of the time. The draw is over the mutants in source
-    order (file, position, operator, occurrence), so the same revision and seed give the same
-    sample whatever ids cosmic-ray gave them."""
-    import random
+def _source_order(item):
+    """A mutant's place in source order (file, position, operator, occurrence): the same
+    revision gives the same order whatever ids cosmic-ray gave its mutants."""
+    m = item.mutations[0]
+    return (str(m.module_path), tuple(m.start_pos), m.operator_name, m.occurrence)
 
+
+def _keep_pending(db, keep, why):
+    """Mark skipped (with the reason ``why``) every pending mutant for which ``keep(i, item)``
+    is false, ``i`` its index among the pending ones in source order; returns how many were
+    pending."""
     from cosmic_ray.work_db import WorkDB, use_db
     from cosmic_ray.work_item import WorkerOutcome, WorkResult
 
     with use_db(str(db), WorkDB.Mode.open) as wdb:
-        def key(item):
-            m = item.mutations[0]
-            return (str(m.module_path), tuple(m.start_pos), m.operator_name, m.occurrence)
-
-        pending = sorted(wdb.pending_work_items, key=key)
-        if k >= len(pending):
-            return len(pending)
-        keep = {id(x) for x in random.Random(seed).sample(pending, k)}
-        for item in pending:
-            if id(item) not in keep:
-                wdb.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED,
-                                                       output="not in the sample"))
+        pending = sorted(wdb.pending_work_items, key=_source_order)
+        for i, item in enumerate(pending):
+            if not keep(i, item):
+                wdb.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED, output=why))
     return len(pending)
 
 
+def _keep_sample(db, k, seed):
+    """Leave ``k`` of the pending mutants, drawn with ``seed`` from them in source order, and
+    mark the rest skipped: an estimate of the score in a fraction of the time. Returns the
+    population drawn from."""
+    import random
+
+    n = _n_pending(db)
+    chosen = set(random.Random(seed).sample(range(n), k)) if k < n else set(range(n))
+    return _keep_pending(db, lambda i, item: i in chosen, "not in the sample")
+
+
 def _keep_shard(db, shard, shards):
-    """Leave the pending mutants of shard ``shard`` of ``shards`` (every ``shards``-th in
-    source order, as ``_keep_sample`` orders them) and mark the others skipped: each shard's
-    session runs a disjoint part, and together they run every mutant once."""
-    from cosmic_ray.work_db import WorkDB, use_db
-    from cosmic_ray.work_item import WorkerOutcome, WorkResult
-
-    with use_db(str(db), WorkDB.Mode.open) as wdb:
-        def key(item):
-            m = item.mutations[0]
-            return (str(m.module_path), tuple(m.start_pos), m.operator_name, m.occurrence)
-
-        for i, item in enumerate(sorted(wdb.pending_work_items, key=key)):
-            if i % shards != shard:
-                wdb.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED,
-                                                       output=f"in another shard than {shard} of {shards}"))
+    """Leave every ``shards``-th pending mutant in source order from the ``shard``-th on and
+    mark the others skipped: the shards' sessions run disjoint parts, every mutant once."""
+    _keep_pending(db, lambda i, item: i % shards == shard, f"in another shard than {shard} of {shards}")
 
 
 def _keep_only(db, keys):
     """Leave the pending mutants whose (operator, occurrence) is in ``keys``, skip the rest."""
+    _keep_pending(db, lambda i, item: (item.mutations[0].operator_name, item.mutations[0].occurrence) in keys,
+                  "killed in the earlier run")
+
+
+def _n_pending(db):
     from cosmic_ray.work_db import WorkDB, use_db
-    from cosmic_ray.work_item import WorkerOutcome, WorkResult
 
     with use_db(str(db), WorkDB.Mode.open) as wdb:
-        for item in list(wdb.pending_work_items):
-            m = item.mutations[0]
-            if (m.operator_name, m.occurrence) not in keys:
-                wdb.set_result(item.job_id, WorkResult(worker_outcome=WorkerOutcome.SKIPPED,
-                                                       output="killed in the earlier run"))
+        return sum(1 for _ in wdb.pending_work_items)
 
 
 def earlier_run(name, earlier, snapshot):
@@ -273,19 +268,19 @@ def run_module(name, out, snapshot, count_only=False, timeout=None, resume=False
     if sample:
         (work / "population").write_text(str(_keep_sample(db, sample, seed)))
     if again:
-        pending = sum(1 for item, res in _dump(repo, db) if res is None)
+        pending = _n_pending(db)
         if pending != again["mutants"]:
             raise SystemExit(f"{name}: {pending} mutants here, {again['mutants']} in the earlier run")
         _keep_only(db, {(v["operator"], v["occurrence"]) for v in again["survivors"]})
         (work / "again").write_text(json.dumps({k: again[k] for k in ("revision", "mutants", "killed")}))
     if shards > 1:
         if not sample and not again:  # every shard names the whole module's population
-            (work / "population").write_text(str(sum(1 for item, res in _dump(repo, db) if res is None)))
+            (work / "population").write_text(str(_n_pending(db)))
         _keep_shard(db, shard, shards)
     (work / "seconds").write_text(str(round(time.time() - t0)))
     (work / "done-init").write_text(snapshot_revision(snapshot))
     if count_only:
-        pending = sum(1 for item, res in _dump(repo, db) if res is None)
+        pending = _n_pending(db)
         return {"module": module, "mutants": pending, "baseline_s": round(baseline, 1)}
     return _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, env, shard, shards)
 
@@ -335,17 +330,27 @@ def _exec_and_collect(name, module, tests, out, snapshot, work, repo, cfg, db, e
     population = int((work / "population").read_text()) if (work / "population").exists() else total
     result = {"module": module, "revision": snapshot_revision(snapshot), "tests": tests, "mutants": total,
               "population": population, "killed": killed, "outcomes": outcome,
-              "score": killed / total if total else None, "interval_95": _wilson(killed, total),
               "seconds": round(float((work / "seconds").read_text())), "pending": pending,
               "survivors": sorted(survivors, key=lambda s: s["line"])}
     if (work / "again").exists():
-        prev = json.loads((work / "again").read_text())
-        result["again_of"] = prev
-        result["population"] = prev["mutants"]
-        result["score_full"] = (prev["killed"] + killed) / prev["mutants"]
+        result["again_of"] = json.loads((work / "again").read_text())
+        result["population"] = result["again_of"]["mutants"]
+    _scored(result)
     if shards > 1:
         result["shard"] = [shard, shards]
     (out / (f"{name}.json" if shards == 1 else f"{name}.shard{shard}.json")).write_text(json.dumps(result, indent=1))
+    return result
+
+
+def _scored(result):
+    """Add the score of ``result``'s counts, its 95 % interval and, for a run of an earlier
+    run's survivors, the score over the whole population (``score_full``)."""
+    killed, total = result["killed"], result["mutants"]
+    result["score"] = killed / total if total else None
+    result["interval_95"] = _wilson(killed, total)
+    prev = result.get("again_of")
+    if prev:
+        result["score_full"] = (prev["killed"] + killed) / prev["mutants"]
     return result
 
 
@@ -357,18 +362,15 @@ def merge_shards(name, parts, out):
     for r in parts:
         for k, v in r["outcomes"].items():
             outcome[k] = outcome.get(k, 0) + v
-    total = sum(r["mutants"] for r in parts)
-    killed = sum(r["killed"] for r in parts)
     result = {"module": parts[0]["module"], "revision": parts[0]["revision"], "tests": parts[0]["tests"],
-              "mutants": total, "population": parts[0]["population"], "killed": killed,
-              "outcomes": outcome, "score": killed / total if total else None,
-              "interval_95": _wilson(killed, total), "seconds": sum(r["seconds"] for r in parts),
-              "pending": sum(r["pending"] for r in parts), "shards": len(parts),
+              "mutants": sum(r["mutants"] for r in parts), "population": parts[0]["population"],
+              "killed": sum(r["killed"] for r in parts), "outcomes": outcome,
+              "seconds": sum(r["seconds"] for r in parts), "pending": sum(r["pending"] for r in parts),
+              "shards": len(parts),
               "survivors": sorted((s for r in parts for s in r["survivors"]), key=lambda s: s["line"])}
     if "again_of" in parts[0]:
-        prev = parts[0]["again_of"]
-        result["again_of"] = prev
-        result["score_full"] = (prev["killed"] + killed) / prev["mutants"]
+        result["again_of"] = parts[0]["again_of"]
+    _scored(result)
     (out / f"{name}.json").write_text(json.dumps(result, indent=1))
     return result
 
