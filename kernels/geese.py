@@ -58,7 +58,7 @@ class GenomeExchange:
     fused into the step's launch (:meth:`loops`), fitness (Eq. 1) and the list of agents due to
     breed; the host half is :class:`gebt.evolution.geese.Evolution`."""
 
-    def __init__(self, state, field, fitness, repo_size, exchange_range=0, storage_slots=0, programs=None,
+    def __init__(self, state, field, fitness, repo_size, exchange_range, storage_slots=0, programs=None,
                  local_senders=None):
         N = max(state.dims.n_agents, 1)
         # Compile-time: the 2019 storage (storage_slots > 0), E counted minus one (details_2019),
@@ -112,8 +112,11 @@ class GenomeExchange:
         self.stall_steps = ti.field(ti.i32, ())
         self.min_generation = ti.field(ti.i32, ())
 
-    def configure(self, beta, w_task, w_explore, w_prospective, trigger, seed, rule=RULE_REPOSITORY, stall_steps=100,
-                  min_generation_steps=200, w_feedback=0.0, w_progress=0.0):
+    def configure(self, beta, w_task, w_explore, w_prospective, trigger, seed, *, rule, stall_steps,
+                  min_generation_steps, w_feedback, w_progress):
+        """Eq. 1's beta and weights, the trigger and its rule, and the exchange's seed. Every
+        argument is required: the caller (:class:`gebt.evolution.geese.Evolution`) takes them all
+        from the config, which alone holds the defaults."""
         self.beta[None] = beta
         self.w.from_numpy(np.array([w_task, w_explore, w_prospective, w_feedback, w_progress], np.float32))
         if not 1 <= trigger <= self.R:
@@ -126,7 +129,7 @@ class GenomeExchange:
         self.stall_steps[None] = int(stall_steps)
         self.min_generation[None] = int(min_generation_steps)
 
-    def start(self, genomes, step=0):
+    def start(self, genomes, step):
         """Every agent begins its first generation with ``genomes[a]``."""
         self.genome.from_numpy(np.ascontiguousarray(genomes, np.int32))
         self.fit_prev.fill(0.0)
@@ -226,8 +229,8 @@ class GenomeExchange:
             added = 0
             if n < trig:
                 added = self._receive(a, n, trig, step)
-                if added > 0:
-                    self.repo_n[a] = n + added
+                self.repo_n[a] = n + added
+                if added > 0:  # spares the shared counter an atomic add of 0; pragma: no mutate
                     ti.atomic_add(self.exchanges[None], ti.cast(added, ti.i64))
             kind = 0
             rule = self.rule[None]
@@ -245,7 +248,7 @@ class GenomeExchange:
                     kind = 1
             else:
                 kind = self._betr_kind(a, n + added >= trig, age)
-            if kind > 0:
+            if kind != 0:
                 k = ti.atomic_add(self.n_flagged[None], 1)
                 self.flagged[k] = a
                 self.flag_kind[k] = ti.cast(kind, ti.i8)
@@ -288,7 +291,7 @@ class GenomeExchange:
                 kind = self._betr_kind(a, full, age)
             elif full:
                 kind = 1
-            if kind > 0:
+            if kind != 0:
                 j = ti.atomic_add(self.n_flagged[None], 1)
                 self.flagged[j] = a
                 self.flag_kind[j] = ti.cast(kind, ti.i8)
@@ -297,18 +300,17 @@ class GenomeExchange:
     def _store_2019(self, a, b, step):
         g = self.genome[b]
         n = self.st_n[a]
-        slot = -1
+        slot = n  # not stored yet, unless an entry matches
         for j in range(n):
             if self.st_sender[a, j] == b and self.st_genome[a, j] == g:
                 slot = j
-        if slot < 0 and n < self.S2019:
-            slot = n
-            self.st_n[a] = n + 1
-            self.st_sender[a, slot] = b
-            self.st_genome[a, slot] = g
-            self.st_count[a, slot] = 0
-            self.st_first[a, slot] = step
-        if slot >= 0:
+        if slot < self.S2019:
+            if slot == n:  # a new (sender, genome) entry
+                self.st_n[a] = n + 1
+                self.st_sender[a, slot] = b
+                self.st_genome[a, slot] = g
+                self.st_count[a, slot] = 0
+                self.st_first[a, slot] = step
             self.st_count[a, slot] += 1
             self.st_fit[a, slot] = self.fitness_of(b)
         else:
@@ -338,15 +340,18 @@ class GenomeExchange:
                     out_sender[k, j] = b
                 else:
                     out_id[k, j] = NO_GENOME
-                    out_fit[k, j] = 0.0
-                    out_count[k, j] = 0
-                    out_first[k, j] = 0
-                    out_sender[k, j] = -1
+                    # Padding, masked by out_n; written so that the arrays hold no stale values.
+                    out_fit[k, j] = 0.0  # pragma: no mutate
+                    out_count[k, j] = 0  # pragma: no mutate
+                    out_first[k, j] = 0  # pragma: no mutate
+                    out_sender[k, j] = -1  # pragma: no mutate
 
     @ti.func
     def _around(self, a, c):
         """Order-independent hash of the set of agents around ``a`` (XOR of mixed ids)."""
-        h = ti.u64(0)
+        # Any injective mix of the ids gives equal hashes for equal sets; the constants only
+        # make a collision (which skips one scan of a changed neighbourhood) unlikely, ~2^-64.
+        h = ti.u64(0)  # pragma: no mutate
         for dy in range(-self.range, self.range + 1):
             for dx in range(-self.range, self.range + 1):
                 nc = self.f.neighbour_cell_rt(c, dx, dy)
@@ -355,10 +360,10 @@ class GenomeExchange:
                     for k in range(lo, hi):
                         b = self.f.cell_agents[k]
                         if b != a:
-                            x = ti.cast(b + 1, ti.u64) * ti.u64(0x9E3779B97F4A7C15)
-                            x ^= x >> ti.u64(31)
-                            x *= ti.u64(0xBF58476D1CE4E5B9)
-                            h ^= x ^ (x >> ti.u64(29))
+                            x = ti.cast(b + 1, ti.u64) * ti.u64(0x9E3779B97F4A7C15)  # pragma: no mutate
+                            x ^= x >> ti.u64(31)  # pragma: no mutate
+                            x *= ti.u64(0xBF58476D1CE4E5B9)  # pragma: no mutate
+                            h ^= x ^ (x >> ti.u64(29))  # pragma: no mutate
         return h
 
     @ti.func
@@ -369,16 +374,20 @@ class GenomeExchange:
         c = self.f.agent_cell[a]
         added = 0
         passes = ti.min(trig, self.R) - n
-        if self.range == 0 and self.f.cell_agent_count[c] <= 1:
-            passes = 0  # alone in its cell (the common case): nobody to receive from
+        # Two shortcuts that skip a scan which would find nothing new (their mutants only scan
+        # again, so no result can tell them apart): alone in its cell (the common case), and
+        # the same neighbours as last time, all already considered.
+        if self.range == 0 and self.f.cell_agent_count[c] <= 1:  # pragma: no mutate
+            passes = 0  # pragma: no mutate
         if passes > 0:
             around = self._around(a, c)
             if around == self.seen_hash[a] and n == self.seen_n[a]:
-                passes = 0  # the same neighbours as last time, all already considered
+                passes = 0  # pragma: no mutate
             self.seen_hash[a] = around
         if passes > 0:
-            key_h = ti.Vector([ti.u32(0)] * self.R)
-            key_b = ti.Vector([-1] * self.R)
+            # Start values never read: entries below m are written before they are read.
+            key_h = ti.Vector([ti.u32(0)] * self.R)  # pragma: no mutate
+            key_b = ti.Vector([-1] * self.R)  # pragma: no mutate
             m = 0
             for dy in range(-self.range, self.range + 1):
                 for dx in range(-self.range, self.range + 1):
@@ -438,7 +447,7 @@ class GenomeExchange:
             out_n[k] = m
             for r in range(self.R):
                 out_id[k, r] = self.repo_id[a, r] if r < m else NO_GENOME
-                out_fit[k, r] = self.repo_fit[a, r] if r < m else 0.0
+                out_fit[k, r] = self.repo_fit[a, r] if r < m else 0.0  # padding masked by out_n; pragma: no mutate
             out_id[k, self.R] = self.genome[a]
             out_fit[k, self.R] = self.fitness_of(a)
 

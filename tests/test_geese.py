@@ -10,9 +10,12 @@ from _worlds import place_agents
 
 from gebt.config import config_from_dict
 from gebt.evolution.geese import RECORD_KEYS, Evolution
+from gebt.kernels.geese import RULE_REPOSITORY
 from gebt.ge.mapper import map_batch
 
 HERE = pathlib.Path(__file__).parent
+# configure()'s keywords for the paper's repository trigger with no feedback or progress terms.
+_PLAIN = dict(rule=RULE_REPOSITORY, stall_steps=100, min_generation_steps=200, w_feedback=0.0, w_progress=0.0)
 
 
 def _cfg(*overrides):
@@ -79,8 +82,8 @@ def test_senders_held_by_arena_index_or_by_agent_number_fill_the_same_repositori
     place_agents(e, rng.choice([-25.0, 5.0, 25.0], size=(e.n_agents, 2)))
     got = []
     for local in (True, False):
-        g = GenomeExchange(w.state, w.field, w.fitness, repo_size=4, local_senders=local)
-        g.configure(0.9, 1.0, 1.0, 1.0, 4, 21)
+        g = GenomeExchange(w.state, w.field, w.fitness, repo_size=4, exchange_range=0, local_senders=local)
+        g.configure(0.9, 1.0, 1.0, 1.0, 4, 21, **_PLAIN)
         assert g.SENDER_LOCAL == local and g.repo_sender.dtype == (ti.i16 if local else ti.i32)
         g.start(e.genomes(), 0)
         g.exchange(5)
@@ -115,8 +118,8 @@ def test_a_small_arena_triggers_at_one_genome_and_the_kernel_refuses_zero(ti_cpu
     R = e.geese.R
     for bad in (0, R + 1):
         with pytest.raises(ValueError, match=f"trigger {bad} must be within 1..{R}"):
-            e.geese.configure(0.9, 1.0, 1.0, 1.0, bad, 0)
-    e.geese.configure(0.9, 1.0, 1.0, 1.0, R, 0)
+            e.geese.configure(0.9, 1.0, 1.0, 1.0, bad, 0, **_PLAIN)
+    e.geese.configure(0.9, 1.0, 1.0, 1.0, R, 0, **_PLAIN)
     assert int(e.geese.trigger[None]) == R
 
 
