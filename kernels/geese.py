@@ -230,7 +230,7 @@ class GenomeExchange:
             if n < trig:
                 added = self._receive(a, n, trig, step)
                 self.repo_n[a] = n + added
-                if added > 0:  # spares the shared counter an atomic add of 0; pragma: no mutate
+                if added > 0:  # spares the shared counter an atomic add of 0
                     ti.atomic_add(self.exchanges[None], ti.cast(added, ti.i64))
             kind = 0
             rule = self.rule[None]
@@ -349,8 +349,9 @@ class GenomeExchange:
     @ti.func
     def _around(self, a, c):
         """Order-independent hash of the set of agents around ``a`` (XOR of mixed ids)."""
-        # Any injective mix of the ids gives equal hashes for equal sets; the constants only
-        # make a collision (which skips one scan of a changed neighbourhood) unlikely, ~2^-64.
+        # XOR of mixed ids: equal sets give equal hashes whatever the start value and the mixing
+        # steps' constants and shifts; those only keep a collision (which would skip one scan of
+        # a changed neighbourhood) unlikely, about 2^-64.
         h = ti.u64(0)  # pragma: no mutate
         for dy in range(-self.range, self.range + 1):
             for dx in range(-self.range, self.range + 1):
@@ -360,7 +361,7 @@ class GenomeExchange:
                     for k in range(lo, hi):
                         b = self.f.cell_agents[k]
                         if b != a:
-                            x = ti.cast(b + 1, ti.u64) * ti.u64(0x9E3779B97F4A7C15)  # pragma: no mutate
+                            x = ti.cast(b + 1, ti.u64) * ti.u64(0x9E3779B97F4A7C15)
                             x ^= x >> ti.u64(31)  # pragma: no mutate
                             x *= ti.u64(0xBF58476D1CE4E5B9)  # pragma: no mutate
                             h ^= x ^ (x >> ti.u64(29))  # pragma: no mutate
@@ -374,10 +375,10 @@ class GenomeExchange:
         c = self.f.agent_cell[a]
         added = 0
         passes = ti.min(trig, self.R) - n
-        # Two shortcuts that skip a scan which would find nothing new (their mutants only scan
-        # again, so no result can tell them apart): alone in its cell (the common case), and
-        # the same neighbours as last time, all already considered.
-        if self.range == 0 and self.f.cell_agent_count[c] <= 1:  # pragma: no mutate
+        # Two shortcuts that skip a scan which would find nothing new: alone in its cell (the
+        # common case), and the same neighbours as last time, all already considered. (Any other
+        # value of `passes` there only scans again and finds nothing.)
+        if self.range == 0 and self.f.cell_agent_count[c] <= 1:
             passes = 0  # pragma: no mutate
         if passes > 0:
             around = self._around(a, c)
