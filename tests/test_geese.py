@@ -69,6 +69,53 @@ def test_exchange_fills_repositories_once_per_sender(evo):
     assert all(4 in g.senders()[a, :4].tolist() for a in range(4))
 
 
+
+def test_an_agent_that_bred_receives_again_from_the_same_neighbours(evo):
+    # The exchange skips a scan of an unchanged neighbourhood whose senders are all stored; a
+    # new generation empties the repository, so the same neighbours must be scanned again
+    # (mutation run of 76983ff's predecessor: the skip taken after breeding survived).
+    g = evo.geese
+    n = evo.n_agents
+    g.start(evo.genomes(), 0)
+    xy = np.stack([np.linspace(-45, 45, n), np.full(n, 45.0)], axis=1)
+    xy[:6] = [5, 5]  # six of arena 0 in one cell, trigger 5: each fills on the other five
+    place_agents(evo, xy)
+    g.exchange(1)
+    assert g.repo_n.to_numpy()[:6].tolist() == [5] * 6
+    ids = np.arange(6, dtype=np.int32)
+    fresh = evo.genomes()[6:12].astype(np.int32)  # new genomes: those of six other agents
+    g.adopt(ids, fresh, 6, 2)
+    assert g.repo_n.to_numpy()[:6].tolist() == [0] * 6
+    g.exchange(2)  # nobody has moved
+    repo_n = g.repo_n.to_numpy()
+    assert repo_n[:6].tolist() == [5] * 6
+    senders, got = g.senders(), g.repo_id.to_numpy()
+    for a in range(6):
+        assert sorted(senders[a, :5].tolist()) == [b for b in range(6) if b != a]
+        assert got[a, :5].tolist() == fresh[senders[a, :5]].tolist()  # the senders' new genomes
+
+
+def test_after_breeding_a_part_filled_repository_is_refilled_from_the_same_neighbours(evo):
+    # The skip's memory of how many entries the last scan left (mutation run: `n - added`
+    # there survived): two genomes in one step, two more in the next, then a new generation
+    # next to the same four must receive all four again.
+    g = evo.geese
+    n = evo.n_agents
+    g.start(evo.genomes(), 0)
+    xy = np.stack([np.linspace(-45, 45, n), np.full(n, 45.0)], axis=1)
+    xy[:3] = [5, 5]  # agent 0 with 1 and 2
+    xy[3:5] = [-25, -25]
+    place_agents(evo, xy)
+    g.exchange(1)
+    assert g.repo_n[0] == 2
+    xy[3:5] = [5, 5]  # 3 and 4 join
+    place_agents(evo, xy)
+    g.exchange(2)
+    assert g.repo_n[0] == 4 and sorted(g.senders()[0, :4].tolist()) == [1, 2, 3, 4]
+    g.adopt(np.zeros(1, np.int32), evo.genomes()[6:7].astype(np.int32), 1, 3)
+    g.exchange(3)  # nobody has moved
+    assert g.repo_n[0] == 4 and sorted(g.senders()[0, :4].tolist()) == [1, 2, 3, 4]
+
 def test_senders_held_by_arena_index_or_by_agent_number_fill_the_same_repositories(ti_cpu):
     # Arenas of at most 32767 agents keep senders as int16 arena indices; larger ones as
     # agent numbers. Both ways, three arenas of agents sharing cells fill the same repositories.
