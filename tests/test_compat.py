@@ -321,7 +321,7 @@ def test_a_2019_stall_needs_an_idle_agent_and_a_full_storage_a_delivery_free_one
     if busy == "carrying":
         carried[[1, 5]] = 2000  # P = 2: not idle, and a load is not a delivery
     else:
-        task[[1, 5]] = 3.0  # O = 3: not idle, and it delivered
+        task[[1, 5]] = 1.0  # O = 1: not idle, and it delivered (one unit: a run with O = 3 let `O <= 1` pass)
     fit.task.from_numpy(task)
     s.agent_carried_fx.from_numpy(carried)
     flagged = []
