@@ -340,6 +340,21 @@ def test_a_2019_stall_needs_an_idle_agent_and_a_full_storage_a_delivery_free_one
     assert flagged[4] == {**stalled, **({1: 1} if busy == "carrying" else {})} and flagged[5] == flagged[4]
 
 
+
+def test_a_2019_trigger_under_repositories_breeds_in_the_step_that_fills_one(ti_cpu):
+    # geese2019 under the paper's repositories with no minimum lifetime: an agent breeds in
+    # the step its first genome arrives (a mutant reading `n - added` waited a step, unseen).
+    e = _evo("ge.min_generation_steps=0", "ge.stall_steps=1000")
+    g = e.geese
+    g.start(e.genomes(), 0)
+    place_agents(e, lone_row())  # everyone alone: nothing received, nobody breeds
+    assert g.exchange(1) == 0
+    place_agents(e, lone_row(together=range(2)))  # 0 and 1 meet: trigger 1
+    n = g.exchange(2)
+    ids, kinds = np.empty(10, np.int32), np.empty(10, np.int32)
+    g.flagged_list(ids, kinds, n)
+    assert sorted(zip(ids[:n].tolist(), kinds[:n].tolist())) == [(0, 1), (1, 1)]
+
 @pytest.mark.parametrize("shared", ["agent 0's", "the largest id"])
 def test_a_shared_genome_shows_the_fitness_of_its_last_writer(ti_cpu, shared):
     # 2019 stores references to individuals; agents that adopted one individual share the

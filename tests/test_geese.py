@@ -93,6 +93,10 @@ def test_an_agent_that_bred_receives_again_from_the_same_neighbours(evo):
     for a in range(6):
         assert sorted(senders[a, :5].tolist()) == [b for b in range(6) if b != a]
         assert got[a, :5].tolist() == fresh[senders[a, :5]].tolist()  # the senders' new genomes
+    # A fresh start (a new evolution in the same places) forgets what the last scans saw.
+    g.start(evo.genomes(), 4)
+    g.exchange(4)
+    assert g.repo_n.to_numpy()[:6].tolist() == [5] * 6
 
 
 def test_after_breeding_a_part_filled_repository_is_refilled_from_the_same_neighbours(evo):

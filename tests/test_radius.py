@@ -419,6 +419,38 @@ def _exchange_cells(r):
     ]
 
 
+
+def test_a_full_buffer_keeps_the_lower_priority_whatever_the_ids(ti_cpu):
+    # One slot (trigger 1) and two candidates: the one met first, in the neighbour cell the
+    # scan visits first, has the higher id and the lower priority, so it must stay; a later,
+    # lower-id sender with a higher priority must not replace it (mutation run of 76983ff:
+    # the full buffer's test read `h != largest and b < its id` and survived).
+    from gebt.kernels.geese import PURPOSE_EXCHANGE, RULE_REPOSITORY, GenomeExchange
+
+    evo = _evolution(1)
+    w = evo.world
+    n = evo.n_agents
+    g = GenomeExchange(w.state, w.field, w.fitness, repo_size=1, exchange_range=1)
+    g.configure(0.9, 1.0, 1.0, 1.0, 1, SEED, rule=RULE_REPOSITORY, stall_steps=100, min_generation_steps=200,
+                w_feedback=0.0, w_progress=0.0)
+    # Receiver 0 at cell (4, 4) with sender 1; sender 5 at (3, 3), the offset (-1, -1) the scan
+    # takes first. Everyone else of arena 0 along the far top row, arena 1 in its corner.
+    top = [(c, 9) for c in range(9)]
+    cells = [(4, 4), (4, 4), *top[:3], (3, 3), *top[3:]] + [(0, 0)] * 12
+    assert len(cells) == n and cells[5] == (3, 3)
+    prio = {b: {t: int(rng.hash5_np(SEED, 0, t, b, PURPOSE_EXCHANGE)) for t in range(1, 40)} for b in (1, 5)}
+    step = next(t for t in range(1, 40) if prio[5][t] < prio[1][t])
+    xy = np.array([in_cell(cx, cy, 0.5, 0.5) for cx, cy in cells])
+    assert [cell_of(x, y) for x, y in xy] == cells
+    g.start(evo.genomes(), 0)
+    s = w.state
+    s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
+    s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
+    w.field.rebuild()
+    g.exchange(step)
+    assert g.repo_n[0] == 1 and g.senders()[0, :1].tolist() == [5]
+    assert g.repo_id.to_numpy()[0, 0] == evo.genomes()[5]
+
 @pytest.mark.parametrize("r", RADII, ids=lambda r: f"range{r}")
 def test_exchange_takes_the_agents_within_range_by_priority(ti_cpu, r):
     from gebt.kernels.geese import PURPOSE_EXCHANGE
