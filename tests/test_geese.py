@@ -229,8 +229,8 @@ def test_records(ti_cpu):
     assert len(e.sample("best")[0]["trees"]) == 1
 
 
-def _run(threads, binning):
-    proc = subprocess.run([sys.executable, str(HERE / "_evolution_run.py"), str(threads), binning],
+def _run(threads, binning, *overrides):
+    proc = subprocess.run([sys.executable, str(HERE / "_evolution_run.py"), str(threads), binning, *overrides],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
     return json.loads(proc.stdout.strip().splitlines()[-1])
@@ -243,6 +243,16 @@ def test_the_same_seed_repeats_an_evolution_exactly_on_1_and_2_threads():
     again = _run(2, "arena")
     assert one["genetic_steps"] > 10
     assert one == two == again
+
+
+def test_an_exchange_within_range_stays_inside_the_grid_at_its_edges():
+    # Range 2 scans cells off the world's edge, which the exchange must skip; the one-thread
+    # run is bounds-checked (debug mode raises on a read of cell -1), the other a release
+    # build on two threads (a kernels.geese survivor read `nc >= -1` unseen).
+    one = _run("1d", "atomic", "world.exchange_range=2")
+    two = _run(2, "arena", "world.exchange_range=2")
+    assert one["genetic_steps"] > 10
+    assert one == two
 
 
 def _write(field, rows, values):
