@@ -453,17 +453,18 @@ def test_a_2019_stall_comes_after_more_than_stall_steps(ti_cpu, exchange):
     # sf/agent.py: `timestamp` is 1 in a generation's first step and an agent that gained
     # nothing stalls once `timestamp > 100`: here, with stall_steps 5, in its 6th step and not
     # in its 5th. Both exchanges (the geese2019 preset's repositories, the 2019 storage) use the
-    # same boundary. Lone agents store nothing, so only the stall can flag them.
+    # same boundary. Lone agents store nothing, so only the stall can flag them. The generation
+    # starts at step 100, so the age is counted from its start (a mutant adding the start survived).
     e = _evo(f"ge.exchange={exchange}", "ge.min_generation_steps=1000", "ge.stall_steps=5")
     g, fit = e.geese, e.world.fitness
-    g.start(e.genomes(), 0)
+    g.start(e.genomes(), 100)
     place_agents(e, lone_row())
     explore = np.array([1, 2, 1, 1, 3, 1, 1, 1, 1, 1], np.int32)  # 1 and 4 explored: not idle
-    for step in range(5):
+    for step in range(100, 105):
         fit.explore.from_numpy(explore)
-        assert g.exchange(step) == 0, f"flagged at age {step + 1}, not more than 5"
+        assert g.exchange(step) == 0, f"flagged at age {step - 99}, not more than 5"
     fit.explore.from_numpy(explore)
-    n = g.exchange(5)
+    n = g.exchange(105)
     ids, kinds = np.empty(10, np.int32), np.empty(10, np.int32)
     g.flagged_list(ids, kinds, n)
     assert sorted(ids[:n].tolist()) == [0, 2, 3, 5, 6, 7, 8, 9] and set(kinds[:n].tolist()) == {2}
