@@ -319,7 +319,7 @@ def test_a_2019_stall_needs_an_idle_agent_and_a_full_storage_a_delivery_free_one
     task = np.zeros(10, np.float32)
     carried = np.zeros(10, np.int32)
     if busy == "carrying":
-        carried[[1, 5]] = 2000  # P = 2: not idle, and a load is not a delivery
+        carried[[1, 5]] = 500  # P = 0.5: not idle, and a load is not a delivery (P = 2 let `P <= 1` pass)
     else:
         task[[1, 5]] = 1.0  # O = 1: not idle, and it delivered (one unit: a run with O = 3 let `O <= 1` pass)
     fit.task.from_numpy(task)
