@@ -257,6 +257,22 @@ def test_sampling_by_task_takes_the_agents_that_delivered_most(ti_cpu):
         config_from_dict({"task": "foraging"}, ["sampling.rank=task", "compat.sample_food_stamps=true"])
 
 
+
+def test_the_host_s_sender_key_is_the_device_s_in_a_second_arena(ti_cpu):
+    # Arenas of at most 32767 agents hold senders by their index in the arena, int16; the host's
+    # twin must give the same key for senders of arena 1 (one arena alone could not tell it
+    # from the agent number: a kernels.geese survivor returned agent numbers).
+    e = Evolution(config_from_dict({"task": "foraging"}, ["arenas=2", "evolution.agents=10",
+                                                          "ge.min_generation_steps=1000"]))
+    g = e.geese
+    g.start(e.genomes(), 0)
+    place_agents(e, np.vstack([lone_row(), lone_row(together=[0, 1, 2])]))  # 10, 11 and 12 meet
+    g.exchange(1)
+    held = g.repo_sender.to_numpy()[10, :2]
+    key = g.sender_code([11, 12])
+    assert g.SENDER_LOCAL and key.dtype == held.dtype == np.int16
+    assert sorted(held.tolist()) == sorted(key.tolist()) == [1, 2]
+
 def test_a_gathered_repository_marks_its_filled_slots_and_the_own_genome(ti_cpu):
     # Agents 0, 1 and 2 share a cell, the rest are alone; one exchange fills two of agent 0's
     # ten repository slots and none of agent 3's. The gather marks exactly those, and the last

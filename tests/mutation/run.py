@@ -56,6 +56,7 @@ MODULES = {
                                            "tests/test_geese_host.py::test_stamped_sampling_reads_each_arena_s_own_items_and_agents",
                                            "tests/test_geese_host.py::test_a_gathered_repository_marks_its_filled_slots_and_the_own_genome",
                                            "tests/test_geese_host.py::test_a_neighbour_replaced_within_the_exchange_range_is_received",
+                                           "tests/test_geese_host.py::test_the_host_s_sender_key_is_the_device_s_in_a_second_arena",
                                            "tests/test_fitness.py::test_bt_feedback_adds_the_selectors_of_the_last_tick",
                                            "tests/test_progress.py::test_fitness_adds_the_weighted_progress",
                                            f"{GOLDEN}[maintenance-geese2019]"]),
