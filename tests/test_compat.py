@@ -306,12 +306,14 @@ def test_the_2019_storage_counts_exchanges_and_its_genomes_are_live_and_start_cl
     assert (g.gen_start.to_numpy()[:10] == 5).all() and not g.generation.to_numpy().any()
 
 
+@pytest.mark.parametrize("exchange", ["repository", "storage"])
 @pytest.mark.parametrize("busy", ["carrying", "delivered"])
-def test_a_2019_stall_needs_an_idle_agent_and_a_full_storage_a_delivery_free_one(ti_cpu, busy):
-    # geese2019 under the paper's repositories: with nothing received, an agent stalls after
-    # more than stall_steps only if idle (no load, no delivery, one cell); with a repository
-    # full it breeds after more than min_generation_steps, unless it has delivered.
-    e = _evo("ge.min_generation_steps=3", "ge.stall_steps=4")
+def test_a_2019_stall_needs_an_idle_agent_and_a_full_storage_a_delivery_free_one(ti_cpu, busy, exchange):
+    # geese2019 under the paper's repositories and with the 2019 storage: with nothing received,
+    # an agent stalls after more than stall_steps only if idle (no load, no delivery, one cell);
+    # with a repository (storage) full it breeds after more than min_generation_steps, unless it
+    # has delivered.
+    e = _evo(f"ge.exchange={exchange}", "ge.min_generation_steps=3", "ge.stall_steps=4")
     g, fit, s = e.geese, e.world.fitness, e.world.state
     g.start(e.genomes(), 0)
     xy = lone_row(together=range(2))  # 0 and 1 share a cell: each fills its repository (trigger 1) at once
