@@ -120,6 +120,28 @@ def test_after_breeding_a_part_filled_repository_is_refilled_from_the_same_neigh
     g.exchange(3)  # nobody has moved
     assert g.repo_n[0] == 4 and sorted(g.senders()[0, :4].tolist()) == [1, 2, 3, 4]
 
+
+@pytest.mark.parametrize("joiner", [0, 1])
+def test_agent_0_or_1_joining_a_considered_neighbourhood_is_received(evo, joiner):
+    # The skip of an unchanged neighbourhood compares a hash of the ids around an agent; every
+    # id must count in it, the lowest ones too (mutation run of 76983ff: mixing `b + 0` and
+    # `b - 1` made agent 0 or agent 1 invisible, and a neighbourhood it joined looked unchanged).
+    g = evo.geese
+    n = evo.n_agents
+    g.start(evo.genomes(), 0)
+    xy = np.stack([np.linspace(-45, 45, n), np.full(n, 45.0)], axis=1)
+    xy[2:4] = [5, 5]  # 2 and 3 meet: one genome each, below trigger 5
+    place_agents(evo, xy)
+    g.exchange(1)
+    g.exchange(2)  # nothing new: the skip is taken
+    assert g.repo_n.to_numpy()[2:4].tolist() == [1, 1]
+    xy[joiner] = [5, 5]
+    place_agents(evo, xy)
+    g.exchange(3)
+    repo_n, senders = g.repo_n.to_numpy(), g.senders()
+    assert repo_n[2:4].tolist() == [2, 2]
+    assert senders[2, :2].tolist() == [3, joiner] and senders[3, :2].tolist() == [2, joiner]
+
 def test_senders_held_by_arena_index_or_by_agent_number_fill_the_same_repositories(ti_cpu):
     # Arenas of at most 32767 agents keep senders as int16 arena indices; larger ones as
     # agent numbers. Both ways, three arenas of agents sharing cells fill the same repositories.
