@@ -198,7 +198,9 @@ class GenomeExchange:
 
     @ti.func
     def _priority(self, a, b, step):
-        # Keyed by (seed, receiver, step, sender); ties fall to the lower sender id.
+        # Keyed by (seed, receiver, step, sender). Two senders never tie: for one (seed,
+        # receiver, step) the hash is a bijection of the sender (each mix32 round, and each XOR
+        # of a key word, is invertible), so the scan below needs no tie-break.
         return rng.hash5(self.seed[None], ti.u32(a), ti.u32(step), ti.u32(b), ti.u32(PURPOSE_EXCHANGE))
 
     @ti.kernel
@@ -370,8 +372,9 @@ class GenomeExchange:
     @ti.func
     def _receive(self, a, n, trig, step):
         """Take up to ``trig - n`` genomes from the agents around ``a`` it has not stored yet,
-        lowest priority ``(hash, sender)`` first: one scan that keeps the lowest keys met in
-        a small sorted buffer (an insertion sort of at most ``R`` entries)."""
+        lowest priority hash first (distinct senders never tie: :meth:`_priority`): one scan
+        that keeps the lowest keys met in a small sorted buffer (an insertion sort of at most
+        ``R`` entries)."""
         c = self.f.agent_cell[a]
         added = 0
         passes = ti.min(trig, self.R) - n
@@ -397,20 +400,18 @@ class GenomeExchange:
                         lo, hi = self.f.agent_span(nc)
                         for k in range(lo, hi):
                             b = self.f.cell_agents[k]
-                            if b != a and self.genome[b] >= 0 and self._known(a, b, n) == 0:
+                            if b != a and self._known(a, b, n) == 0:
                                 h = self._priority(a, b, step)
                                 # No agent is met twice: it is in one cell, and distinct
                                 # offsets name distinct cells (no wrap-around).
                                 keep = m < passes
                                 if not keep:  # full: only a key below the largest kept
-                                    keep = h < key_h[m - 1] or (h == key_h[m - 1] and b < key_b[m - 1])
+                                    keep = h < key_h[m - 1]
                                 if keep:
-                                    j = m
-                                    if m == passes:
-                                        j = m - 1  # the largest key drops out
-                                    else:
+                                    if m < passes:
                                         m += 1
-                                    while j > 0 and (key_h[j - 1] > h or (key_h[j - 1] == h and key_b[j - 1] > b)):
+                                    j = m - 1  # a new slot, or the largest key's, which drops out
+                                    while j > 0 and key_h[j - 1] > h:
                                         key_h[j] = key_h[j - 1]
                                         key_b[j] = key_b[j - 1]
                                         j -= 1

@@ -284,6 +284,19 @@ def _write(field, rows, values):
     field.from_numpy(arr)
 
 
+
+def test_exchange_priorities_of_distinct_senders_never_tie():
+    # The receive scan has no tie-break: for one (seed, receiver, step) the priority hash is a
+    # bijection of the sender. 2^20 senders under three keys (extreme words too) give 2^20
+    # distinct priorities; a hash that merged any two senders would fail here.
+    from gebt.kernels.geese import PURPOSE_EXCHANGE
+    from gebt.kernels.rng import hash5_np
+
+    b = np.arange(1 << 20, dtype=np.uint32)
+    for seed, a, step in [(0, 0, 0), (12345, 7, 99), (0xFFFFFFFF, 1 << 31, 1 << 30)]:
+        h = hash5_np(seed, a, step, b, PURPOSE_EXCHANGE)
+        assert len(np.unique(h)) == len(b)
+
 def test_the_exchange_takes_the_senders_of_lowest_hash_priority(ti_cpu):
     from gebt.kernels.geese import PURPOSE_EXCHANGE
     from gebt.kernels.rng import hash5_np
@@ -299,7 +312,7 @@ def test_the_exchange_takes_the_senders_of_lowest_hash_priority(ti_cpu):
     genome = e.genomes()
     for a in range(e.n_agents):
         others = [b for b in range(e.n_agents) if b != a]
-        # docs/MODEL.md §5 / docs: the lowest hash of (seed, receiver, step, sender), ties to the lower id.
+        # docs/MODEL.md §5: the lowest hash of (seed, receiver, step, sender), never tied (the test above).
         key = {b: (int(hash5_np(1234, a, step, b, PURPOSE_EXCHANGE)), b) for b in others}
         expect = sorted(others, key=key.get)[:3]
         assert senders[a].tolist() == expect

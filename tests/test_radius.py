@@ -477,7 +477,8 @@ def test_exchange_takes_the_agents_within_range_by_priority(ti_cpu, r):
     expected = {}
     for a in range(n):
         candidates = [b for b in range(n) if b != a and b // per == a // per and chebyshev(cells[a], cells[b]) <= r]
-        # Priority: the lowest hash of (seed, receiver, step, sender), ties to the lower id.
+        # Priority: the lowest hash of (seed, receiver, step, sender); senders never tie
+        # (test_geese.py: a bijection of the sender), so the id in the sort key is a formality.
         prio = {b: int(rng.hash5_np(SEED, a, step, b, PURPOSE_EXCHANGE)) for b in candidates}
         expected[a] = (len(candidates), sorted(candidates, key=lambda b: (prio[b], b))[:TRIGGER])
     counts = [c for c, _ in expected.values()]
