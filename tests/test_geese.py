@@ -10,8 +10,8 @@ from _worlds import place_agents
 
 from gebt.config import config_from_dict
 from gebt.evolution.geese import RECORD_KEYS, Evolution
-from gebt.kernels.geese import RULE_REPOSITORY
 from gebt.ge.mapper import map_batch
+from gebt.kernels.geese import RULE_REPOSITORY
 
 HERE = pathlib.Path(__file__).parent
 # configure()'s keywords for the paper's repository trigger with no feedback or progress terms.
