@@ -6,7 +6,7 @@ import time
 
 import numpy as np
 import pytest
-from _worlds import place_agents
+from _worlds import lone_row, place_agents
 
 from gebt.config import config_from_dict
 from gebt.evolution.geese import RECORD_KEYS, Evolution
@@ -77,8 +77,7 @@ def test_an_agent_that_bred_receives_again_from_the_same_neighbours(evo):
     g = evo.geese
     n = evo.n_agents
     g.start(evo.genomes(), 0)
-    xy = np.stack([np.linspace(-45, 45, n), np.full(n, 45.0)], axis=1)
-    xy[:6] = [5, 5]  # six of arena 0 in one cell, trigger 5: each fills on the other five
+    xy = lone_row(n, together=range(6))  # six of arena 0 in one cell, trigger 5: each fills on the other five
     place_agents(evo, xy)
     g.exchange(1)
     assert g.repo_n.to_numpy()[:6].tolist() == [5] * 6
@@ -106,8 +105,7 @@ def test_after_breeding_a_part_filled_repository_is_refilled_from_the_same_neigh
     g = evo.geese
     n = evo.n_agents
     g.start(evo.genomes(), 0)
-    xy = np.stack([np.linspace(-45, 45, n), np.full(n, 45.0)], axis=1)
-    xy[:3] = [5, 5]  # agent 0 with 1 and 2
+    xy = lone_row(n, together=range(3))  # agent 0 with 1 and 2
     xy[3:5] = [-25, -25]
     place_agents(evo, xy)
     g.exchange(1)
@@ -129,8 +127,7 @@ def test_agent_0_or_1_joining_a_considered_neighbourhood_is_received(evo, joiner
     g = evo.geese
     n = evo.n_agents
     g.start(evo.genomes(), 0)
-    xy = np.stack([np.linspace(-45, 45, n), np.full(n, 45.0)], axis=1)
-    xy[2:4] = [5, 5]  # 2 and 3 meet: one genome each, below trigger 5
+    xy = lone_row(n, together=[2, 3])  # 2 and 3 meet: one genome each, below trigger 5
     place_agents(evo, xy)
     g.exchange(1)
     g.exchange(2)  # nothing new: the skip is taken

@@ -33,6 +33,7 @@ from _worlds import (
     chebyshev,
     fresh_range_lab,
     in_cell,
+    place_agents,
     probe,
     put_agent,
     put_item,
@@ -443,10 +444,7 @@ def test_a_full_buffer_keeps_the_lower_priority_whatever_the_ids(ti_cpu):
     xy = np.array([in_cell(cx, cy, 0.5, 0.5) for cx, cy in cells])
     assert [cell_of(x, y) for x, y in xy] == cells
     g.start(evo.genomes(), 0)
-    s = w.state
-    s.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
-    s.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
-    w.field.rebuild()
+    place_agents(evo, xy)
     g.exchange(step)
     assert g.repo_n[0] == 1 and g.senders()[0, :1].tolist() == [5]
     assert g.repo_id.to_numpy()[0, 0] == evo.genomes()[5]
