@@ -1,5 +1,6 @@
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -126,7 +127,7 @@ def test_a_batch_starts_its_longest_runs_first(tmp_path):
                      ("evolution.steps=20", 5), ("evolution.steps=20", 6)]
 
 
-def test_a_run_that_dies_of_a_signal_is_started_once_more(tmp_path):
+def test_a_run_that_dies_of_a_signal_is_started_once_more(tmp_path, capsys):
     import _crashing_jobs
 
     from gebt.experiments.batch import Job, run_local
@@ -134,11 +135,17 @@ def test_a_run_that_dies_of_a_signal_is_started_once_more(tmp_path):
     jobs = [Job({}, (), s, str(tmp_path / "runs" / "p" / f"seed-{s}"), "p") for s in (0, 1)]
     results = run_local(jobs, 2, retries=1, target=_crashing_jobs.crash_once)
     assert sorted((r["seed"], r["ok"], r["tries"]) for r in results) == [(0, True, 2), (1, True, 2)]
+    # Without a terminal (a log file) the batch says one line per finished run, not per try.
+    done = [line for line in capsys.readouterr().err.splitlines() if "runs finished" in line]
+    assert [line.split(" runs finished")[0] for line in done] == ["gebt batch: 1/2", "gebt batch: 2/2"]
+    assert sorted(line.rsplit(": ", 1)[1] for line in done) == ["p seed 0", "p seed 1"]
     logs = tmp_path / "runs" / "p"
     # the crashed attempt's stacks are kept; the successful attempt leaves no log
     assert sorted(p.name for p in logs.glob("*.log")) == ["seed-0.crash-1.log", "seed-1.crash-1.log"]
     results = run_local(jobs[:1], 1, retries=1, target=_crashing_jobs.always_crash)
     assert [(r["ok"], r["tries"], r["exitcode"]) for r in results] == [(False, 2, -11)]
+    assert re.fullmatch(r"gebt batch: 1/1 runs finished after \d+\.\d min: p seed 0 \(failed\)",
+                        capsys.readouterr().err.splitlines()[-1])
     assert (logs / "seed-0.crash-2.log").read_text() == "stacks\n"
 
 

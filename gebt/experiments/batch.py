@@ -22,6 +22,7 @@ import pathlib
 import re
 import shutil
 import sys
+import time
 
 from gebt.errors import GebtError
 from gebt.runfolder import DONE, is_done, write_json
@@ -168,10 +169,35 @@ def execute(job, slot=None):
     return {"out": str(out), "skipped": False, "point": job.point, "seed": job.seed, "summary": summary}
 
 
-def _progress(total, desc):
-    from tqdm import tqdm
+class _Progress:
+    """Runs finished: a tqdm bar on a terminal; otherwise (a batch under nohup, a scheduler's
+    log file) one line a run, so that a log shows how far a long batch has come."""
 
-    return tqdm(total=total, desc=desc, unit="run", disable=not sys.stderr.isatty(), file=sys.stderr)
+    def __init__(self, total, desc, stream=None):
+        self.stream = sys.stderr if stream is None else stream
+        self.total, self.desc, self.n = total, desc, 0
+        self.t0 = time.monotonic()
+        self.bar = None
+        if self.stream.isatty():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, desc=desc, unit="run", file=self.stream)
+
+    def done(self, job, ok=True):
+        self.n += 1
+        if self.bar is not None:
+            self.bar.update(1)
+            return
+        minutes = (time.monotonic() - self.t0) / 60
+        print(f"gebt {self.desc}: {self.n}/{self.total} runs finished after {minutes:.1f} min: {job.point} "
+              f"seed {job.seed}{'' if ok else ' (failed)'}", file=self.stream, flush=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.close()
 
 
 def run_child(job, slot=None, log=None):
@@ -217,7 +243,7 @@ def run_local(jobs, workers, retries=1, target=run_child):
     running: list = []
     results: list = []
     free = list(range(workers))
-    with _progress(len(jobs), "batch") as bar:
+    with _Progress(len(jobs), "batch") as bar:
         while todo or running:
             while todo and free:
                 (job, tries), slot = todo.pop(0), free.pop(0)
@@ -248,7 +274,7 @@ def run_local(jobs, workers, retries=1, target=run_child):
                 if not ok:
                     print(f"gebt batch: run {job.out} failed (exit code {proc.exitcode}{where}); "
                           "rerun the batch to retry it", file=sys.stderr)
-                bar.update(1)
+                bar.done(job, ok)
     return results
 
 
@@ -344,7 +370,7 @@ def run_dask(jobs, workers, address, retries=1, timeout=None):
         futures = {client.submit(run_job_process, job, timeout, retries=retries, pure=False,
                                  key=f"gebt-run-{i}-{job.point[:60]}-seed{job.seed}"): job
                    for i, job in enumerate(jobs)}
-        with _progress(len(jobs), "batch (dask)") as bar:
+        with _Progress(len(jobs), "batch (dask)") as bar:
             for f in as_completed(list(futures)):
                 job = futures[f]
                 try:
@@ -356,7 +382,7 @@ def run_dask(jobs, workers, address, retries=1, timeout=None):
                     why = r.get("error") or f"exit code {r.get('exitcode')}"
                     print(f"gebt batch: run {job.out} failed ({why}); rerun the batch to retry it", file=sys.stderr)
                 results.append(r)
-                bar.update(1)
+                bar.done(job, r.get("ok", True))
     finally:
         client.close()
         if cluster is not None:
