@@ -60,6 +60,20 @@ def test_the_progress_bar_counts_each_step_once(ti_cpu):
     assert bar.n == 7
 
 
+def test_a_log_file_gets_a_line_each_tenth_of_the_steps():
+    import io
+
+    from gebt.experiments.protocol import StepLines
+
+    log = io.StringIO()
+    lines = StepLines(25, "evolve foraging", stream=log)
+    for k in (1, 1, 3, 7, 13):  # steps come one by one or in blocks
+        lines.update(k)
+    said = [line.split(" after ")[0] for line in log.getvalue().splitlines()]
+    assert said == ["gebt: evolve foraging: step 5/25 (20 %)", "gebt: evolve foraging: step 12/25 (48 %)",
+                    "gebt: evolve foraging: step 25/25 (100 %)"]
+
+
 def test_memory_bytes_counts_every_field_by_its_dtype_shape_and_components(ti_cpu):
     ti = ti_cpu
     fields = [ti.field(ti.i8, (3, 5)), ti.field(ti.u8, 7), ti.field(ti.i16, 11), ti.field(ti.u16, 13),

@@ -51,11 +51,38 @@ def seed_for_tests(cfg):
     return int(derive_seed(cfg.seed, TEST_SEED_RUN))
 
 
+class StepLines:
+    """Progress of a long phase in a log file (no terminal: a run under nohup or a scheduler):
+    one line each tenth of ``total`` steps, instead of a progress bar."""
+
+    def __init__(self, total, desc, stream=None, parts=10):
+        self.stream = sys.stderr if stream is None else stream
+        self.total, self.desc, self.parts = max(1, int(total)), desc, parts
+        self.n, self.said = 0, 0
+        self.t0 = time.monotonic()
+
+    def update(self, k=1):
+        self.n += k
+        part = self.n * self.parts // self.total
+        if part > self.said:
+            self.said = part
+            minutes = (time.monotonic() - self.t0) / 60
+            print(f"gebt: {self.desc}: step {self.n}/{self.total} ({100 * self.n // self.total} %) after "
+                  f"{minutes:.1f} min", file=self.stream, flush=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        pass
+
+
 def _progress(total, desc, enabled):
+    if enabled and not sys.stderr.isatty():
+        return StepLines(total, desc)
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, unit="step", disable=not (enabled and sys.stderr.isatty()),
-                file=sys.stderr, mininterval=0.5)
+    return tqdm(total=total, desc=desc, unit="step", disable=not enabled, file=sys.stderr, mininterval=0.5)
 
 
 def evolve(cfg, steps=None, arenas=None, progress=False):
