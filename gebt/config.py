@@ -64,6 +64,9 @@ FEEDBACKS = ("selectors", "intended")
 # How a genetic step picks the genome an agent adopts: GEESE's breeding, or social learning.
 ADOPTIONS = ("breed", "fittest")
 EXCHANGES = ("repository", "storage")
+# Whose work O, P and G credit to an agent: all it does (the paper), or only what its current
+# genome did: items it picked up, or heavy items it attached to, in this generation.
+CREDITS = ("all", "own")
 
 
 # --------------------------------------------------------------------------------------------
@@ -451,6 +454,7 @@ class FitnessConfig:
     prospective_weight: float = _f(1.0, Float(0), "wP: weight of the prospective fitness P")
     feedback_weight: float = _f(0.0, Float(0), "wB: weight of BT feedback B, from the agent's last tick (BeTr-GEESE; 0 = off)")
     progress_weight: float = _f(0.0, Float(0), "wG: weight of progress along the delivery chain G: per item, its weight x the share of its way to its goal covered for the first time, credited to whoever carries it (0 = off; this project's own variant)")
+    credit: str = _f("all", Choice(CREDITS), "all: O, P and G credit whatever the agent delivers, carries or moves (the paper); own: only items it picked up (or heavy items it attached to) in the current generation, so a genome is not credited for a load that an earlier genome of the agent picked up (this project's own variant)")
     feedback: str = _f("selectors", Choice(FEEDBACKS), "B counts: selectors = the Selectors that returned SUCCESS (BeTr-GEESE as released); intended = also +1 per postcondition leaf that succeeded and -2 per constraint leaf that failed (the grammar's roles)")
 
 
@@ -786,6 +790,9 @@ def _cross_checks(cfg, source):
     if cfg.ge.adoption == "fittest" and cfg.compat.adoption_2019:
         raise GebtError(f"{source}: ge.adoption 'fittest' replaces the genetic step that compat.adoption_2019 "
                         "changes: set one of them")
+    if cfg.fitness.credit == "own" and cfg.compat.task_credit_state:
+        raise GebtError(f"{source}: fitness.credit 'own' credits deliveries, and compat.task_credit_state makes O "
+                        "a state of the items lying in their goal instead: set one of them")
     if cfg.sampling.rank == "task" and cfg.compat.sample_food_stamps:
         raise GebtError(f"{source}: sampling.rank 'task' ranks agents, and compat.sample_food_stamps also ranks "
                         "the phenotypes stamped on items, which have no task fitness: set one of them")

@@ -64,6 +64,43 @@ class Fitness:
         self.item_way = ti.field(ti.f32, MP)
         self.item_best = ti.field(ti.f32, MP)
         self.item_gain = ti.field(ti.i32, MP if state.HEAVY else 1)
+        # fitness.credit: own. Each agent counts its generations; an item picked up keeps its
+        # carrier's count, and an agent keeps its count when it attached to a heavy item: a load
+        # whose count is not the agent's own now came from an earlier genome of the agent.
+        self.OWN = d.own_credit
+        NO, MO = (N, state.item_x.shape[0]) if self.OWN else (1, 1)
+        self.agent_gen = ti.field(ti.i32, NO)
+        self.item_gen = ti.field(ti.i32, MO)
+        self.attach_gen = ti.field(ti.i32, NO if state.HEAVY else 1)
+
+    @ti.func
+    def mark_pick(self, i, a):
+        """Agent ``a`` has picked item ``i`` up (its claim won)."""
+        if ti.static(self.OWN):
+            self.item_gen[i] = self.agent_gen[a]
+
+    @ti.func
+    def mark_attach(self, a):
+        """Agent ``a`` has attached to a heavy item."""
+        if ti.static(self.OWN and self.s.HEAVY):
+            self.attach_gen[a] = self.agent_gen[a]
+
+    @ti.func
+    def owns(self, i, a):
+        """Whether agent ``a``'s current genome picked up item ``i``, which it carries (always
+        true unless fitness.credit is own)."""
+        ok = True
+        if ti.static(self.OWN):
+            ok = self.item_gen[i] == self.agent_gen[a]
+        return ok
+
+    @ti.func
+    def owns_attachment(self, a):
+        """Whether agent ``a``'s current genome attached it to the heavy item it is attached to."""
+        ok = True
+        if ti.static(self.OWN):
+            ok = self.attach_gen[a] == self.agent_gen[a]
+        return ok
 
     @ti.func
     def add_task(self, a, weight):
@@ -133,13 +170,14 @@ class Fitness:
                         gain = ti.cast(ti.round(share * s.item_weight[i] * WEIGHT_SCALE), ti.i32)
                         self.item_best[i] = d
                 if c >= 0 and gain > 0:
-                    ti.atomic_add(self.progress_fx[c], gain)
+                    if self.owns(i, c):
+                        ti.atomic_add(self.progress_fx[c], gain)
                 if ti.static(s.HEAVY):
                     self.item_gain[i] = gain if c < 0 else 0
             if ti.static(s.HEAVY):
                 for a in range(s.N):
                     h = s.agent_attached[a]
-                    if h >= 0:
+                    if h >= 0 and self.owns_attachment(a):
                         self.progress_fx[a] += self.item_gain[h] // ti.max(s.item_attached[h], 1)
 
     @ti.func
@@ -188,16 +226,26 @@ class Fitness:
     @ti.func
     def prospective_of(self, a):
         s = self.s
-        p = ti.cast(s.agent_carried_fx[a], ti.f32) * (1.0 / WEIGHT_SCALE)
+        fx = s.agent_carried_fx[a]
+        if ti.static(self.OWN):  # only what this generation picked up (read after the claims resolved)
+            fx = 0
+            for k in range(s.MAXC):
+                if k < s.agent_ncarry[a]:
+                    it = s.agent_carry[a, k]
+                    if self.owns(it, a):
+                        fx += s.item_weight_fx[it]
+        p = ti.cast(fx, ti.f32) * (1.0 / WEIGHT_SCALE)
         if ti.static(s.HEAVY):  # only heavy items are attached to
             att = s.agent_attached[a]
-            if att >= 0:
+            if att >= 0 and self.owns_attachment(a):
                 p += s.item_weight[att] / ti.cast(ti.max(s.item_attached[att], 1), ti.f32)
         return p
 
     @ti.func
     def reset_agent(self, a):
         if ti.static(self.enabled):
+            if ti.static(self.OWN):
+                self.agent_gen[a] += 1  # what it carries now is an earlier genome's
             self.task[a] = 0.0
             self.explore[a] = 0
             if ti.static(self.PROGRESS):

@@ -91,6 +91,7 @@ class Resolver:
                         if s.item_claim[it] == pri:
                             s.item_carrier[it] = a  # the unique winner writes the item
                             s.stamp(it, a)
+                            self.fit.mark_pick(it, a)
                             f.item_cell[it] = NO_ID  # carried: off the ground
                             s.arena_items_dirty[s.arena_of(a)] = 1
                         else:
@@ -126,7 +127,7 @@ class Resolver:
             if att >= 0:
                 s.agent_x[a] = s.item_x[att]
                 s.agent_y[a] = s.item_y[att]
-                if s.item_delivered_step[att] == step:
+                if s.item_delivered_step[att] == step and self.fit.owns_attachment(a):
                     self.fit.add_task(a, s.item_weight[att])
         flags = s.agent_flags[a]
         if flags != 0:

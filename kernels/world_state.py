@@ -94,6 +94,7 @@ class Dims:
         serial=None,
         agent_fitness=True,
         progress=False,
+        own_credit=False,
         compat=(),
     ):
         self.n_arenas = int(n_arenas)
@@ -146,6 +147,10 @@ class Dims:
         # distance to its goal so far, and what its carriers gained. Compile-time, and only
         # with per-agent fitness: without it no field is allocated and no loop runs.
         self.progress = bool(progress) and self.agent_fitness
+        # Credit for the current genome's own work only (fitness.credit: own): items remember the
+        # generation of the agent that picked them up. Compile-time, and only with per-agent
+        # fitness: without it no field is allocated and O, P and G are the paper's.
+        self.own_credit = bool(own_credit) and self.agent_fitness
         # The 2019 code's semantics that live in the world (gebt.config.CompatConfig names);
         # compile-time switches: with none of them the kernels are the clean ones.
         compat = set(compat)

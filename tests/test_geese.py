@@ -1,3 +1,4 @@
+import functools
 import json
 import pathlib
 import subprocess
@@ -248,6 +249,7 @@ def test_records(ti_cpu):
     assert len(e.sample("best")[0]["trees"]) == 1
 
 
+@functools.lru_cache(maxsize=None)  # a pure function of its arguments: tests share runs
 def _run(threads, binning, *overrides):
     proc = subprocess.run([sys.executable, str(HERE / "_evolution_run.py"), str(threads), binning, *overrides],
                           capture_output=True, text=True, timeout=600)
@@ -272,6 +274,17 @@ def test_an_exchange_within_range_stays_inside_the_grid_at_its_edges():
     two = _run(2, "arena", "world.exchange_range=2")
     assert one["genetic_steps"] > 10
     assert one == two
+
+
+def test_own_credit_is_deterministic_bounds_checked_and_changes_the_evolution():
+    # fitness.credit: own stamps each picked-up item with its carrier's generation; the
+    # one-thread run is bounds-checked.
+    own = ("fitness.credit=own", "fitness.progress_weight=1")
+    one = _run("1d", "atomic", *own)
+    two = _run(2, "arena", *own)
+    assert one["genetic_steps"] > 10
+    assert one == two
+    assert one["fitness"] != _run(2, "atomic", "fitness.progress_weight=1")["fitness"]
 
 
 def _write(field, rows, values):

@@ -129,6 +129,7 @@ class World:
             serial=serial,
             agent_fitness=agent_fitness,
             progress=cfg.fitness.progress_weight > 0,
+            own_credit=cfg.fitness.credit == "own",
             compat=[name for name in WORLD_COMPAT if getattr(cfg.compat, name)],
         )
         self.state = WorldState(self.dims)
