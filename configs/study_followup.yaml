@@ -6,13 +6,21 @@
 # at the end of evolution is above 5 %.
 #   gebt batch configs/study_followup.yaml -o results/study_followup && gebt plot results/study_followup
 #
-# The seed was fixed on 2026-12-24 at 09:40, before any run of this file and after every
+# The seed was fixed on 2026-12-24 at 09:22, before any run of this file and after every
 # figure of study_evolution.yaml had been read (those figures chose these points; this seed
-# reports them). The groups are in the order they are to be run; a group not run is said so in
-# docs/RESULTS.md.
+# reports them). The `own_credit` group was added at 09:36 the same day, with the seed
+# unchanged and before any run of this file. The groups are in the order they are to be run;
+# a group not run is said so in docs/RESULTS.md.
 seed: 20261224
 record_every: 500
 sweep:
+  - name: own_credit
+    title: "Credit for the current genome's own work (fitness.credit: own): a load an earlier genome of the agent picked up earns nothing; the paper's exchange and within 2 cells"
+    vary:
+      task: [maintenance, foraging]
+      world.exchange_range: [0, 2]
+    set: {arenas: 64, fitness.credit: own}
+    runs: 1
   - name: range2_trigger2
     title: "The exchange within 2 cells, breeding at 2 genomes received (each the best by the weight delivered on one task)"
     vary:
