@@ -12,6 +12,7 @@ import pathlib
 
 import numpy as np
 
+from gebt.analysis.delivery import delivery_trees
 from gebt.analysis.results import find_runs, load_run
 from gebt.analysis.stats import compare, format_p, p_text
 
@@ -129,7 +130,8 @@ def evolution_course(runs):
 def course_rows(groups, points):
     """Per group, task and point with an evolution history: the runs, the genetic steps of a
     run, all its arenas together (median over the runs of the last record's cumulative count),
-    and the evolving swarm's task score at the last record (median over the runs)."""
+    the evolving swarm's task score at the last record (median over the runs), and how many
+    of the sampled trees hold both halves of a delivery (:mod:`gebt.analysis.delivery`)."""
     rows = []
     for g in groups:
         for task, pts in group_tasks(g, points).items():
@@ -137,19 +139,24 @@ def course_rows(groups, points):
                 last = [r["history"][-1] for r in points[p] if r.get("history")]
                 if not last:
                     continue
+                sampled, deliver = delivery_trees(points[p], task)
                 rows.append({"group": g["name"], "task": task, "point": p, "runs": len(last),
                              "last_step": int(np.median([int(h["step"]) for h in last])),
                              "genetic_steps": float(np.median([float(h["genetic_steps"]) for h in last])),
-                             "task_score": float(np.median([float(h["task_score"]) for h in last]))})
+                             "task_score": float(np.median([float(h["task_score"]) for h in last])),
+                             "sampled_trees": sampled, "delivery_trees": deliver})
     return rows
 
 
 def course_markdown(rows):
     out = ("| group | task | point | runs | genetic steps of a run (all its arenas) | evolving swarm's task score at "
-           "its last record (step) |\n|---|---|---|---|---|---|\n")
+           "its last record (step) | sampled trees with both halves of a delivery |\n"
+           "|---|---|---|---|---|---|---|\n")
     for r in rows:
+        n, k = r.get("sampled_trees"), r.get("delivery_trees")
+        trees = f"{k}/{n} = {100 * k / n:.0f} %" if n else "-"
         out += (f"| {r['group']} | {r['task']} | {r['point']} | {r['runs']} | {r['genetic_steps']:,.0f} | "
-                f"{r['task_score']:.2f} % ({r['last_step']}) |\n")
+                f"{r['task_score']:.2f} % ({r['last_step']}) | {trees} |\n")
     return out
 
 

@@ -40,6 +40,26 @@ TRIALS: dict = {}
 DELIVERED: dict = {}  # the weight each trial delivered during evolution (another measure, other values)
 # The evolution histories (history.csv) per point: [(seed, [(step, task score, genetic steps)])].
 COURSES: dict = {}
+# Per point: [sampled trees, those with both halves of a delivery] (points with histories).
+SAMPLED: dict = {}
+
+
+def _leaf(kind, behavior, obj):
+    return {"type": kind, "behavior": behavior, "object": obj, "invert": False}
+
+
+# Both halves of a foraging delivery, and three trees that lack one (a half of debris counts nothing).
+CAN = {"type": "selector", "children": [
+    {"type": "sequence", "children": [_leaf("condition", "NeighbourObjects", "Hub"), _leaf("action", "CompositeDrop", "Food")]},
+    {"type": "sequence", "children": [_leaf("condition", "NeighbourObjects", "Food"),
+                                      _leaf("action", "CompositeSingleCarry", "Food")]}]}
+CANNOT = [
+    {"type": "sequence", "children": [_leaf("condition", "NeighbourObjects", "Food"),
+                                      _leaf("action", "CompositeSingleCarry", "Food")]},
+    {"type": "selector", "children": [_leaf("action", "CompositeDrop", "Food"), _leaf("action", "CompositeSingleCarry", "Debris")]},
+    {"type": "selector", "children": [_leaf("condition", "IsCarrying", "Food"), _leaf("action", "CompositeDrop", "Food"),
+                                      _leaf("condition", "IsDropable", "Hub")]},
+]
 
 
 def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
@@ -74,6 +94,13 @@ def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
             w.writerow(["step", "task_score", "mean_fitness", "genetic_steps"])
             for step, score, gsteps in recs:
                 w.writerow([step, score, 1.0, gsteps])
+        (d / "sampled").mkdir()
+        able = (seed + shift) % 4  # 0-3 of the run's 3 + able trees can deliver
+        trees = [CAN] * able + CANNOT
+        for k, t in enumerate(trees):
+            (d / "sampled" / f"arena000_rank{k:03d}.json").write_text(json.dumps({"tree": t, "fitness": 1.0}))
+        n, c = SAMPLED.get(d.parent.name, (0, 0))
+        SAMPLED[d.parent.name] = (n + len(trees), c + able)
     (d / "DONE").write_text("")
 
 
@@ -384,8 +411,11 @@ def test_plot_reports_the_course_of_each_evolution(batch, capsys):
         score = statistics.median([recs[-1][1] for _, recs in runs])
         assert (int(r["runs"]), int(r["last_step"])) == (len(runs), 80)
         assert (float(r["genetic_steps"]), float(r["task_score"])) == pytest.approx((gsteps, score), rel=1e-12)
+        n, able = SAMPLED[r["point"]]
+        assert (int(r["sampled_trees"]), int(r["delivery_trees"])) == (n, able)
         assert [x.strip() for x in line.split("|")[1:-1]] == ["g", "foraging", r["point"], str(len(runs)),
-                                                             f"{gsteps:,.0f}", f"{score:.2f} % (80)"]
+                                                             f"{gsteps:,.0f}", f"{score:.2f} % (80)",
+                                                             f"{able}/{n} = {100 * able / n:.0f} %"]
     assert len({r["genetic_steps"] for r in rows}) == 3  # the points differ: no row is another's
     assert (batch / "figures" / "g_evolution.png").stat().st_size > 1000
     from gebt.analysis.results import load_run
@@ -395,6 +425,28 @@ def test_plot_reports_the_course_of_each_evolution(batch, capsys):
     want = {step: statistics.median([dict((st, sc) for st, sc, _ in recs)[step] for _, recs in COURSES["a"]])
             for step in (0, 40, 80)}
     assert evolution_course(loaded) == pytest.approx(want)
+
+
+@pytest.mark.parametrize("task", ["foraging", "maintenance", "transport"])
+def test_each_hand_coded_tree_holds_both_halves_of_a_delivery_and_none_without_one(task):
+    from gebt.analysis.delivery import TASK_ITEM, can_deliver
+    from gebt.tasks import handcoded_tree
+
+    tree = handcoded_tree(task)
+    assert can_deliver(tree, task)
+    item = TASK_ITEM[task]
+    halves = ([("CompositeMultipleCarry", item), ("MoveTowards", "Hub")] if task == "transport"
+              else [("CompositeSingleCarry", item), ("CompositeDrop", item)])
+
+    def without(t, leaf):
+        if t.get("children"):
+            return {**t, "children": [without(c, leaf) for c in t["children"] if (c.get("behavior"), c.get("object")) != leaf]}
+        return t
+
+    for half in halves:
+        assert not can_deliver(without(tree, half), task)
+    other = next(t for t in TASK_ITEM if TASK_ITEM[t] != item)
+    assert not can_deliver(tree, other)  # the other task's item
 
 
 def test_binomial_interval_and_the_default_group():
