@@ -62,6 +62,7 @@ class StepLines:
         self.t0 = time.monotonic()
 
     def update(self, k=1):
+        """``k`` more steps done (as tqdm's ``update``)."""
         self.n += k
         part = self.n * self.parts // self.total
         if part > self.said:
