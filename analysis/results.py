@@ -5,7 +5,8 @@ A run folder (written by ``gebt run``) holds ``config.yaml``, ``meta.json``,
 team is ``evolved`` or ``handcoded``), ``summary.json``, ``sampled/`` (trees as JSON and DOT)
 and ``DONE``. A batch folder holds ``batch.json`` and one run folder per point and seed
 under ``runs/``. Any of the CSV files may be gzipped instead (``test_scores.csv.gz``: a
-record kept in git, such as docs/study); every reader here takes either.
+record kept in git, such as docs/study), and ``sampled/`` may be one ``sampled.json.gz``
+(the list of its JSON objects); every reader here takes either.
 """
 
 import csv
@@ -86,10 +87,19 @@ def load_run(run_dir):
         "history": read_csv(history) if history else [],
         "test": {t: v[:2] for t, v in test.items()},
         "test_arenas": {t: v[2] for t, v in test.items()},
-        "sampled": [json.loads(p.read_text()) for p in sorted((d / "sampled").glob("*.json"))]
-        if (d / "sampled").exists() else [],
+        "sampled": _sampled(d),
     }
     return run
+
+
+def _sampled(d):
+    """The sampled trees' JSON objects, in file order: from ``sampled/*.json``, or from the one
+    ``sampled.json.gz`` (a list of them) that a record kept in git holds instead."""
+    if (d / "sampled").exists():
+        return [json.loads(p.read_text()) for p in sorted((d / "sampled").glob("*.json"))]
+    if (d / "sampled.json.gz").exists():
+        return json.loads(gzip.decompress((d / "sampled.json.gz").read_bytes()))
+    return []
 
 
 def find_runs(root):

@@ -477,8 +477,9 @@ def test_the_evolution_table_leaves_out_a_point_without_evolutions_wherever_it_s
 
 
 def test_a_batch_whose_csv_files_are_gzipped_gives_the_same_tables(batch, tmp_path, capsys):
-    """A record kept in git (docs/study) holds test_scores.csv.gz and history.csv.gz: gebt plot
-    reads them and writes the tables it writes from the plain files, byte for byte."""
+    """A record kept in git (docs/study) holds test_scores.csv.gz, history.csv.gz and the
+    sampled trees in one sampled.json.gz: gebt plot reads them and writes the tables it writes
+    from the plain files, byte for byte."""
     import gzip
     import shutil
 
@@ -491,6 +492,12 @@ def test_a_batch_whose_csv_files_are_gzipped_gives_the_same_tables(batch, tmp_pa
         f.unlink()
         n += 1
     assert n > len(POINTS)  # every run's test_scores.csv and the histories
+    folders = sorted(packed.glob("runs/*/seed-*/sampled"))
+    for d in folders:
+        trees = [json.loads(f.read_text()) for f in sorted(d.glob("*.json"))]
+        (d.parent / "sampled.json.gz").write_bytes(gzip.compress(json.dumps(trees).encode()))
+        shutil.rmtree(d)
+    assert len(folders) > len(POINTS)
     assert main(["plot", str(plain)]) == 0 and main(["plot", str(packed)]) == 0
     capsys.readouterr()
     tables = ("summary.csv", "summary.md", "evolutions.csv", "course.csv", "pairwise.csv")
