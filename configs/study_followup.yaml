@@ -8,18 +8,18 @@
 #
 # The seed was fixed on 2026-12-24 at 09:22, before any run of this file and after every
 # figure of study_evolution.yaml had been read (those figures chose these points; this seed
-# reports them). The `own_credit` group was added at 09:36 the same day, with the seed
-# unchanged and before any run of this file. The groups are in the order they are to be run;
+# reports them). The `own_credit` group was added at 09:36 the same day (its sampling.rank at
+# 09:45), with the seed unchanged and before any run of this file. The groups are in the order they are to be run;
 # a group not run is said so in docs/RESULTS.md.
 seed: 20261224
 record_every: 500
 sweep:
   - name: own_credit
-    title: "Credit for the current genome's own work (fitness.credit: own): a load an earlier genome of the agent picked up earns nothing; the paper's exchange and within 2 cells"
+    title: "Credit for the current genome's own work (fitness.credit: own): a load an earlier genome of the agent picked up earns nothing; the agents that delivered sampled (against study_evolution.yaml's sample_by_task points, which differ only in the credit); the paper's exchange and within 2 cells"
     vary:
       task: [maintenance, foraging]
       world.exchange_range: [0, 2]
-    set: {arenas: 64, fitness.credit: own}
+    set: {arenas: 64, fitness.credit: own, sampling.rank: task}
     runs: 1
   - name: range2_trigger2
     title: "The exchange within 2 cells, breeding at 2 genomes received (each the best by the weight delivered on one task)"
