@@ -9,8 +9,8 @@
 # The seed was fixed on 2026-12-24 at 09:22, before any run of this file and after every
 # figure of study_evolution.yaml had been read (those figures chose these points; this seed
 # reports them). The `own_credit` group was added at 09:36 the same day (its sampling.rank at
-# 09:42), with the seed unchanged and before any run of this file. The groups are in the order they are to be run;
-# a group not run is said so in docs/RESULTS.md.
+# 09:42), with the seed unchanged and before any run of this file. The groups are in the
+# order they are to be run; a group not run is said so in docs/RESULTS.md.
 seed: 20261224
 record_every: 500
 sweep:
