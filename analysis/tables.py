@@ -127,11 +127,25 @@ def evolution_course(runs):
     return {step: float(np.median(v)) for step, v in sorted(by_step.items())}
 
 
+def generation_steps(run):
+    """Agent-steps of a run's evolution per genetic step at its last record: how many steps a
+    generation lasts on average (None where the run's config does not say its swarm's size,
+    or where nothing bred)."""
+    cfg, last = run["config"], run["history"][-1]
+    agents = (cfg.get("evolution") or {}).get("agents") or (cfg.get("agents") or {}).get("count")
+    gsteps = float(last["genetic_steps"])
+    if not agents or gsteps <= 0:
+        return None
+    tiles = (cfg.get("world") or {}).get("tiles") or [1, 1]
+    return int(cfg.get("arenas") or 1) * int(tiles[0]) * int(tiles[1]) * int(agents) * int(last["step"]) / gsteps
+
+
 def course_rows(groups, points):
     """Per group, task and point with an evolution history: the runs, the genetic steps of a
     run, all its arenas together (median over the runs of the last record's cumulative count),
-    the evolving swarm's task score at the last record (median over the runs), and how many
-    of the sampled trees hold both halves of a delivery (:mod:`gebt.analysis.delivery`)."""
+    the evolving swarm's task score at the last record (median over the runs), how long a
+    generation lasts (:func:`generation_steps`, median over the runs), and how many of the
+    sampled trees hold both halves of a delivery (:mod:`gebt.analysis.delivery`)."""
     rows = []
     for g in groups:
         for task, pts in group_tasks(g, points).items():
@@ -139,24 +153,28 @@ def course_rows(groups, points):
                 last = [r["history"][-1] for r in points[p] if r.get("history")]
                 if not last:
                     continue
+                lives = [g for g in (generation_steps(r) for r in points[p] if r.get("history")) if g is not None]
                 sampled, deliver = delivery_trees(points[p], task)
                 rows.append({"group": g["name"], "task": task, "point": p, "runs": len(last),
                              "last_step": int(np.median([int(h["step"]) for h in last])),
                              "genetic_steps": float(np.median([float(h["genetic_steps"]) for h in last])),
                              "task_score": float(np.median([float(h["task_score"]) for h in last])),
+                             "generation_steps": float(np.median(lives)) if lives else None,
                              "sampled_trees": sampled, "delivery_trees": deliver})
     return rows
 
 
 def course_markdown(rows):
     out = ("| group | task | point | runs | genetic steps of a run (all its arenas) | evolving swarm's task score at "
-           "its last record (step) | sampled trees with both halves of a delivery |\n"
-           "|---|---|---|---|---|---|---|\n")
+           "its last record (step) | steps a generation lasts (agent-steps per genetic step) | sampled trees "
+           "with both halves of a delivery |\n|---|---|---|---|---|---|---|---|\n")
     for r in rows:
         n, k = r.get("sampled_trees"), r.get("delivery_trees")
         trees = f"{k}/{n} = {100 * k / n:.0f} %" if n else "-"
+        life = r.get("generation_steps")
+        life = "-" if life is None else f"{life:,.1f}"
         out += (f"| {r['group']} | {r['task']} | {r['point']} | {r['runs']} | {r['genetic_steps']:,.0f} | "
-                f"{r['task_score']:.2f} % ({r['last_step']}) | {trees} |\n")
+                f"{r['task_score']:.2f} % ({r['last_step']}) | {life} | {trees} |\n")
     return out
 
 

@@ -42,6 +42,8 @@ DELIVERED: dict = {}  # the weight each trial delivered during evolution (anothe
 COURSES: dict = {}
 # Per point: [sampled trees, those with both halves of a delivery] (points with histories).
 SAMPLED: dict = {}
+# Per point with the swarm's size in its configs: each run's agent-steps per genetic step.
+LIVES: dict = {}
 
 
 def _leaf(kind, behavior, obj):
@@ -64,7 +66,10 @@ CANNOT = [
 
 def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
     d.mkdir(parents=True)
-    (d / "config.yaml").write_text(yaml.safe_dump({"task": task, "seed": seed, "preset": "paper"}))
+    cfg = {"task": task, "seed": seed, "preset": "paper"}
+    if shift != 1:  # a point without the swarm's size in its config (b): no generation length
+        cfg.update(arenas=arenas, agents={"count": 10 + shift}, world={"tiles": [1, 1 + shift]})
+    (d / "config.yaml").write_text(yaml.safe_dump(cfg))
     (d / "meta.json").write_text(json.dumps({"seed": seed}))
     ends = [END_SCORES[(seed + 2 * a + shift) % len(END_SCORES)] for a in range(arenas)]
     TRIALS.setdefault(d.parent.name, []).extend(ends)
@@ -101,6 +106,8 @@ def _write_run(d, task, seed, arenas, runs, hc_runs, rng, shift):
             (d / "sampled" / f"arena000_rank{k:03d}.json").write_text(json.dumps({"tree": t, "fitness": 1.0}))
         n, c = SAMPLED.get(d.parent.name, (0, 0))
         SAMPLED[d.parent.name] = (n + len(trees), c + able)
+        if shift != 1:
+            LIVES.setdefault(d.parent.name, []).append(arenas * (1 + shift) * (10 + shift) * 80 / recs[-1][2])
     (d / "DONE").write_text("")
 
 
@@ -413,9 +420,17 @@ def test_plot_reports_the_course_of_each_evolution(batch, capsys):
         assert (float(r["genetic_steps"]), float(r["task_score"])) == pytest.approx((gsteps, score), rel=1e-12)
         n, able = SAMPLED[r["point"]]
         assert (int(r["sampled_trees"]), int(r["delivery_trees"])) == (n, able)
+        # agent-steps of the evolution (arenas x tiles x agents x 80 steps) per genetic step
+        life = LIVES.get(r["point"])
+        if life is None:
+            assert r["generation_steps"] == ""
+        else:
+            assert float(r["generation_steps"]) == pytest.approx(statistics.median(life), rel=1e-12)
         assert [x.strip() for x in line.split("|")[1:-1]] == ["g", "foraging", r["point"], str(len(runs)),
                                                              f"{gsteps:,.0f}", f"{score:.2f} % (80)",
+                                                             "-" if life is None else f"{statistics.median(life):,.1f}",
                                                              f"{able}/{n} = {100 * able / n:.0f} %"]
+    assert sorted(LIVES) == ["a", "c"]
     assert len({r["genetic_steps"] for r in rows}) == 3  # the points differ: no row is another's
     assert (batch / "figures" / "g_evolution.png").stat().st_size > 1000
     from gebt.analysis.results import load_run
