@@ -75,6 +75,22 @@ def _pooled(runs, team):
     return parts[0][0], np.concatenate([p[1] for p in parts])
 
 
+def on_common_steps(series):
+    """``{label: (steps, scores [runs, len(steps)])}`` -> (the test steps that every series
+    recorded, ``{label: its scores at those steps}``). The points of one panel may record their
+    tests at different steps (a preset's own test length): each is shown where all have a score."""
+    common = None
+    for steps, _ in series.values():
+        mine = {int(x) for x in steps}
+        common = mine if common is None else common & mine
+    common = np.array(sorted(common or ()), dtype=np.int64)
+    out = {}
+    for label, (steps, scores) in series.items():
+        col = {int(x): i for i, x in enumerate(steps)}
+        out[label] = np.asarray(scores)[:, [col[x] for x in common]]
+    return common, out
+
+
 def batch_figures(batch_dir, out_dir=None, title=None, fmt="png"):
     """Figures and summary tables of a batch folder; returns (paths written, summary rows).
 
@@ -100,16 +116,16 @@ def batch_figures(batch_dir, out_dir=None, title=None, fmt="png"):
             continue
         fig, axes = plt.subplots(len(by_task), 1, figsize=(11, 3.8 * len(by_task)), squeeze=False)
         for ax, (task, pts) in zip(axes[:, 0], by_task.items()):
-            panel, steps = {}, None
+            series = {}
             for p in pts:
                 steps, scores = _pooled(points[p], "evolved")
                 if scores is not None:
-                    panel[p] = scores
+                    series[p] = (steps, scores)
             hc_steps, hc = _pooled(points[pts[0]], "handcoded")
             if hc is not None:
-                panel["hand-coded"] = hc
-                steps = steps if steps is not None else hc_steps
-            if steps is not None:
+                series["hand-coded"] = (hc_steps, hc)
+            steps, panel = on_common_steps(series)
+            if len(steps):
                 score_boxes(panel, steps, f"{g['title']}: {TASK_TITLES.get(task, task)}", ax=ax)
         fig.tight_layout()
         path = out / f"{g['name']}.{fmt}"

@@ -464,6 +464,34 @@ def test_each_hand_coded_tree_holds_both_halves_of_a_delivery_and_none_without_o
     assert not can_deliver(tree, other)  # the other task's item
 
 
+def test_a_panel_of_points_tested_at_different_steps_shows_the_steps_all_share(batch, tmp_path, capsys):
+    # betr's nest maintenance tests run longer than the paper's: one panel, two step grids.
+    import shutil
+
+    from gebt.analysis.plots import on_common_steps
+
+    a = np.arange(6, dtype=float).reshape(2, 3)  # steps 0, 50, 100
+    b = 10 + np.arange(10, dtype=float).reshape(2, 5)  # steps 0, 25, 50, 75, 100
+    steps, panel = on_common_steps({"a": ([0, 50, 100], a), "b": ([0, 25, 50, 75, 100], b)})
+    assert steps.tolist() == [0, 50, 100]
+    assert panel["a"].tolist() == a.tolist() and panel["b"].tolist() == b[:, [0, 2, 4]].tolist()
+    assert on_common_steps({"a": ([0, 50], a[:, :2]), "b": ([25, 75], b[:, [1, 3]])})[0].tolist() == []
+    # The same in a batch: the panel's last point (e, tested at steps 0 and 100) re-recorded at
+    # 0, 1, 2 and 100, more steps than the others have.
+    folder = tmp_path / "b"
+    shutil.copytree(batch, folder, ignore=shutil.ignore_patterns("figures"))
+    for f in (folder / "runs" / "e").glob("seed-*/test_scores.csv"):
+        rows = list(csv.DictReader(f.open()))
+        extra = [{**r, "step": str(k), "score": "7.0"} for r in rows if r["step"] == "0" for k in (1, 2)]
+        with open(f, "w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows + extra)
+    assert main(["plot", str(folder)]) == 0
+    capsys.readouterr()
+    assert (folder / "figures" / "g.png").stat().st_size > 1000
+
+
 def test_binomial_interval_and_the_default_group():
     from scipy.stats import binomtest
 
