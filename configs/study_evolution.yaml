@@ -7,8 +7,8 @@
 # hand-coded tree in the same worlds.
 #   gebt batch configs/study_evolution.yaml -o results/study && gebt plot results/study
 #
-# The seed was fixed on 2026-12-22, before any run of this file. Running since 11:46 that day
-# (docs/RESULTS.md gives the points finished so far). Before it ran, a pilot on
+# The seed was fixed on 2026-12-22, before any run of this file. The whole batch ran in one go
+# on 2026-12-24 in 6,513 s on a 2-core AMD EPYC VM (docs/RESULTS.md). Before it ran, a pilot on
 # the 2-core VM (gebt evolve configs/foraging.yaml --steps 2000 --arenas 8 --set preset=betr
 # --set test.runs=2 --set test.steps=100) takes 45 s for 176,231 genetic steps since the
 # host's loops were compiled (67 s before, side by side; the 151 s first quoted here was most
