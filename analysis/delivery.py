@@ -9,22 +9,16 @@ evolving swarm the halves may come from two genomes of one agent, one after the 
 a static test of either tree cannot show.
 """
 
+from gebt.bt.tree import from_json
+
 TASK_ITEM = {"foraging": "Food", "maintenance": "Debris", "transport": "Food"}
 
 
-def actions(tree):
-    """The (behaviour, object) of every action leaf of a tree (canonical JSON dicts)."""
-    if tree.get("children"):
-        for child in tree["children"]:
-            yield from actions(child)
-    elif tree.get("type") == "action":
-        yield tree["behavior"], tree.get("object")
-
-
 def can_deliver(tree, task):
-    """Whether ``tree`` has both halves of a delivery of ``task``'s item (module docstring)."""
+    """Whether ``tree`` (canonical JSON) has both halves of a delivery of ``task``'s item
+    (module docstring)."""
     item = TASK_ITEM[task]
-    have = set(actions(tree))
+    have = {(leaf.behaviour, leaf.object) for leaf in from_json(tree).leaves() if leaf.kind == "action"}
     if task == "transport":
         return ("CompositeMultipleCarry", item) in have and ("MoveTowards", "Hub") in have
     return ("CompositeSingleCarry", item) in have and ("CompositeDrop", item) in have
