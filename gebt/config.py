@@ -67,6 +67,7 @@ EXCHANGES = ("repository", "storage")
 # Whose work O, P and G credit to an agent: all it does (the paper), or only what its current
 # genome did: items it picked up, or heavy items it attached to, in this generation.
 CREDITS = ("all", "own")
+PROSPECTIVES = ("carried", "undelivered")
 
 
 # --------------------------------------------------------------------------------------------
@@ -455,6 +456,7 @@ class FitnessConfig:
     feedback_weight: float = _f(0.0, Float(0), "wB: weight of BT feedback B, from the agent's last tick (BeTr-GEESE; 0 = off)")
     progress_weight: float = _f(0.0, Float(0), "wG: weight of progress along the delivery chain G: per item, its weight x the share of its way to its goal covered for the first time, credited to whoever carries it (0 = off; this project's own variant)")
     credit: str = _f("all", Choice(CREDITS), "all: O, P and G credit whatever the agent delivers, carries or moves (the paper); own: only items it picked up (or heavy items it attached to) in the current generation, so a genome is not credited for a load that an earlier genome of the agent picked up (this project's own variant)")
+    prospective: str = _f("carried", Choice(PROSPECTIVES), "what P counts: carried = the weight the agent carries now (the paper); undelivered = only loads that have not reached their goal yet, so carrying food out of a hub (or debris back in) earns nothing (this project's own variant)")
     feedback: str = _f("selectors", Choice(FEEDBACKS), "B counts: selectors = the Selectors that returned SUCCESS (BeTr-GEESE as released); intended = also +1 per postcondition leaf that succeeded and -2 per constraint leaf that failed (the grammar's roles)")
 
 

@@ -10,8 +10,9 @@ agent adopts a new genome):
                     time it reaches its goal, so carrying an item out and back in earns nothing.
 ``explore[a]``      E, exploration: distinct cells of its arena visited (bitset ``visited``).
 P, prospective      weight carried now (its share, weight / attached agents, of a heavy object
-                    it is attached to): not stored, computed where it is read (kernels call
-                    ``prospective_of(a)``, the host :meth:`prospective_into`).
+                    it is attached to; with fitness.prospective undelivered, only of items that
+                    never reached their goal): not stored, computed where it is read (kernels
+                    call ``prospective_of(a)``, the host :meth:`prospective_into`).
 ``progress_fx[a]``  G, progress along the delivery chain (``Dims.progress`` only), in fixed
                     point: per item, its weight x the share of its way to its goal that it
                     covered for the first time while this agent carried it (a heavy item's
@@ -72,6 +73,8 @@ class Fitness:
         self.agent_gen = ti.field(ti.i32, NO)
         self.item_gen = ti.field(ti.i32, MO)
         self.attach_gen = ti.field(ti.i32, NO if state.HEAVY else 1)
+        # fitness.prospective: undelivered. P leaves out loads that reached their goal once.
+        self.UNDELIVERED = d.prospective_undelivered
 
     @ti.func
     def mark_pick(self, i, a):
@@ -224,20 +227,29 @@ class Fitness:
                 self.account(a, self.f.agent_cell[a])
 
     @ti.func
+    def undelivered(self, i):
+        """Whether item ``i`` has never reached its goal (always true unless
+        fitness.prospective is undelivered, where only such loads count for P)."""
+        ok = True
+        if ti.static(self.UNDELIVERED):
+            ok = self.s.item_credited[i] != 1
+        return ok
+
+    @ti.func
     def prospective_of(self, a):
         s = self.s
         fx = s.agent_carried_fx[a]
-        if ti.static(self.OWN):  # only what this generation picked up (read after the claims resolved)
+        if ti.static(self.OWN or self.UNDELIVERED):  # read after the claims resolved
             fx = 0
             for k in range(s.MAXC):
                 if k < s.agent_ncarry[a]:
                     it = s.agent_carry[a, k]
-                    if self.owns(it, a):
+                    if self.owns(it, a) and self.undelivered(it):
                         fx += s.item_weight_fx[it]
         p = ti.cast(fx, ti.f32) * (1.0 / WEIGHT_SCALE)
         if ti.static(s.HEAVY):  # only heavy items are attached to
             att = s.agent_attached[a]
-            if att >= 0 and self.owns_attachment(a):
+            if att >= 0 and self.owns_attachment(a) and self.undelivered(att):
                 p += s.item_weight[att] / ti.cast(ti.max(s.item_attached[att], 1), ti.f32)
         return p
 

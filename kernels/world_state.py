@@ -95,6 +95,7 @@ class Dims:
         agent_fitness=True,
         progress=False,
         own_credit=False,
+        prospective_undelivered=False,
         compat=(),
     ):
         self.n_arenas = int(n_arenas)
@@ -151,6 +152,9 @@ class Dims:
         # generation of the agent that picked them up. Compile-time, and only with per-agent
         # fitness: without it no field is allocated and O, P and G are the paper's.
         self.own_credit = bool(own_credit) and self.agent_fitness
+        # P counts only loads not yet delivered (fitness.prospective: undelivered): an item that
+        # reached its goal once (item_credited) earns its carrier no P. Compile-time, as above.
+        self.prospective_undelivered = bool(prospective_undelivered) and self.agent_fitness
         # The 2019 code's semantics that live in the world (gebt.config.CompatConfig names);
         # compile-time switches: with none of them the kernels are the clean ones.
         compat = set(compat)

@@ -287,6 +287,19 @@ def test_own_credit_is_deterministic_bounds_checked_and_changes_the_evolution():
     assert one["fitness"] != _run(2, "atomic", "fitness.progress_weight=1")["fitness"]
 
 
+def test_undelivered_prospective_is_deterministic_bounds_checked_and_changes_the_evolution():
+    # fitness.prospective: undelivered reads each carried item's credit flag; the one-thread
+    # run is bounds-checked.
+    # The food lies in the hub (a site at its centre), so some is carried after delivery.
+    hub = "world.sites=[{position: [0, 0], radius: 5}]"
+    both = ("fitness.credit=own", "fitness.prospective=undelivered", hub)
+    one = _run("1d", "atomic", *both)
+    two = _run(2, "arena", *both)
+    assert one["genetic_steps"] > 10
+    assert one == two
+    assert one["fitness"] != _run(2, "atomic", "fitness.credit=own", hub)["fitness"]
+
+
 def _write(field, rows, values):
     """Set rows of a Taichi field from the host (rows of a 2-D field take rows of values)."""
     arr = field.to_numpy()

@@ -130,6 +130,7 @@ class World:
             agent_fitness=agent_fitness,
             progress=cfg.fitness.progress_weight > 0,
             own_credit=cfg.fitness.credit == "own",
+            prospective_undelivered=cfg.fitness.prospective == "undelivered",
             compat=[name for name in WORLD_COMPAT if getattr(cfg.compat, name)],
         )
         self.state = WorldState(self.dims)

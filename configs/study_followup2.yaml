@@ -1,0 +1,29 @@
+# yaml-language-server: $schema=../docs/config.schema.json
+# Issue 17, second follow-ups (docs/RESULTS.md, "Follow-ups with a seed of their own"): P for
+# loads not yet delivered (fitness.prospective: undelivered, docs/MODEL.md §5), with and
+# without credit for the current genome's own work, within 2 cells, and the own-credit points
+# of configs/study_followup.yaml again on this file's seed. Same protocol and measures: 64
+# learning trials (arenas) a point; a trial succeeds when its evolving swarm's task score at
+# the end of evolution is above 5 %.
+#   gebt batch configs/study_followup2.yaml -o results/study_followup2 && gebt plot results/study_followup2
+#
+# The seed was fixed on 2026-12-24 at 12:24, before any run of this file, after the figures of
+# study_followup.yaml's first five jobs had been read (those figures chose these points; this
+# seed reports them). The groups are in the order they are to be run; a group not run is said
+# so in docs/RESULTS.md.
+seed: 12241224
+record_every: 500
+sweep:
+  - name: undelivered_p
+    title: "P for loads not yet delivered (fitness.prospective: undelivered): food picked up in a hub, or debris beyond the boundary, earns no P; with the credit for the current genome's own work or the paper's, the exchange within 2 cells, the agents that delivered sampled"
+    vary:
+      task: [foraging, maintenance]
+      fitness.credit: [own, all]
+    set: {arenas: 64, world.exchange_range: 2, fitness.prospective: undelivered, sampling.rank: task}
+    runs: 1
+  - name: own_credit_again
+    title: "The credit for the current genome's own work within 2 cells, the agents that delivered sampled (study_followup.yaml's points, on this file's seed): the paired control of undelivered_p"
+    vary:
+      task: [foraging, maintenance]
+    set: {arenas: 64, world.exchange_range: 2, fitness.credit: own, sampling.rank: task}
+    runs: 1
