@@ -436,6 +436,7 @@ class GEConfig:
     stall_steps: int = _f(100, Int(1), "geese2019, betr: an agent with fitness <= 0 (betr: E < 2) after this many steps adds random genomes and breeds")
     stall_genomes: int = _f(10, Int(1), "geese2019, betr: random genomes added by a stalled agent")
     min_generation_steps: int = _f(200, Int(0), "geese2019: steps a generation lasts before a full repository triggers")
+    lifetime: int = _f(0, Int(0), "repository rule: steps a generation lasts at least; a repository that is full sooner waits, full, until then (0 = breed as soon as it is full, the paper; this project's own variant)")
     mutation_p: float = _f(0.01, Float(0, 1), "per-codon integer-flip mutation probability")
     crossover_p: float = _f(0.9, Float(0, 1), "variable one-point crossover probability")
     crossover_within_used: bool = _f(True, Bool(), "pick crossover points within the used codons")
@@ -792,6 +793,9 @@ def _cross_checks(cfg, source):
     if cfg.ge.adoption == "fittest" and cfg.compat.adoption_2019:
         raise GebtError(f"{source}: ge.adoption 'fittest' replaces the genetic step that compat.adoption_2019 "
                         "changes: set one of them")
+    if cfg.ge.lifetime > 0 and cfg.ge.trigger_rule != "repository":
+        raise GebtError(f"{source}: ge.lifetime is the repository rule's minimum lifetime; ge.trigger_rule "
+                        f"{cfg.ge.trigger_rule!r} has its own (geese2019: ge.min_generation_steps): set ge.lifetime to 0")
     if cfg.fitness.credit == "own" and cfg.compat.task_credit_state:
         raise GebtError(f"{source}: fitness.credit 'own' credits deliveries, and compat.task_credit_state makes O "
                         "a state of the items lying in their goal instead: set one of them")

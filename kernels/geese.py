@@ -111,9 +111,10 @@ class GenomeExchange:
         self.rule = ti.field(ti.i32, ())  # RULE_*
         self.stall_steps = ti.field(ti.i32, ())
         self.min_generation = ti.field(ti.i32, ())
+        self.lifetime = ti.field(ti.i32, ())
 
     def configure(self, beta, w_task, w_explore, w_prospective, trigger, seed, *, rule, stall_steps,
-                  min_generation_steps, w_feedback, w_progress):
+                  min_generation_steps, lifetime, w_feedback, w_progress):
         """Eq. 1's beta and weights, the trigger and its rule, and the exchange's seed. Every
         argument is required: the caller (:class:`gebt.evolution.geese.Evolution`) takes them all
         from the config, which alone holds the defaults."""
@@ -128,6 +129,9 @@ class GenomeExchange:
         self.rule[None] = int(rule)
         self.stall_steps[None] = int(stall_steps)
         self.min_generation[None] = int(min_generation_steps)
+        if lifetime < 0 or (lifetime > 0 and rule != RULE_REPOSITORY):
+            raise ValueError(f"lifetime {lifetime}: a minimum lifetime >= 0, for the repository rule only")
+        self.lifetime[None] = int(lifetime)
 
     def start(self, genomes, step):
         """Every agent begins its first generation with ``genomes[a]``."""
@@ -238,7 +242,8 @@ class GenomeExchange:
             rule = self.rule[None]
             age = step + 1 - self.gen_start[a]
             if rule == RULE_REPOSITORY:
-                if n + added >= trig:
+                # age >= 1 here, so a lifetime of 0 (the paper) breeds as soon as it is full.
+                if n + added >= trig and age > self.lifetime[None]:
                     kind = 1
             elif rule == RULE_2019:
                 # "Fitness <= 0" of the 2019 code: the agent gained nothing this generation.
@@ -291,7 +296,7 @@ class GenomeExchange:
                     kind = 1
             elif rule == RULE_BETR:
                 kind = self._betr_kind(a, full, age)
-            elif full:
+            elif full and age > self.lifetime[None]:
                 kind = 1
             if kind != 0:
                 j = ti.atomic_add(self.n_flagged[None], 1)

@@ -243,7 +243,7 @@ def test_a_full_2019_storage_counts_what_it_drops_and_keeps_stored_fitness_of_sw
     e = _evo("compat.exchange_2019=true")
     w = e.world
     g = GenomeExchange(w.state, w.field, w.fitness, repo_size=1, exchange_range=0, storage_slots=2)
-    g.configure(0.0, 8.0, 1.0, 4.0, 1, 5, rule=RULE_2019, stall_steps=1000, min_generation_steps=1000,
+    g.configure(0.0, 8.0, 1.0, 4.0, 1, 5, rule=RULE_2019, stall_steps=1000, min_generation_steps=1000, lifetime=0,
                 w_feedback=0.0, w_progress=0.0)
     genome = e.genomes().copy()
     g.start(genome, 0)

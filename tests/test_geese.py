@@ -10,13 +10,15 @@ import pytest
 from _worlds import lone_row, place_agents
 
 from gebt.config import config_from_dict
+from gebt.errors import GebtError
 from gebt.evolution.geese import RECORD_KEYS, Evolution
 from gebt.ge.mapper import map_batch
-from gebt.kernels.geese import RULE_REPOSITORY
+from gebt.kernels.geese import RULE_2019, RULE_REPOSITORY
 
 HERE = pathlib.Path(__file__).parent
 # configure()'s keywords for the paper's repository trigger with no feedback or progress terms.
-_PLAIN = dict(rule=RULE_REPOSITORY, stall_steps=100, min_generation_steps=200, w_feedback=0.0, w_progress=0.0)
+_PLAIN = dict(rule=RULE_REPOSITORY, stall_steps=100, min_generation_steps=200, lifetime=0, w_feedback=0.0,
+              w_progress=0.0)
 
 
 def _cfg(*overrides):
@@ -192,6 +194,39 @@ def test_a_small_arena_triggers_at_one_genome_and_the_kernel_refuses_zero(ti_cpu
             e.geese.configure(0.9, 1.0, 1.0, 1.0, bad, 0, **_PLAIN)
     e.geese.configure(0.9, 1.0, 1.0, 1.0, R, 0, **_PLAIN)
     assert int(e.geese.trigger[None]) == R
+
+
+@pytest.mark.parametrize("exchange", ["repository", "storage"])
+def test_a_minimum_lifetime_holds_a_full_repository_until_it_has_passed(ti_cpu, exchange):
+    # ge.lifetime (repository rule): 20 agents in one cell fill every repository (trigger 3)
+    # at the first exchange; with a lifetime of 5 nobody is listed before the generation's
+    # sixth step (age 6 > 5), and the full repository takes nothing more meanwhile.
+    got = {}
+    for lifetime in (0, 5):
+        e = Evolution(_cfg("ge.trigger=3", "arenas=1", "evolution.agents=20", f"ge.exchange={exchange}",
+                           f"ge.lifetime={lifetime}"))
+        g = e.geese
+        g.start(e.genomes(), 0)
+        place_agents(e, np.full((e.n_agents, 2), 5.0))
+        flagged, repos = [], []
+        for step in range(7):
+            flagged.append(g.exchange(step))
+            repos.append(g.senders().copy() if exchange == "repository" else g.st_n.to_numpy().copy())
+        got[lifetime] = flagged
+        if exchange == "repository" and lifetime:
+            assert all(np.array_equal(r, repos[0]) for r in repos)
+    assert got[0] == [20] * 7
+    assert got[5] == [0] * 5 + [20, 20]
+
+
+def test_the_lifetime_belongs_to_the_repository_rule(ti_cpu):
+    with pytest.raises(GebtError, match="ge.lifetime"):
+        _cfg("preset=geese2019", "ge.lifetime=10")
+    with pytest.raises(GebtError, match="ge.lifetime"):
+        _cfg("ge.lifetime=-1")
+    e = Evolution(_cfg("ge.lifetime=10"))
+    with pytest.raises(ValueError, match="repository rule only"):
+        e.geese.configure(0.9, 1.0, 1.0, 1.0, 2, 0, **{**_PLAIN, "rule": RULE_2019, "lifetime": 10})
 
 
 @pytest.mark.parametrize("adoption", ["breed", "fittest"])

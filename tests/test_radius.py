@@ -432,7 +432,7 @@ def test_a_full_buffer_keeps_the_lower_priority_whatever_the_ids(ti_cpu):
     w = evo.world
     n = evo.n_agents
     g = GenomeExchange(w.state, w.field, w.fitness, repo_size=1, exchange_range=1)
-    g.configure(0.9, 1.0, 1.0, 1.0, 1, SEED, rule=RULE_REPOSITORY, stall_steps=100, min_generation_steps=200,
+    g.configure(0.9, 1.0, 1.0, 1.0, 1, SEED, rule=RULE_REPOSITORY, stall_steps=100, min_generation_steps=200, lifetime=0,
                 w_feedback=0.0, w_progress=0.0)
     # Receiver 0 at cell (4, 4) with sender 1; sender 5 at (3, 3), the offset (-1, -1) the scan
     # takes first. Everyone else of arena 0 along the far top row, arena 1 in its corner.

@@ -164,7 +164,8 @@ class Evolution:
                                     programs=self.store.programs if f.feedback_weight > 0 else None)
         self.geese.configure(f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, self.trigger,
                              self.seed, rule=rule, stall_steps=ge.stall_steps,
-                             min_generation_steps=ge.min_generation_steps, w_feedback=f.feedback_weight,
+                             min_generation_steps=ge.min_generation_steps, lifetime=ge.lifetime,
+                             w_feedback=f.feedback_weight,
                              w_progress=f.progress_weight)
         self.world.set_extra(self.geese)
         # Ids for the current genomes plus a quarter for repository references to older ones;
