@@ -9,8 +9,10 @@
 #
 # The seed was fixed on 2026-12-24 at 12:24, before any run of this file, after the figures of
 # study_followup.yaml's first five jobs had been read (those figures chose these points; this
-# seed reports them). The groups are in the order they are to be run; a group not run is said
-# so in docs/RESULTS.md.
+# seed reports them). The `lifetime` group was added at 12:36 the same day, with the seed
+# unchanged and before any run that counts (job 0 had been started at 12:26 and was stopped
+# at 12:31 and its folder deleted, because the code it ran from was being edited). The groups
+# are in the order they are to be run; a group not run is said so in docs/RESULTS.md.
 seed: 12241224
 record_every: 500
 sweep:
@@ -25,5 +27,12 @@ sweep:
     title: "The credit for the current genome's own work within 2 cells, the agents that delivered sampled (study_followup.yaml's points, on this file's seed): the paired control of undelivered_p"
     vary:
       task: [foraging, maintenance]
+    set: {arenas: 64, world.exchange_range: 2, fitness.credit: own, sampling.rank: task}
+    runs: 1
+  - name: lifetime
+    title: "A minimum generation lifetime under the repository rule (ge.lifetime): a full repository waits until the generation has lasted 50 or 200 steps (the 2019 code's lifetime), so one genome has the time to carry an item to its goal; with the credit for the current genome's own work, within 2 cells, the agents that delivered sampled"
+    vary:
+      task: [foraging, maintenance]
+      ge.lifetime: [50, 200]
     set: {arenas: 64, world.exchange_range: 2, fitness.credit: own, sampling.rank: task}
     runs: 1
