@@ -7,11 +7,12 @@
 # the end of evolution is above 5 %.
 #   gebt batch configs/study_followup2.yaml -o results/study_followup2 && gebt plot results/study_followup2
 #
-# The seed was fixed on 2026-12-24 at 12:24, before any run of this file, after the figures of
+# The seed was fixed on 2026-12-24 at 12:22 (commit 64a082f), before any run of this file, after the figures of
 # study_followup.yaml's first five jobs had been read (those figures chose these points; this
-# seed reports them). The `lifetime` group was added at 12:36 the same day, with the seed
-# unchanged and before any run that counts (job 0 had been started at 12:26 and was stopped
-# at 12:31 and its folder deleted, because the code it ran from was being edited). The groups
+# seed reports them). The `lifetime` group was added at 12:31 the same day (421ee3b), with the
+# seed unchanged and before any run that counts (job 0 had been started at 12:26 and was
+# stopped four minutes later and its folder deleted, because the code it ran from was being
+# edited; every job runs from a checkout of 421ee3b). The groups
 # are in the order they are to be run; a group not run is said so in docs/RESULTS.md.
 seed: 12241224
 record_every: 500
