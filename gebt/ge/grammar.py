@@ -24,10 +24,11 @@ import warnings
 import numpy as np
 
 from gebt.errors import GrammarError, read_text
-from gebt.kernels.bytecode import BEHAVIOURS
+from gebt.kernels.bytecode import ACTIONS, BEHAVIOURS
 
 SHIPPED = ("bt", "sf", "ct", "nm", "ppa_foraging", "ppa_nest", "ppa_transport")
 UNREACHABLE = 10**9  # min_depth of a rule that can never terminate
+MOST_ACTIONS_DEPTH = 16  # the analysis tabulates most_actions up to this max_depth
 
 _TOKEN = re.compile(
     r"""(?P<comment>\#[^\n]*)
@@ -125,8 +126,34 @@ class Grammar:
             "unreachable": self.unreachable,
             "behaviours": self.behaviours,
             "min_start_depth": self.min_depth[self.start],
+            "most_actions": {str(d): self.most_actions(d) for d in range(self.min_depth[self.start], MOST_ACTIONS_DEPTH + 1)},
             "warnings": self.warnings(),
         }
+
+    def most_actions(self, max_depth):
+        """The most action leaves one derivation within ``max_depth`` levels can spell (levels
+        counted as the mapper counts them: the start rule is level 1, terminals included), or
+        -1 when nothing can be derived that shallow. Under the paper's grammar this is what
+        bounds an evolved tree's size: at depth 10 no tree holds more than 3 actions."""
+        impossible = -1
+        below = {n: impossible for n in self.rules}  # the rules' best one level further down
+        for level in range(max_depth, 0, -1):
+            here = {}
+            for n, rule in self.rules.items():
+                best = impossible
+                for alt in rule.choices:
+                    total = 0
+                    for sym in alt:
+                        got = below[sym.text] if sym.nt else (
+                            sum(w in ACTIONS for w in _BEHAVIOUR_WORD.findall(sym.text)) if level < max_depth else impossible)
+                        if got == impossible:
+                            total = impossible
+                            break
+                        total += got
+                    best = max(best, total)
+                here[n] = best
+            below = here
+        return below[self.start]
 
     # -- tables for the mapper and the initialiser ---------------------------------------------
 

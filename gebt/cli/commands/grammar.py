@@ -1,4 +1,5 @@
-"""``gebt grammar``: what a grammar holds (rules, recursion, minimum depths, behaviours)."""
+"""``gebt grammar``: what a grammar holds (rules, recursion, minimum depths, behaviours, and the most
+actions a tree can hold within each depth limit)."""
 
 import json
 
@@ -26,6 +27,8 @@ def run(args):
         print(f"{name:<16}{r['alternatives']:>13}{r['min_depth']:>11}  {flags}")
     print(f"recursive rules: {', '.join(info['recursive']) or 'none'}")
     print(f"behaviours ({len(info['behaviours'])}): {', '.join(info['behaviours'])}")
+    most = ", ".join(f"{d}: {n}" for d, n in info["most_actions"].items() if n >= 0)
+    print(f"most actions a tree holds, by max_depth (ge.max_depth; the mapper rejects deeper trees): {most}")
     for w in info["warnings"]:
         print(f"warning: {w}")
     return 0
