@@ -111,6 +111,50 @@ def resolve(w, step=0):
     w.resolver.post_step(step)
 
 
+def op_of(w, a):
+    """Agent ``a``'s O and P now, as floats."""
+    o, _e, p = w.fitness_numpy()
+    return float(o[a]), float(p[a])
+
+
+def pick_food(w, a, i, x, y, step=0):
+    """Agent ``a`` picks up food item ``i``, both put at (x, y) first."""
+    put_item(w, i, x, y)
+    put_agent(w, a, x, y)
+    settle(w)
+    probe(w, [a], "CompositeSingleCarry", "Food", step=step)
+    resolve(w, step)
+    assert int(w.state.item_carrier[i]) == a
+
+
+def drop_food(w, a, x, y, step):
+    """Agent ``a``, put at (x, y), drops the food it carries."""
+    put_agent(w, a, x, y)
+    settle(w)
+    probe(w, [a], "CompositeDrop", "Food", step=step)
+    resolve(w, step)
+
+
+def attach_heavy(w, agents, i, x, y):
+    """``agents`` attach to heavy item ``i``, all put at (x, y) first (credit marked from there)."""
+    put_item(w, i, x, y)
+    for a in agents:
+        put_agent(w, a, x, y)
+    settle(w)
+    w.fitness.mark_initial_credit()
+    probe(w, agents, "CompositeMultipleCarry", "Food", step=0)
+    resolve(w, 0)
+
+
+def push_home(w, agents, i, step=1, limit=40):
+    """``agents`` move toward the hub until item ``i`` is credited (or ``limit`` steps); the next step."""
+    while int(w.state.item_credited[i]) == 0 and step < limit:
+        probe(w, agents, "MoveTowards", "Hub", step=step)
+        resolve(w, step)
+        step += 1
+    return step
+
+
 S, F = bc.SUCCESS, bc.FAILURE
 
 

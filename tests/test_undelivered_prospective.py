@@ -7,32 +7,23 @@ radius 10, food weight 5, heavy food weight 12, agent capacity 10)."""
 import numpy as np
 import pytest
 import yaml
-from _worlds import FOOD, HEAVY, fresh_lab, probe, put_agent, put_item, resolve, settle
+from _worlds import (
+    FOOD,
+    HEAVY,
+    attach_heavy,
+    drop_food,
+    fresh_lab,
+    op_of,
+    pick_food,
+    push_home,
+    put_agent,
+    put_item,
+    settle,
+)
 
 from gebt.config import config_from_dict
 from gebt.errors import GebtError
 from tests._tiny import tiny
-
-
-def _op(w, a):
-    o, _e, p = w.fitness_numpy()
-    return float(o[a]), float(p[a])
-
-
-def _pick(w, a, i, x, y, step=0):
-    put_item(w, i, x, y)
-    put_agent(w, a, x, y)
-    settle(w)
-    probe(w, [a], "CompositeSingleCarry", "Food", step=step)
-    resolve(w, step)
-    assert int(w.state.item_carrier[i]) == a
-
-
-def _drop_at(w, a, x, y, step):
-    put_agent(w, a, x, y)
-    settle(w)
-    probe(w, [a], "CompositeDrop", "Food", step=step)
-    resolve(w, step)
 
 
 @pytest.mark.parametrize("prospective", ["carried", "undelivered"])
@@ -40,25 +31,25 @@ def test_food_taken_out_of_the_hub_again_earns_p_only_under_the_paper_s_p(ti_cpu
     w = fresh_lab(fitness__prospective=prospective)
     assert w.dims.prospective_undelivered == (prospective == "undelivered")
     paper = prospective == "carried"
-    _pick(w, 0, FOOD[0], -15.0, 0.0)
-    assert _op(w, 0) == (0.0, 5.0)  # on its way: P counts it either way
-    _drop_at(w, 0, 0.0, 0.0, 1)
-    assert int(w.state.item_credited[FOOD[0]]) == 1 and _op(w, 0) == (5.0, 0.0)
+    pick_food(w, 0, FOOD[0], -15.0, 0.0)
+    assert op_of(w, 0) == (0.0, 5.0)  # on its way: P counts it either way
+    drop_food(w, 0, 0.0, 0.0, 1)
+    assert int(w.state.item_credited[FOOD[0]]) == 1 and op_of(w, 0) == (5.0, 0.0)
     # Picked up again in the hub and carried out of it: P under the paper's rule only.
-    _pick(w, 0, FOOD[0], 0.0, 0.0, step=2)
-    assert _op(w, 0)[1] == (5.0 if paper else 0.0)
+    pick_food(w, 0, FOOD[0], 0.0, 0.0, step=2)
+    assert op_of(w, 0)[1] == (5.0 if paper else 0.0)
     put_agent(w, 0, -20.0, 0.0)
     settle(w)
-    assert _op(w, 0)[1] == (5.0 if paper else 0.0)
+    assert op_of(w, 0)[1] == (5.0 if paper else 0.0)
     # Another agent picks up food never delivered: P counts it in both.
-    _pick(w, 1, FOOD[1], 15.0, 5.0, step=3)
-    assert _op(w, 1)[1] == 5.0
+    pick_food(w, 1, FOOD[1], 15.0, 5.0, step=3)
+    assert op_of(w, 1)[1] == 5.0
     # The carried-out item dropped outside and brought back: never a second O.
-    _drop_at(w, 0, -20.0, 0.0, 4)
-    _pick(w, 0, FOOD[0], -20.0, 0.0, step=5)
-    assert _op(w, 0)[1] == (5.0 if paper else 0.0)
-    _drop_at(w, 0, 0.0, 0.0, 6)
-    assert _op(w, 0) == (5.0, 0.0)
+    drop_food(w, 0, -20.0, 0.0, 4)
+    pick_food(w, 0, FOOD[0], -20.0, 0.0, step=5)
+    assert op_of(w, 0)[1] == (5.0 if paper else 0.0)
+    drop_food(w, 0, 0.0, 0.0, 6)
+    assert op_of(w, 0) == (5.0, 0.0)
 
 
 def test_food_placed_in_the_hub_earns_no_p(ti_cpu):
@@ -68,43 +59,33 @@ def test_food_placed_in_the_hub_earns_no_p(ti_cpu):
     settle(w)
     w.fitness.mark_initial_credit()
     assert [int(w.state.item_credited[i]) for i in FOOD[:2]] == [1, 0]
-    _pick(w, 0, FOOD[0], 3.0, 0.0)
-    assert _op(w, 0)[1] == 0.0
-    _pick(w, 0, FOOD[1], -15.0, 0.0, step=1)  # a second load, this one never delivered
-    assert int(w.state.agent_ncarry[0]) == 2 and _op(w, 0)[1] == 5.0
+    pick_food(w, 0, FOOD[0], 3.0, 0.0)
+    assert op_of(w, 0)[1] == 0.0
+    pick_food(w, 0, FOOD[1], -15.0, 0.0, step=1)  # a second load, this one never delivered
+    assert int(w.state.agent_ncarry[0]) == 2 and op_of(w, 0)[1] == 5.0
 
 
 def test_with_own_credit_both_conditions_hold(ti_cpu):
     w = fresh_lab(fitness__prospective="undelivered", fitness__credit="own")
-    _pick(w, 0, FOOD[0], -15.0, 0.0)
+    pick_food(w, 0, FOOD[0], -15.0, 0.0)
     w.fitness.reset(np.array([0], np.int32))  # an earlier genome's load, never delivered
-    assert _op(w, 0)[1] == 0.0
-    _drop_at(w, 0, 0.0, 0.0, 1)
-    _pick(w, 0, FOOD[0], 0.0, 0.0, step=2)  # its own load now, but delivered before
-    assert _op(w, 0)[1] == 0.0
-    _pick(w, 1, FOOD[1], -15.0, 0.0, step=3)  # its own, never delivered
-    assert _op(w, 1)[1] == 5.0
+    assert op_of(w, 0)[1] == 0.0
+    drop_food(w, 0, 0.0, 0.0, 1)
+    pick_food(w, 0, FOOD[0], 0.0, 0.0, step=2)  # its own load now, but delivered before
+    assert op_of(w, 0)[1] == 0.0
+    pick_food(w, 1, FOOD[1], -15.0, 0.0, step=3)  # its own, never delivered
+    assert op_of(w, 1)[1] == 5.0
 
 
 def test_a_delivered_heavy_item_earns_the_agents_attached_to_it_no_p(ti_cpu):
     w = fresh_lab(fitness__prospective="undelivered")
     i = HEAVY[0]
-    put_item(w, i, -14.0, 0.0)
-    for a in (0, 1):
-        put_agent(w, a, -14.0, 0.0)
-    settle(w)
-    w.fitness.mark_initial_credit()
-    probe(w, [0, 1], "CompositeMultipleCarry", "Food", step=0)
-    resolve(w, 0)
-    assert [_op(w, a)[1] for a in (0, 1)] == [6.0, 6.0]
-    step = 1
-    while int(w.state.item_credited[i]) == 0 and step < 40:
-        probe(w, [0, 1], "MoveTowards", "Hub", step=step)
-        resolve(w, step)
-        step += 1
+    attach_heavy(w, [0, 1], i, -14.0, 0.0)
+    assert [op_of(w, a)[1] for a in (0, 1)] == [6.0, 6.0]
+    push_home(w, [0, 1], i)
     assert int(w.state.item_credited[i]) == 1  # pushed into the hub
     assert [int(w.state.agent_attached[a]) for a in (0, 1)] == [i, i]  # still attached
-    assert [_op(w, a) for a in (0, 1)] == [(12.0, 0.0), (12.0, 0.0)]
+    assert [op_of(w, a) for a in (0, 1)] == [(12.0, 0.0), (12.0, 0.0)]
 
 
 def test_the_prospective_key_is_checked():
