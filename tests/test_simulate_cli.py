@@ -49,6 +49,11 @@ def test_tree_file_seed_and_overrides(ti_cpu, capsys, tmp_path):
     from_file = json.loads(out)
     code, out, _ = _simulate(capsys, *args, "--bt", "handcoded")
     assert [r["scores"] for r in json.loads(out)["runs"]] == [r["scores"] for r in from_file["runs"]]
+    # A run folder's sampled tree file (the tree with its fitness and genome) runs as its tree.
+    sampled = tmp_path / "arena000_rank000.json"
+    sampled.write_text(json.dumps({"tree": handcoded_tree("foraging"), "fitness": 1.5, "genome": [1, 2]}))
+    code, out, _ = _simulate(capsys, *args, "--bt", str(sampled))
+    assert code == 0 and json.loads(out)["runs"] == from_file["runs"]
     code, out, _ = _simulate(capsys, *args, "--bt", "handcoded", "--seed", "5")
     assert [r["scores"] for r in json.loads(out)["runs"]] != [r["scores"] for r in from_file["runs"]]
     code, out, _ = _simulate(capsys, *args, "--bt", "handcoded", "--set", "record_every=50")

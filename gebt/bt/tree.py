@@ -251,6 +251,17 @@ def node_to_json(node):
     return out
 
 
+def tree_of(data, name):
+    """The canonical tree in a file's JSON ``data``: the data itself, or the ``tree`` of a
+    mapper result or of a sampled tree's file (``sampled/*.json`` of a run folder, which adds
+    its fitness and genome). ``name`` names the file in the error of an invalid genome."""
+    if isinstance(data, dict) and "type" not in data and "tree" in data:
+        if data.get("invalid") or data["tree"] is None:
+            raise GebtError(f"{name}: the genome is invalid: it has no tree")
+        data = data["tree"]
+    return data
+
+
 def from_json(data):
     """A :class:`Tree` from its canonical JSON: a dict, or a JSON string.
 

@@ -33,8 +33,9 @@ def world_for_runs(cfg, runs, seed=None, parallel_slots=0):
 
 
 def load_tree(bt, task):
-    """The tree named on the command line: ``handcoded`` (the task's) or a canonical JSON file."""
-    from gebt.bt.tree import from_json
+    """The tree named on the command line: ``handcoded`` (the task's), a canonical JSON file
+    (or a mapper result, or a run folder's ``sampled/*.json``) or BehaviorTree.CPP XML."""
+    from gebt.bt.tree import from_json, tree_of
 
     if bt == "handcoded":
         return from_json(handcoded_tree(task))
@@ -52,7 +53,7 @@ def load_tree(bt, task):
     except json.JSONDecodeError as exc:
         raise GebtError(f"{bt}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
     try:
-        return from_json(data)
+        return from_json(tree_of(data, bt))
     except GebtError as exc:
         raise GebtError(f"{bt}: {exc}") from None
 

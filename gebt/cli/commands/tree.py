@@ -31,12 +31,9 @@ def _read_json(path):
         data = json.loads(text)
     except json.JSONDecodeError as exc:
         raise GebtError(f"{name}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
-    # A mapper result ({"invalid": ..., "tree": {...}}) is accepted as well as a bare tree.
-    if isinstance(data, dict) and "type" not in data and "tree" in data:
-        if data.get("invalid") or data["tree"] is None:
-            raise GebtError(f"{name}: the genome is invalid: it has no tree")
-        data = data["tree"]
-    return data
+    from gebt.bt.tree import tree_of
+
+    return tree_of(data, name)  # a mapper result or a sampled tree's file, as well as a bare tree
 
 
 def load_tree(args):
