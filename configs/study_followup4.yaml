@@ -5,7 +5,7 @@
 # the end of evolution is above 5 %.
 #   gebt batch configs/study_followup4.yaml -o results/study_followup4 && gebt plot results/study_followup4
 #
-# The seed was fixed on 2026-12-24 at 13:20, before any run of this file, after the figures of
+# The seed was fixed on 2026-12-24 at 13:19 (commit cdae549), before any run of this file, after the figures of
 # study_followup3.yaml had been read: there 8 of 64 depth-14 foraging swarms scored above 0 in
 # the static test (up to a median of 42 %), against 0 of 64 at depth 10 on the same seed. This
 # file repeats that point, so that its figures are not read off the seed that chose it.
