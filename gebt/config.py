@@ -67,6 +67,8 @@ EXCHANGES = ("repository", "storage")
 # Whose work O, P and G credit to an agent: all it does (the paper), or only what its current
 # genome did: items it picked up, or heavy items it attached to, in this generation.
 CREDITS = ("all", "own")
+# What P counts: every load the agent carries (the paper), or only loads that never reached
+# their goal (delivered food picked up again in a hub earns nothing).
 PROSPECTIVES = ("carried", "undelivered")
 
 

@@ -36,7 +36,8 @@ are one *entry* with a count (``st_count``): the entries of an agent are its dis
 the host's gather reads what 2019 would see of the genome instead (``Evolution._shared_fitness``).
 The 2019 triggers then read the total count. The same storage is BeTr-GEESE's exchange (its
 agent.py ``store_genome``), a clean option (``ge.exchange: storage``), with the trigger rules
-``RULE_*``: a full repository or storage (``RULE_REPOSITORY``), the 2019 triggers
+``RULE_*``: a full repository or storage, once the generation has lasted more than
+``lifetime`` steps (``RULE_REPOSITORY``; ge.lifetime, 0 in the paper), the 2019 triggers
 (``RULE_2019``), or BeTr-GEESE's (``RULE_BETR``: breed once ``trigger`` genomes are stored;
 stalled after more than ``stall_steps`` with fewer than 3 cells visited, its E < 2).
 """
