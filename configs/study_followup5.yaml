@@ -4,7 +4,7 @@
 # seeds (runs: 2 derives them from the seed below). Same protocol and measures.
 #   gebt batch configs/study_followup5.yaml -o results/study_followup5 && gebt plot results/study_followup5
 #
-# The seed was fixed on 2026-12-24 at 14:28, before any run of this file, after every figure
+# The seed was fixed on 2026-12-24 at 14:26 (commit 0467190), before any run of this file, after every figure
 # of study_followup4.yaml had been read (one of its 64 swarms scored a static median of 99 %).
 seed: 14281224
 record_every: 500
