@@ -1,7 +1,9 @@
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gebt.errors import GebtError
 from gebt.ge import operators as ops
 from gebt.ge.mapper import map_batch
 
@@ -29,6 +31,20 @@ def test_uniform_tree_respects_a_length_limit_and_other_grammars():
         codons, lengths, used = ops.uniform_tree(_rng(2), name, 500, max_length=50)
         assert lengths.max() <= 50
         assert not map_batch(name, codons, lengths).invalid.any()
+
+
+def test_uniform_tree_keeps_drawing_until_every_genome_fits():
+    # At depth 14 under bt 59 % of derivations exceed 50 codons (tail included); with this
+    # seed 20 rounds of redraws (the old limit) still left one, which the pool then refused.
+    c, lengths, used = ops.uniform_tree(np.random.default_rng(2), "bt", 6400, max_depth=14, max_length=50)
+    assert lengths.max() <= 50 and c.shape[1] <= 50
+    assert not map_batch("bt", c, lengths, max_depth=14).invalid.any()
+
+
+def test_uniform_tree_refuses_limits_that_cannot_fit():
+    # The shortest bt derivation reads 7 codons, 10 with its tail: none fits in 9.
+    with pytest.raises(GebtError, match="raise ge.max_genome_length or lower ge.max_depth"):
+        ops.uniform_tree(np.random.default_rng(0), "bt", 5, max_length=9)
 
 
 def test_same_seed_same_result():

@@ -7,6 +7,7 @@ arrays and the same Generator state give the same result.
 
 import numpy as np
 
+from gebt.errors import GebtError
 from gebt.ge.grammar import load_grammar
 
 
@@ -16,7 +17,7 @@ def random_genomes(rng, n, length, codon_max=1000):
     return codons, np.full(n, length, np.int64)
 
 
-def uniform_tree(rng, grammar, n, max_depth=10, codon_max=1000, tail=True, max_length=None, attempts=20):
+def uniform_tree(rng, grammar, n, max_depth=10, codon_max=1000, tail=True, max_length=None, attempts=200):
     """PonyGE2-style ``uniform_tree`` initialisation, ``n`` genomes at once.
 
     Each genome is a random derivation of depth <= ``max_depth``: every non-terminal picks,
@@ -24,7 +25,9 @@ def uniform_tree(rng, grammar, n, max_depth=10, codon_max=1000, tail=True, max_l
     codon is that choice plus a random multiple of the alternative count (so the codon maps
     back to the same choice, within [0, codon_max]). With ``tail``, a random tail of half the
     used length follows, as in PonyGE2. With ``max_length``, genomes longer than that are
-    drawn again (up to ``attempts`` rounds). Returns (codons, lengths, used_codons).
+    drawn again until none is (a :class:`~gebt.errors.GebtError` after ``attempts`` rounds:
+    at a depth whose derivations are mostly longer than ``max_length`` the limits do not fit
+    together). Returns (codons, lengths, used_codons).
     """
     g = load_grammar(grammar)
     if g.min_depth[g.start] > max_depth:
@@ -37,6 +40,12 @@ def uniform_tree(rng, grammar, n, max_depth=10, codon_max=1000, tail=True, max_l
             break
         c2, u2 = _derive(rng, g, bad.size, max_depth, codon_max)
         codons, used, lengths = _replace_rows(codons, used, lengths, bad, c2, u2, tail)
+    if max_length and (lengths > max_length).any():
+        # Before, the last long genomes were kept, and storing them failed later (at depth 14
+        # under bt, 59 % of derivations exceed 50 codons: 20 rounds left one in about ten runs).
+        raise GebtError(f"grammar {g.name}: {int((lengths > max_length).sum())} of {n} random derivations within "
+                        f"max_depth {max_depth} are still longer than {max_length} codons after {attempts} draws: "
+                        "raise ge.max_genome_length or lower ge.max_depth")
     width = int(lengths.max()) if n else 0
     out = np.zeros((n, max(width, 1)), np.int64)
     out[:, : codons.shape[1]] = codons[:, : out.shape[1]]
