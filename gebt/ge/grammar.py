@@ -135,25 +135,27 @@ class Grammar:
         counted as the mapper counts them: the start rule is level 1, terminals included), or
         -1 when nothing can be derived that shallow. Under the paper's grammar this is what
         bounds an evolved tree's size: at depth 10 no tree holds more than 3 actions."""
-        impossible = -1
-        below = {n: impossible for n in self.rules}  # the rules' best one level further down
+        below = {n: -1 for n in self.rules}  # the rules' best one level further down
         for level in range(max_depth, 0, -1):
-            here = {}
-            for n, rule in self.rules.items():
-                best = impossible
-                for alt in rule.choices:
-                    total = 0
-                    for sym in alt:
-                        got = below[sym.text] if sym.nt else (
-                            sum(w in ACTIONS for w in _BEHAVIOUR_WORD.findall(sym.text)) if level < max_depth else impossible)
-                        if got == impossible:
-                            total = impossible
-                            break
-                        total += got
-                    best = max(best, total)
-                here[n] = best
-            below = here
+            # A terminal sits one level below its rule: at the last level none fits.
+            below = {n: max(self._alt_actions(alt, below, level < max_depth) for alt in rule.choices)
+                     for n, rule in self.rules.items()}
         return below[self.start]
+
+    @staticmethod
+    def _alt_actions(alt, below, terminals_fit):
+        """Actions one alternative spells with its non-terminals one level down (``below``), or
+        -1 when a symbol cannot be derived there."""
+        total = 0
+        for sym in alt:
+            if sym.nt:
+                got = below[sym.text]
+            else:
+                got = sum(w in ACTIONS for w in _BEHAVIOUR_WORD.findall(sym.text)) if terminals_fit else -1
+            if got < 0:
+                return -1
+            total += got
+        return total
 
     # -- tables for the mapper and the initialiser ---------------------------------------------
 
