@@ -70,6 +70,7 @@ CREDITS = ("all", "own")
 # What P counts: every load the agent carries (the paper), or only loads that never reached
 # their goal (delivered food picked up again in a hub earns nothing).
 PROSPECTIVES = ("carried", "undelivered")
+DELIVERIES = ("first", "net")
 
 
 # --------------------------------------------------------------------------------------------
@@ -460,6 +461,7 @@ class FitnessConfig:
     progress_weight: float = _f(0.0, Float(0), "wG: weight of progress along the delivery chain G: per item, its weight x the share of its way to its goal covered for the first time, credited to whoever carries it (0 = off; this project's own variant)")
     credit: str = _f("all", Choice(CREDITS), "all: O, P and G credit whatever the agent delivers, carries or moves (the paper); own: only items it picked up (or heavy items it attached to) in the current generation, so a genome is not credited for a load that an earlier genome of the agent picked up (this project's own variant)")
     prospective: str = _f("carried", Choice(PROSPECTIVES), "what P counts: carried = the weight the agent carries now (the paper); undelivered = only loads that have not reached their goal yet, so carrying food out of a hub (or debris back in) earns nothing (this project's own variant)")
+    delivery: str = _f("first", Choice(DELIVERIES), "what O pays: first = an item's weight the first time it reaches its goal (the paper); net = its weight each time the agent brings it into its goal, less its weight each time the agent takes it out (picks it up there, or pushes a heavy item out), so O is the agent's net change to the weight in goal and can be negative (this project's own variant)")
     feedback: str = _f("selectors", Choice(FEEDBACKS), "B counts: selectors = the Selectors that returned SUCCESS (BeTr-GEESE as released); intended = also +1 per postcondition leaf that succeeded and -2 per constraint leaf that failed (the grammar's roles)")
 
 
@@ -801,6 +803,9 @@ def _cross_checks(cfg, source):
     if cfg.fitness.credit == "own" and cfg.compat.task_credit_state:
         raise GebtError(f"{source}: fitness.credit 'own' credits deliveries, and compat.task_credit_state makes O "
                         "a state of the items lying in their goal instead: set one of them")
+    if cfg.fitness.delivery == "net" and cfg.compat.task_credit_state:
+        raise GebtError(f"{source}: fitness.delivery 'net' credits and debits deliveries, and compat.task_credit_state "
+                        "makes O a state of the items lying in their goal instead: set one of them")
     if cfg.sampling.rank == "task" and cfg.compat.sample_food_stamps:
         raise GebtError(f"{source}: sampling.rank 'task' ranks agents, and compat.sample_food_stamps also ranks "
                         "the phenotypes stamped on items, which have no task fitness: set one of them")

@@ -635,8 +635,7 @@ class Behaviours:
                 s.stamp(it, a)
                 self.f.item_cell[it] = self.f.cell_of(s.arena_of(a), x, y)
                 s.arena_items_dirty[s.arena_of(a)] = 1  # every writer stores the same 1
-                if s.item_credited[it] != 1 and self.fit.in_goal(it, x, y):
-                    s.item_credited[it] = 1  # once, even when nobody earns it (fitness.credit: own)
+                if self.fit.enters_goal(it, x, y):
                     if self.fit.owns(it, a):
                         self.fit.add_task(a, s.item_weight[it])
             # else: a claim made and dropped in the same tick is a no-op: the item stays put.

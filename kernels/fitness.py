@@ -8,6 +8,9 @@ agent adopts a new genome):
                     that reached a hub while the agent was attached to it. Maintenance: debris
                     weight it dropped beyond the boundary. Each item is credited once, the first
                     time it reaches its goal, so carrying an item out and back in earns nothing.
+                    With fitness.delivery net, O is the agent's net change to the weight in
+                    goal: each entry credits the item's weight, and each pick-up of an item
+                    lying in its goal (a heavy item pushed out of it) debits it, so O < 0 can be.
 ``explore[a]``      E, exploration: distinct cells of its arena visited (bitset ``visited``).
 P, prospective      weight carried now (its share, weight / attached agents, of a heavy object
                     it is attached to; with fitness.prospective undelivered, only of items that
@@ -75,6 +78,8 @@ class Fitness:
         self.attach_gen = ti.field(ti.i32, NO if state.HEAVY else 1)
         # fitness.prospective: undelivered. P leaves out loads that reached their goal once.
         self.UNDELIVERED = d.prospective_undelivered
+        # fitness.delivery: net. O credits every entry into a goal and debits every exit.
+        self.NET = d.net_delivery
 
     @ti.func
     def mark_pick(self, i, a):
@@ -110,6 +115,29 @@ class Fitness:
         """O of agent ``a`` += ``weight`` (a credited delivery)."""
         if ti.static(self.enabled):
             self.task[a] += weight
+
+    @ti.func
+    def enters_goal(self, i, x, y):
+        """Item ``i``, put down at (x, y), enters its goal: marks it delivered and returns whether
+        that earns O (its first entry; with fitness.delivery net, every entry)."""
+        s = self.s
+        earns = False
+        if ti.static(self.NET):
+            if self.in_goal(i, x, y):
+                s.item_credited[i] = 1
+                earns = True
+        elif s.item_credited[i] != 1 and self.in_goal(i, x, y):
+            s.item_credited[i] = 1  # once, even when nobody earns it (fitness.credit: own)
+            earns = True
+        return earns
+
+    @ti.func
+    def take_out(self, i, a):
+        """Agent ``a`` has picked item ``i`` up where it lay: with fitness.delivery net, an item
+        taken out of its goal costs the taker its weight (whichever genome brought it there)."""
+        if ti.static(self.NET):
+            if self.in_goal(i, self.s.item_x[i], self.s.item_y[i]):
+                self.add_task(a, -self.s.item_weight[i])
 
     @ti.func
     def in_goal(self, i, x, y):

@@ -92,6 +92,7 @@ class Resolver:
                             s.item_carrier[it] = a  # the unique winner writes the item
                             s.stamp(it, a)
                             self.fit.mark_pick(it, a)
+                            self.fit.take_out(it, a)
                             f.item_cell[it] = NO_ID  # carried: off the ground
                             s.arena_items_dirty[s.arena_of(a)] = 1
                         else:
@@ -129,6 +130,9 @@ class Resolver:
                 s.agent_y[a] = s.item_y[att]
                 if s.item_delivered_step[att] == step and self.fit.owns_attachment(a):
                     self.fit.add_task(a, s.item_weight[att])
+                if ti.static(s.NET):
+                    if s.item_left_step[att] == step:  # pushed out of its goal: every pusher pays
+                        self.fit.add_task(a, -s.item_weight[att])
         flags = s.agent_flags[a]
         if flags != 0:
             if flags & F_CLAIM:
@@ -159,6 +163,9 @@ class Resolver:
                     vy = ti.cast(s.acc_sin[i], ti.f32)
                     norm = ti.sqrt(vx * vx + vy * vy)
                     if norm > 0.0:
+                        was = False
+                        if ti.static(s.NET):
+                            was = self.fit.in_goal(i, s.item_x[i], s.item_y[i])
                         nf = ti.cast(n, ti.f32)
                         speed = nf * s.force / (s.item_weight[i] + nf * s.weight)
                         x, y = s.moved(s.item_x[i] + speed * vx / norm, s.item_y[i] + speed * vy / norm)
@@ -169,7 +176,14 @@ class Resolver:
                         if c != f.item_cell[i]:
                             f.item_cell[i] = c
                             s.arena_items_dirty[s.item_arena_of(i)] = 1
-                        if s.item_credited[i] != 1 and self.fit.in_goal(i, x, y):
+                        if ti.static(s.NET):
+                            now = self.fit.in_goal(i, x, y)
+                            if now and not was:
+                                s.item_credited[i] = 1
+                                s.item_delivered_step[i] = step
+                            elif was and not now:
+                                s.item_left_step[i] = step
+                        elif s.item_credited[i] != 1 and self.fit.in_goal(i, x, y):
                             s.item_credited[i] = 1
                             s.item_delivered_step[i] = step
                 s.acc_n[i] = 0

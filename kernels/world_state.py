@@ -96,6 +96,7 @@ class Dims:
         progress=False,
         own_credit=False,
         prospective_undelivered=False,
+        net_delivery=False,
         compat=(),
     ):
         self.n_arenas = int(n_arenas)
@@ -155,6 +156,10 @@ class Dims:
         # P counts only loads not yet delivered (fitness.prospective: undelivered): an item that
         # reached its goal once (item_credited) earns its carrier no P. Compile-time, as above.
         self.prospective_undelivered = bool(prospective_undelivered) and self.agent_fitness
+        # O is the agent's net change to the weight in goal (fitness.delivery: net): every entry
+        # into its goal credits, every pick-up from it (a heavy item pushed out of it) debits.
+        # Compile-time, as above: without it O is the paper's, one credit per item.
+        self.net_delivery = bool(net_delivery) and self.agent_fitness
         # The 2019 code's semantics that live in the world (gebt.config.CompatConfig names);
         # compile-time switches: with none of them the kernels are the clean ones.
         compat = set(compat)
@@ -184,6 +189,7 @@ class WorldState:
         self.MAXC = C
         self.HEAVY = d.heavy_possible
         self.DEBRIS = d.debris_possible
+        self.NET = d.net_delivery
         self.SERIAL = d.serial
         self.TRUNC = "truncate_positions" in d.compat
         self.ALWAYS_TRUE = "always_true_conditions" in d.compat
@@ -249,6 +255,9 @@ class WorldState:
         self.item_attached = ti.field(ti.i32, MH)  # agents attached (heavy items), as of the last resolve
         self.item_credited = ti.field(ti.i32, M)  # 1 once the item reached its goal (credited once)
         self.item_delivered_step = ti.field(ti.i32, MH)  # step a heavy item reached a hub, else -1
+        # fitness.delivery: net: a heavy item's entries into its goal all count (item_delivered_step
+        # is then its latest entry), and so do its exits.
+        self.item_left_step = ti.field(ti.i32, MH if self.NET else 1)  # step it last left its goal, else -1
         self.item_home = ti.field(ti.i32, MD)  # home hub (static id) of debris: the boundary is measured from it
         self.item_toucher = ti.field(ti.i32, MT)  # stamps: the last agent that picked it up or dropped it
         self.item_stamp_genome = ti.field(ti.i32, MT)  # ... the genome it ran then
@@ -478,6 +487,8 @@ class WorldState:
             if ti.static(self.HEAVY):
                 self.item_attached[i] = 0
                 self.item_delivered_step[i] = -1
+                if ti.static(self.NET):
+                    self.item_left_step[i] = -1
             if ti.static(self.STAMPS):
                 self.item_toucher[i] = NO_ID
                 self.item_stamp_genome[i] = NO_ID

@@ -335,6 +335,18 @@ def test_undelivered_prospective_is_deterministic_bounds_checked_and_changes_the
     assert one["fitness"] != _run(2, "atomic", "fitness.credit=own", hub)["fitness"]
 
 
+def test_net_delivery_is_deterministic_bounds_checked_and_changes_the_evolution():
+    # fitness.delivery: net debits a pick-up in the hub (the food lies there, a site at its
+    # centre, so agents take delivered food out again); the one-thread run is bounds-checked.
+    hub = "world.sites=[{position: [0, 0], radius: 5}]"
+    both = ("fitness.credit=own", "fitness.delivery=net", hub)
+    one = _run("1d", "atomic", *both)
+    two = _run(2, "arena", *both)
+    assert one["genetic_steps"] > 10
+    assert one == two
+    assert one["fitness"] != _run(2, "atomic", "fitness.credit=own", hub)["fitness"]
+
+
 def _write(field, rows, values):
     """Set rows of a Taichi field from the host (rows of a 2-D field take rows of values)."""
     arr = field.to_numpy()

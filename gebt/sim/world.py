@@ -131,6 +131,7 @@ class World:
             progress=cfg.fitness.progress_weight > 0,
             own_credit=cfg.fitness.credit == "own",
             prospective_undelivered=cfg.fitness.prospective == "undelivered",
+            net_delivery=cfg.fitness.delivery == "net",
             compat=[name for name in WORLD_COMPAT if getattr(cfg.compat, name)],
         )
         self.state = WorldState(self.dims)
