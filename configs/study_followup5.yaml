@@ -6,6 +6,8 @@
 #
 # The seed was fixed on 2026-12-24 at 14:26 (commit 0467190), before any run of this file, after every figure
 # of study_followup4.yaml had been read (one of its 64 swarms scored a static median of 99 %).
+# The second seed, 14281225, crashed at its start on the uniform_tree bug fixed in ae60a92; it ran
+# on 2026-12-24 at 15:08 from a checkout of c2c9408 (the same command, resuming the batch).
 seed: 14281224
 record_every: 500
 sweep:
