@@ -36,6 +36,12 @@ def test_a_condition_of_actions_does_not_count():
     assert g.most_actions(2) == -1 and g.most_actions(3) == 2  # <d>'s terminal sits at level 3
 
 
+def test_an_action_glued_to_its_object_by_an_underscore_counts():
+    # The authors' grammars write MoveTowards_<sobjects> (BeTr-GEESE's grammars/forge.bnf).
+    g = parse_grammar("<s> ::= MoveTowards_<o> Explore | Explore\n<o> ::= Hub\n")
+    assert g.most_actions(2) == 1 and g.most_actions(3) == 2
+
+
 # The bound is attained: Sequence(Sequence(Sequence(NO Explore) Sequence(NO Explore))
 # Sequence(NO Explore)), NO the bare NeighbourObjects, the shallowest condition there is.
 _THREE = [0, 0, 2, 2, 0, 0, 1, 0, 1, 0, 0, 0, 1, 0, 1, 0, 0, 0, 1, 0, 1]

@@ -42,6 +42,9 @@ _TOKEN = re.compile(
     re.VERBOSE,
 )
 _BEHAVIOUR_WORD = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
+# An action word inside a terminal, which may glue it to what follows with an underscore (the
+# authors' grammars write ``MoveTowards_<sobjects>``): letters and digits only.
+_ACTION_PART = re.compile(r"[A-Za-z0-9]+")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -151,7 +154,7 @@ class Grammar:
             if sym.nt:
                 got = below[sym.text]
             else:
-                got = sum(w in ACTIONS for w in _BEHAVIOUR_WORD.findall(sym.text)) if terminals_fit else -1
+                got = sum(w in ACTIONS for w in _ACTION_PART.findall(sym.text)) if terminals_fit else -1
             if got < 0:
                 return -1
             total += got
