@@ -12,7 +12,7 @@
 # out again; with the paper's O a genome loses nothing by that, and P for undelivered loads
 # (study_followup2.yaml), which only stops paying for it, did not help.
 #
-# The seed was fixed on 2026-12-24 at 15:16 (commit after efa763f), before any run of this file
+# The seed was fixed on 2026-12-24 at 15:15 (commit 76dbd7d), before any run of this file
 # and before any run of fitness.delivery: net at all, after every figure of
 # study_followup{,2,3,4,5}.yaml had been read. The groups are in the order they are to be
 # run; a group not run is said so in docs/RESULTS.md.

@@ -7,7 +7,7 @@
 # at the end of evolution is above 5 %.
 #   gebt batch configs/study_followup7.yaml -o results/study_followup7 && gebt plot results/study_followup7
 #
-# The seed was fixed on 2026-12-24 at 15:31, before any run of this file, after every figure
+# The seed was fixed on 2026-12-24 at 15:31 (commit 10060c8), before any run of this file, after every figure
 # of study_followup{,2,3,4,5}.yaml had been read and before any figure of study_followup6.yaml.
 # Before it, two pilots on seed 777 (not a study seed) only checked that such a run starts:
 # 64 arenas, 20 steps, at depths 12 and 14.

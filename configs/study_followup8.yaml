@@ -14,7 +14,7 @@
 # P that carrying pays. With the paper's credit G goes to whichever genome carries; with own
 # credit only to the genome that picked the load up.
 #
-# The seed was fixed on 2026-12-24 at 15:42, before any run of this file, after the figures of
+# The seed was fixed on 2026-12-24 at 15:33 (commit 2f52c5a), before any run of this file, after the figures of
 # study_followup6.yaml's first two jobs (net delivery with own credit) had been read.
 seed: 15421224
 record_every: 500
