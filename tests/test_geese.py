@@ -311,40 +311,34 @@ def test_an_exchange_within_range_stays_inside_the_grid_at_its_edges():
     assert one == two
 
 
-def test_own_credit_is_deterministic_bounds_checked_and_changes_the_evolution():
-    # fitness.credit: own stamps each picked-up item with its carrier's generation; the
-    # one-thread run is bounds-checked.
-    own = ("fitness.credit=own", "fitness.progress_weight=1")
-    one = _run("1d", "atomic", *own)
-    two = _run(2, "arena", *own)
+def _variant_is_deterministic_and_changes_the_evolution(variant, control):
+    """A variant's evolution (overrides ``control`` + ``variant``) is the same bounds-checked on
+    one thread and released on two, and differs from ``control``'s."""
+    one = _run("1d", "atomic", *control, *variant)
+    two = _run(2, "arena", *control, *variant)
     assert one["genetic_steps"] > 10
     assert one == two
-    assert one["fitness"] != _run(2, "atomic", "fitness.progress_weight=1")["fitness"]
+    assert one["fitness"] != _run(2, "atomic", *control)["fitness"]
+
+
+# The food lies in the hub (a site at its centre), so some is carried out after delivery.
+_FOOD_IN_HUB = "world.sites=[{position: [0, 0], radius: 5}]"
+
+
+def test_own_credit_is_deterministic_bounds_checked_and_changes_the_evolution():
+    # fitness.credit: own stamps each picked-up item with its carrier's generation.
+    _variant_is_deterministic_and_changes_the_evolution(["fitness.credit=own"], ["fitness.progress_weight=1"])
 
 
 def test_undelivered_prospective_is_deterministic_bounds_checked_and_changes_the_evolution():
-    # fitness.prospective: undelivered reads each carried item's credit flag; the one-thread
-    # run is bounds-checked.
-    # The food lies in the hub (a site at its centre), so some is carried after delivery.
-    hub = "world.sites=[{position: [0, 0], radius: 5}]"
-    both = ("fitness.credit=own", "fitness.prospective=undelivered", hub)
-    one = _run("1d", "atomic", *both)
-    two = _run(2, "arena", *both)
-    assert one["genetic_steps"] > 10
-    assert one == two
-    assert one["fitness"] != _run(2, "atomic", "fitness.credit=own", hub)["fitness"]
+    # fitness.prospective: undelivered reads each carried item's credit flag.
+    _variant_is_deterministic_and_changes_the_evolution(["fitness.prospective=undelivered"],
+                                                        ["fitness.credit=own", _FOOD_IN_HUB])
 
 
 def test_net_delivery_is_deterministic_bounds_checked_and_changes_the_evolution():
-    # fitness.delivery: net debits a pick-up in the hub (the food lies there, a site at its
-    # centre, so agents take delivered food out again); the one-thread run is bounds-checked.
-    hub = "world.sites=[{position: [0, 0], radius: 5}]"
-    both = ("fitness.credit=own", "fitness.delivery=net", hub)
-    one = _run("1d", "atomic", *both)
-    two = _run(2, "arena", *both)
-    assert one["genetic_steps"] > 10
-    assert one == two
-    assert one["fitness"] != _run(2, "atomic", "fitness.credit=own", hub)["fitness"]
+    # fitness.delivery: net debits a pick-up of delivered food in the hub.
+    _variant_is_deterministic_and_changes_the_evolution(["fitness.delivery=net"], ["fitness.credit=own", _FOOD_IN_HUB])
 
 
 def _write(field, rows, values):
