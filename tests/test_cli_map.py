@@ -76,7 +76,7 @@ def test_grammar_command(capsys):
     code, out, _ = _run(capsys, "grammar", "bt")
     assert code == 0
     assert "<cobjects>" in out and "unreachable" in out and "behaviours (16)" in out
-    assert "by max_depth (ge.max_depth; the mapper rejects deeper trees): 7: 1, 8: 1, 9: 2, 10: 3, 11: 5," in out
+    assert "by max_depth (ge.max_depth; the mapper rejects deeper trees, but for their last leaf): 7: 1, 8: 1, 9: 2, 10: 3, 11: 5," in out
     code, out, _ = _run(capsys, "grammar", "ct", "--json")
     info = json.loads(out)
     assert info["start"] == "<s>" and "CompositeMultipleCarry" in info["behaviours"]

@@ -15,8 +15,10 @@ from gebt.ge.mapper import map_genome
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 # Worked by hand: <s> (level 1) -> <a> (2) -> Explore (3), or <a> (2) <s> (2) -> ...: every
-# further action takes one level more, so D levels hold D - 2 actions; MoveTowards needs one
-# level more than Explore (its <o> and that rule's terminal).
+# further action takes one level more. PonyGE2's mapper checks the depth before each pop, so
+# the last symbol popped (the rightmost leaf, here the last Explore) may lie one level below
+# the limit: D levels hold D - 1 actions. MoveTowards needs one level more than Explore (its
+# <o> and that rule's terminal).
 _CHAIN = """
 <s> ::= <a> | <a> <s>
 <a> ::= Explore | MoveTowards <o>
@@ -24,9 +26,34 @@ _CHAIN = """
 """
 
 
+def _explores(n):
+    """The chain genome of n Explores: n - 1 times <s> -> <a> <s>, <a> -> Explore, then <s> -> <a>."""
+    return [1, 0] * (n - 1) + [0, 0]
+
+
 def test_most_actions_of_a_chain_grammar_worked_by_hand():
     g = parse_grammar(_CHAIN)
-    assert [g.most_actions(d) for d in range(1, 8)] == [-1, -1, 1, 2, 3, 4, 5]
+    assert [g.most_actions(d) for d in range(1, 8)] == [-1, 1, 2, 3, 4, 5, 6]
+
+
+@pytest.mark.parametrize("depth", [2, 5, 10])
+def test_the_chain_bound_is_what_the_mapper_accepts(depth):
+    # D - 1 Explores are valid at max_depth D (the last one a level deeper), D are not.
+    g = parse_grammar(_CHAIN)
+    most = g.most_actions(depth)
+    r = map_genome(g, _explores(most), max_depth=depth)
+    assert not r.invalid and r.depth == depth + 1 and r.phenotype.split() == ["Explore"] * most
+    assert map_genome(g, _explores(most + 1), max_depth=depth).invalid
+
+
+def test_only_the_last_leaf_may_lie_below_the_limit():
+    # <s> -> Explore <d>, <d> -> Food: Food, the last pop, may sit at level 3 under a limit of 2;
+    # written the other way round, Food is not last, and the same tree needs 3 levels.
+    last = parse_grammar("<s> ::= Explore <d>\n<d> ::= Food\n")
+    first = parse_grammar("<s> ::= <d> Explore\n<d> ::= Food\n")
+    assert last.most_actions(2) == 1 and first.most_actions(2) == -1 and first.most_actions(3) == 1
+    assert not map_genome(last, [0, 0], max_depth=2).invalid
+    assert map_genome(first, [0, 0], max_depth=2).invalid
 
 
 def test_a_condition_of_actions_does_not_count():

@@ -134,27 +134,43 @@ class Grammar:
         }
 
     def most_actions(self, max_depth):
-        """The most action leaves one derivation within ``max_depth`` levels can spell (levels
-        counted as the mapper counts them: the start rule is level 1, terminals included), or
-        -1 when nothing can be derived that shallow. Under the paper's grammar this is what
-        bounds an evolved tree's size: at depth 10 no tree holds more than 3 actions."""
+        """The most action leaves one derivation valid at ``max_depth`` can spell (levels counted
+        as the mapper counts them: the start rule is level 1, terminals included), or -1 when
+        nothing can be derived that shallow. Under the paper's grammar this is what bounds an
+        evolved tree's size: at depth 10 no tree holds more than 3 actions.
+
+        PonyGE2's mapper checks the depth before it pops each symbol, so the last symbol popped,
+        the derivation's rightmost leaf, may lie one level deeper than ``max_depth``
+        (``gebt.ge.mapper``): every other symbol lies within it. ``tail`` tables hold the best
+        of a rule whose rightmost leaf is that last one."""
         below = {n: -1 for n in self.rules}  # the rules' best one level further down
+        # One level below the limit only the last pop can lie, and only a rule with an empty
+        # alternative leaves nothing to pop after itself there.
+        tail = {n: (0 if any(not alt for alt in rule.choices) else -1) for n, rule in self.rules.items()}
         for level in range(max_depth, 0, -1):
-            # A terminal sits one level below its rule: at the last level none fits.
-            below = {n: max(self._alt_actions(alt, below, level < max_depth) for alt in rule.choices)
-                     for n, rule in self.rules.items()}
-        return below[self.start]
+            # A terminal sits one level below its rule: at the last level none fits, except as
+            # the last pop.
+            below, tail = (
+                {n: max(self._alt_actions(alt, below, None, level < max_depth) for alt in rule.choices)
+                 for n, rule in self.rules.items()},
+                {n: max(self._alt_actions(alt, below, tail, level < max_depth) for alt in rule.choices)
+                 for n, rule in self.rules.items()},
+            )
+        return max(below[self.start], tail[self.start])
 
     @staticmethod
-    def _alt_actions(alt, below, terminals_fit):
+    def _alt_actions(alt, below, tail, terminals_fit):
         """Actions one alternative spells with its non-terminals one level down (``below``), or
-        -1 when a symbol cannot be derived there."""
+        -1 when a symbol cannot be derived there. With ``tail`` (the rules' best one level down
+        as the derivation's last part), its last symbol is the derivation's rightmost: a
+        terminal there fits even one level below the limit."""
         total = 0
-        for sym in alt:
+        for k, sym in enumerate(alt):
+            last = tail is not None and k == len(alt) - 1
             if sym.nt:
-                got = below[sym.text]
+                got = (tail if last else below)[sym.text]
             else:
-                got = sum(w in ACTIONS for w in _ACTION_PART.findall(sym.text)) if terminals_fit else -1
+                got = sum(w in ACTIONS for w in _ACTION_PART.findall(sym.text)) if terminals_fit or last else -1
             if got < 0:
                 return -1
             total += got

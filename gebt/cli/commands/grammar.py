@@ -28,7 +28,7 @@ def run(args):
     print(f"recursive rules: {', '.join(info['recursive']) or 'none'}")
     print(f"behaviours ({len(info['behaviours'])}): {', '.join(info['behaviours'])}")
     most = ", ".join(f"{d}: {n}" for d, n in info["most_actions"].items() if n >= 0)
-    print(f"most actions a tree holds, by max_depth (ge.max_depth; the mapper rejects deeper trees): {most}")
+    print(f"most actions a tree holds, by max_depth (ge.max_depth; the mapper rejects deeper trees, but for their last leaf): {most}")
     for w in info["warnings"]:
         print(f"warning: {w}")
     return 0
