@@ -10,7 +10,7 @@ agent adopts a new genome):
                     time it reaches its goal, so carrying an item out and back in earns nothing.
                     With fitness.delivery net, O is the agent's net change to the weight in
                     goal: each entry credits the item's weight, and each pick-up of an item
-                    lying in its goal (a heavy item pushed out of it) debits it, so O < 0 can be.
+                    lying in its goal (a heavy item pushed out of it) debits it: O can be negative.
 ``explore[a]``      E, exploration: distinct cells of its arena visited (bitset ``visited``).
 P, prospective      weight carried now (its share, weight / attached agents, of a heavy object
                     it is attached to; with fitness.prospective undelivered, only of items that
