@@ -819,6 +819,35 @@ def _cross_checks(cfg, source):
         raise GebtError(f"{source}: world has {cells} cells, too many (reduce world.size or world.tiles)")
 
 
+def _leaves(d, prefix=""):
+    """A nested mapping's leaves as {dotted.key: value}."""
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict) and v:
+            out.update(_leaves(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def preset_shadows(path, overrides=()):
+    """The keys a config file sets to other values than its preset does (the preset named in
+    the file or by ``overrides``), which the file's values then replace: explicit keys override
+    a preset. Keys the overrides set are left out (set on purpose). For a note to the user:
+    ``gebt run configs/maintenance.yaml --set preset=betr`` keeps the file's world."""
+    raw = yaml.safe_load(read_text(path, "config file")) or {}
+    if not isinstance(raw, dict):
+        return []
+    parsed = dict(_parse_override(o) for o in overrides)
+    preset = parsed.get("preset", raw.get("preset", "paper"))
+    task = parsed.get("task", raw.get("task", "foraging"))
+    if preset not in PRESETS or task not in TASKS:
+        return []  # load_config reports those
+    mine = _leaves({k: v for k, v in raw.items() if k not in ("sweep", "preset", "task")})
+    return sorted(k for k, v in _leaves(preset_defaults(preset, task)).items()
+                  if k in mine and k not in parsed and mine[k] != v)
+
+
 def load_config(path, overrides=()):
     """Read a YAML config file, apply ``--set`` style overrides, return a checked :class:`Config`."""
     if str(path) == "-":

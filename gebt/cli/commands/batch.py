@@ -35,11 +35,13 @@ def add_arguments(parser):
 
 
 def run(args):
+    from gebt.cli.commands.evolve import note_preset_shadows
     from gebt.config import load_config
     from gebt.errors import GebtError
     from gebt.experiments.batch import run_batch
 
     cfg = load_config(args.config, args.set)  # validates the file, the overrides and the sweep
+    note_preset_shadows(args.config, args.set)
     raw = yaml.safe_load(pathlib.Path(args.config).read_text()) or {}
     raw.pop("sweep", None)
     import os

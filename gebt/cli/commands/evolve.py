@@ -29,12 +29,28 @@ def overrides_from(args, keys):
     return out
 
 
+def note_preset_shadows(path, overrides):
+    """Tell the user (on stderr) which keys of the config file replace its preset's values:
+    a task config spells out its defaults, so ``--set preset=betr`` on it keeps the file's
+    world."""
+    import sys
+
+    from gebt.config import preset_shadows
+
+    keys = preset_shadows(path, overrides)
+    if keys:
+        print(f"gebt: note: {path} sets {', '.join(keys)} to other values than its preset does; the "
+              "file's values are used (explicit keys override a preset, docs/CONFIG.md)", file=sys.stderr)
+
+
 def run(args):
     from gebt.config import load_config
     from gebt.experiments.protocol import run_all
 
-    cfg = load_config(args.config, overrides_from(
-        args, (("evolution.steps", "steps"), ("seed", "seed"), ("arenas", "arenas"), ("threads", "threads"))))
+    overrides = overrides_from(
+        args, (("evolution.steps", "steps"), ("seed", "seed"), ("arenas", "arenas"), ("threads", "threads")))
+    cfg = load_config(args.config, overrides)
+    note_preset_shadows(args.config, overrides)
     result = run_all(cfg, progress=not args.json)
     if args.json:
         out = {k: result[k] for k in ("history", "sampled", "test")}

@@ -19,13 +19,15 @@ def add_arguments(parser):
 
 
 def run(args):
-    from gebt.cli.commands.evolve import overrides_from
+    from gebt.cli.commands.evolve import note_preset_shadows, overrides_from
     from gebt.config import load_config
     from gebt.errors import GebtError
     from gebt.experiments.protocol import run_protocol
     from gebt.runfolder import is_done
 
-    cfg = load_config(args.config, overrides_from(args, (("seed", "seed"), ("threads", "threads"))))
+    overrides = overrides_from(args, (("seed", "seed"), ("threads", "threads")))
+    cfg = load_config(args.config, overrides)
+    note_preset_shadows(args.config, overrides)
     out = pathlib.Path(args.out or f"results/{pathlib.Path(args.config).stem}-seed{cfg.seed}")
     if is_done(out):
         raise GebtError(f"{out} already holds a finished run (remove it or choose another -o)")

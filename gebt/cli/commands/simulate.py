@@ -22,6 +22,7 @@ def add_arguments(parser):
 
 
 def run(args):
+    from gebt.cli.commands.evolve import note_preset_shadows
     from gebt.config import load_config
     from gebt.sim.simulate import load_tree, simulate, summary
 
@@ -31,6 +32,7 @@ def run(args):
         if value is not None:
             overrides.append(f"{key}={value}")
     cfg = load_config(args.config, overrides)
+    note_preset_shadows(args.config, overrides)
     tree = load_tree(args.bt, cfg.task)
     if args.bt == "handcoded":
         from gebt.experiments.protocol import handcoded_test_config
