@@ -831,15 +831,18 @@ def _leaves(d, prefix=""):
 
 
 def preset_shadows(path, overrides=()):
-    """The keys a config file sets to other values than its preset does (the preset named in
-    the file or by ``overrides``), which the file's values then replace: explicit keys override
-    a preset. Keys the overrides set are left out (set on purpose). For a note to the user:
+    """When ``overrides`` choose the preset (``preset=...``), the keys the config file sets to
+    other values than that preset does, which the file's values then replace: explicit keys
+    override a preset. Keys the overrides set are left out (set on purpose), and so is a preset
+    the file names itself (its author chose both). For a note to the user:
     ``gebt run configs/maintenance.yaml --set preset=betr`` keeps the file's world."""
+    parsed = dict(_parse_override(o) for o in overrides)
+    if "preset" not in parsed:
+        return []
     raw = yaml.safe_load(read_text(path, "config file")) or {}
     if not isinstance(raw, dict):
         return []
-    parsed = dict(_parse_override(o) for o in overrides)
-    preset = parsed.get("preset", raw.get("preset", "paper"))
+    preset = parsed["preset"]
     task = parsed.get("task", raw.get("task", "foraging"))
     if preset not in PRESETS or task not in TASKS:
         return []  # load_config reports those
