@@ -819,12 +819,12 @@ def _cross_checks(cfg, source):
         raise GebtError(f"{source}: world has {cells} cells, too many (reduce world.size or world.tiles)")
 
 
-def _leaves(d, prefix=""):
-    """A nested mapping's leaves as {dotted.key: value}."""
+def flat_keys(d, prefix=""):
+    """A nested mapping's leaves as {dotted.key: value} (an empty mapping has none)."""
     out = {}
     for k, v in d.items():
-        if isinstance(v, dict) and v:
-            out.update(_leaves(v, f"{prefix}{k}."))
+        if isinstance(v, dict):
+            out.update(flat_keys(v, f"{prefix}{k}."))
         else:
             out[f"{prefix}{k}"] = v
     return out
@@ -846,8 +846,8 @@ def preset_shadows(path, overrides=()):
     task = parsed.get("task", raw.get("task", "foraging"))
     if preset not in PRESETS or task not in TASKS:
         return []  # load_config reports those
-    mine = _leaves({k: v for k, v in raw.items() if k not in ("sweep", "preset", "task")})
-    return sorted(k for k, v in _leaves(preset_defaults(preset, task)).items()
+    mine = flat_keys({k: v for k, v in raw.items() if k not in ("sweep", "preset", "task")})
+    return sorted(k for k, v in flat_keys(preset_defaults(preset, task)).items()
                   if k in mine and k not in parsed and mine[k] != v)
 
 

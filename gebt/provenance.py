@@ -20,23 +20,13 @@ def command_line():
     return shlex.join(argv)
 
 
-def _flat(d, prefix=""):
-    out = {}
-    for k, v in d.items():
-        if isinstance(v, dict):
-            out.update(_flat(v, f"{prefix}{k}."))
-        else:
-            out[f"{prefix}{k}"] = v
-    return out
-
-
 def overrides(cfg):
     """{dotted key: value} of every key that differs from the defaults of the config's task
     and preset (what a config file and ``--set`` changed), ``seed`` and ``threads`` aside."""
-    from gebt.config import config_from_dict, to_dict
+    from gebt.config import config_from_dict, flat_keys, to_dict
 
-    base = _flat(to_dict(config_from_dict({"task": cfg.task, "preset": cfg.preset})))
-    now = _flat(to_dict(cfg))
+    base = flat_keys(to_dict(config_from_dict({"task": cfg.task, "preset": cfg.preset})))
+    now = flat_keys(to_dict(cfg))
     return {k: v for k, v in now.items() if k not in ("seed", "threads") and base.get(k, "<absent>") != v}
 
 

@@ -118,8 +118,10 @@ class Fitness:
 
     @ti.func
     def enters_goal(self, i, x, y):
-        """Item ``i``, put down at (x, y), enters its goal: marks it delivered and returns whether
-        that earns O (its first entry; with fitness.delivery net, every entry)."""
+        """Item ``i``, put down (or pushed, without fitness.delivery net) at (x, y), enters its
+        goal: marks it delivered and returns whether that earns O (its first entry; with
+        fitness.delivery net, every entry: a heavy item's entries are then told apart from its
+        steps inside the goal by the resolver itself)."""
         s = self.s
         earns = False
         if ti.static(self.NET):

@@ -183,8 +183,7 @@ class Resolver:
                                 s.item_delivered_step[i] = step
                             elif was and not now:
                                 s.item_left_step[i] = step
-                        elif s.item_credited[i] != 1 and self.fit.in_goal(i, x, y):
-                            s.item_credited[i] = 1
+                        elif self.fit.enters_goal(i, x, y):
                             s.item_delivered_step[i] = step
                 s.acc_n[i] = 0
                 s.acc_cos[i] = 0

@@ -156,7 +156,7 @@ class Grammar:
                 {n: max(self._alt_actions(alt, below, tail, level < max_depth) for alt in rule.choices)
                  for n, rule in self.rules.items()},
             )
-        return max(below[self.start], tail[self.start])
+        return tail[self.start]  # >= below[start]: the last pop's extra level only adds room
 
     @staticmethod
     def _alt_actions(alt, below, tail, terminals_fit):
