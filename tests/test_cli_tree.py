@@ -84,7 +84,7 @@ def test_bad_files(capsys, tmp_path, content, message):
 
 def test_argument_errors(capsys, tree_file, tmp_path):
     rc, _, err = run(capsys, tmp_path / "missing.json")
-    assert rc == 2 and "cannot read" in err
+    assert rc == 2 and "tree file not found" in err
     rc, _, err = run(capsys)
     assert rc == 2 and "give FILE.json" in err
     rc, _, err = run(capsys, tree_file, "--grammar", "sf", "--genome", "1,2")
@@ -117,3 +117,23 @@ def test_bad_genome(capsys):
     pytest.importorskip("gebt.ge.mapper")
     rc, _, err = run(capsys, "--grammar", "sf", "--genome", "1,x,3")
     assert rc == 2 and "not an integer" in err
+
+
+@pytest.mark.parametrize("content, suffix", [
+    ("{not json", ".json"),
+    (json.dumps({"type": "action", "behavior": "Fly"}), ".json"),
+    (json.dumps({"invalid": True, "tree": None}), ".json"),
+    ("<root><BehaviorTree/></root>", ".xml"),
+])
+def test_tree_and_simulate_read_tree_files_alike(capsys, tmp_path, content, suffix):
+    # One reader (gebt.bt.tree.read_tree_file) serves both commands: the same bad file gives
+    # the same one-line error, naming the file once.
+    path = tmp_path / f"bad{suffix}"
+    path.write_text(content)
+    rc, _, err_tree = run(capsys, path)
+    assert rc == 2
+    rc = main(["simulate", "configs/foraging.yaml", "--bt", str(path), "--runs", "1", "--steps", "1"])
+    err_sim = capsys.readouterr().err
+    assert rc == 2
+    tail = err_tree.split("error: ", 1)[1]
+    assert err_sim.split("error: ", 1)[1] == tail and tail.count(str(path)) == 1 and len(tail.splitlines()) == 1

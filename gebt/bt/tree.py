@@ -262,6 +262,31 @@ def tree_of(data, name):
     return data
 
 
+def read_tree_file(path, other=""):
+    """The :class:`Tree` in the file the user named: canonical JSON (a bare tree, a mapper
+    result or a run folder's ``sampled/*.json``), BehaviorTree.CPP XML (``.xml``), or ``-``
+    for JSON on standard input. Every problem is one GebtError that names the file; ``other``
+    adds what else the caller accepts to the text for a missing file (``" or 'handcoded'"``)."""
+    from gebt.errors import read_text
+
+    name = "<stdin>" if str(path) == "-" else str(path)
+    text = read_text(path, "tree file", missing=f"tree file not found: {path} (give a canonical JSON tree "
+                                                f"file or a BehaviorTree.CPP XML file{other})")
+    try:
+        if name.lower().endswith(".xml"):
+            from gebt.bt.btcpp import from_btcpp_xml
+
+            return from_btcpp_xml(text)
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise GebtError(f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
+        return from_json(tree_of(data, name))
+    except GebtError as exc:
+        message = str(exc)
+        raise GebtError(message if message.startswith(f"{name}: ") else f"{name}: {message}") from None
+
+
 def from_json(data):
     """A :class:`Tree` from its canonical JSON: a dict, or a JSON string.
 

@@ -6,14 +6,13 @@ stepped together in the same kernel launches; very many runs are split into equa
 arenas (a run's result does not depend on which batch it is in, nor on the thread count).
 """
 
-import json
 import math
 import time
 
 import numpy as np
 
 from gebt.bt.tree import parallel_width
-from gebt.errors import GebtError, read_text
+from gebt.errors import GebtError
 from gebt.tasks import handcoded_tree
 
 MAX_AGENTS_PER_WORLD = 2_000_000
@@ -33,29 +32,14 @@ def world_for_runs(cfg, runs, seed=None, parallel_slots=0):
 
 
 def load_tree(bt, task):
-    """The tree named on the command line: ``handcoded`` (the task's), a canonical JSON file
-    (or a mapper result, or a run folder's ``sampled/*.json``) or BehaviorTree.CPP XML."""
-    from gebt.bt.tree import from_json, tree_of
+    """The tree named on the command line: ``handcoded`` (the task's), or a tree file
+    (:func:`gebt.bt.tree.read_tree_file`: canonical JSON, a mapper result, a run folder's
+    ``sampled/*.json``, or BehaviorTree.CPP XML)."""
+    from gebt.bt.tree import from_json, read_tree_file
 
     if bt == "handcoded":
         return from_json(handcoded_tree(task))
-    text = read_text(bt, "tree file", missing=f"tree file not found: {bt} (give a canonical JSON tree file, "
-                                               "a BehaviorTree.CPP XML file or 'handcoded')")
-    if str(bt).lower().endswith(".xml"):
-        from gebt.bt.btcpp import from_btcpp_xml
-
-        try:
-            return from_btcpp_xml(text)
-        except GebtError as exc:
-            raise GebtError(f"{bt}: {exc}") from None
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise GebtError(f"{bt}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    try:
-        return from_json(tree_of(data, bt))
-    except GebtError as exc:
-        raise GebtError(f"{bt}: {exc}") from None
+    return read_tree_file(bt, other=" or 'handcoded'")
 
 
 def simulate(cfg, tree, *, runs=None, steps=None, seed=None, record_every=None, trees=None, parallel_slots=0):

@@ -3,7 +3,7 @@
 import json
 import sys
 
-from gebt.errors import GebtError, read_text
+from gebt.errors import GebtError
 
 NAME = "tree"
 HELP = "show or export a behaviour tree (ascii, json, dot, svg, png, btcpp) from a JSON file or a genome"
@@ -24,38 +24,14 @@ def add_arguments(p):
                    help="write to FILE instead of standard output")
 
 
-def _read_json(path):
-    text = read_text(path, "tree file", missing=f"cannot read {path}: no such file")
-    name = "<stdin>" if path == "-" else path
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise GebtError(f"{name}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
-    from gebt.bt.tree import tree_of
-
-    return tree_of(data, name)  # a mapper result or a sampled tree's file, as well as a bare tree
-
-
 def load_tree(args):
     """The :class:`~gebt.bt.tree.Tree` the arguments name."""
-    from gebt.bt.tree import from_json, from_phenotype
+    from gebt.bt.tree import from_phenotype, read_tree_file
 
     if args.file is not None:
         if args.grammar or args.genome:
             raise GebtError("give either FILE.json or --grammar and --genome, not both")
-        if args.file.lower().endswith(".xml"):
-            from gebt.bt.btcpp import from_btcpp_xml
-
-            text = read_text(args.file, "tree file", missing=f"cannot read {args.file}: no such file")
-            try:
-                return from_btcpp_xml(text)
-            except GebtError as exc:
-                raise GebtError(f"{args.file}: {exc}") from None
-        data = _read_json(args.file)
-        try:
-            return from_json(data)
-        except GebtError as exc:
-            raise GebtError(f"{'<stdin>' if args.file == '-' else args.file}: {exc}") from None
+        return read_tree_file(args.file)
     if not (args.grammar and args.genome):
         raise GebtError("give FILE.json (or a BehaviorTree.CPP FILE.xml), or both --grammar and --genome")
     from gebt.ge.genome_io import parse_genome
