@@ -29,7 +29,7 @@ def add_arguments(parser):
     from gebt.sim.replay import DEFAULT_EVERY
 
     parser.add_argument("source", metavar="RUN_DIR|CONFIG", help="a run folder (gebt run) or a YAML config")
-    parser.add_argument("--bt", metavar="FILE.json|handcoded",
+    parser.add_argument("--bt", metavar="FILE.json|FILE.xml|handcoded",
                         help="the tree every agent runs (needed with a CONFIG; with a RUN_DIR it replaces the sampled trees)")
     parser.add_argument("--evolution", action="store_true",
                         help="replay the evolving swarm of arena --arena (the evolution run again, recorded) "

@@ -11,7 +11,7 @@ def add_arguments(parser):
     parser.add_argument("config", metavar="CONFIG", help="YAML config file")
     parser.add_argument("--bt", required=True, metavar="FILE.json|FILE.xml|handcoded",
                         help="the tree every agent runs: a canonical JSON tree file, a BehaviorTree.CPP v4 XML file, "
-                             "or 'handcoded' for the task's")
+                             "- for JSON on standard input, or 'handcoded' for the task's")
     parser.add_argument("--runs", type=int, metavar="R", help="test runs (default: test.runs)")
     parser.add_argument("--steps", type=int, metavar="S", help="steps per run (default: test.steps)")
     parser.add_argument("--seed", type=int, metavar="X", help="master seed (default: seed)")
