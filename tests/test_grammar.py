@@ -189,3 +189,12 @@ def test_the_ppa_grammar_derives_ppa_trees():
         check(t)
     assert seen == {"NeighbourObjects", "IsCarrying", "IsVisitedBefore", "IsDropable", "CanMove", "IsCarryable",
                     "DummyNode", "MoveTowards", "Explore", "CompositeSingleCarry", "CompositeDrop", "MoveAway"}
+
+
+def test_behaviours_glued_to_objects_by_underscores_are_read_as_spaced_ones():
+    # The authors' grammars (BeTr-GEESE's grammars/forge.bnf) write MoveTowards_<sobjects>:
+    # the behaviour masks that genome selection and the 2019 breeding read must not lose it.
+    spaced = parse_grammar("<s> ::= MoveTowards <o> | CompositeDrop <d> | Explore\n<o> ::= Hub\n<d> ::= Food\n")
+    glued = parse_grammar("<s> ::= MoveTowards_<o> | CompositeDrop_<d> | Explore\n<o> ::= Hub\n<d> ::= Food\n")
+    assert glued.behaviours == spaced.behaviours == ["MoveTowards", "Explore", "CompositeDrop"]
+    assert glued.prod_behaviours.tolist() == spaced.prod_behaviours.tolist()

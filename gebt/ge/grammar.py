@@ -41,8 +41,7 @@ _TOKEN = re.compile(
     """,
     re.VERBOSE,
 )
-_BEHAVIOUR_WORD = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
-# An action word inside a terminal, which may glue it to what follows with an underscore (the
+# A behaviour word inside a terminal, which may glue it to what follows with an underscore (the
 # authors' grammars write ``MoveTowards_<sobjects>``): letters and digits only.
 _ACTION_PART = re.compile(r"[A-Za-z0-9]+")
 
@@ -235,7 +234,9 @@ class Grammar:
 
 
 def _words(alt):
-    return [w for s in alt if not s.nt for w in _BEHAVIOUR_WORD.findall(s.text)]
+    # Split on underscores too: the authors' grammars glue a behaviour to its object
+    # (``MoveTowards_<sobjects>``), and no behaviour name holds one.
+    return [w for s in alt if not s.nt for w in _ACTION_PART.findall(s.text)]
 
 
 def _alt_depth(alt, depth):
