@@ -16,8 +16,9 @@
 #
 # The seed was fixed on 2026-12-24 at 15:33 (commit 2f52c5a), before any run of this file, after the figures of
 # study_followup6.yaml's first two jobs (net delivery with own credit) had been read.
-# Jobs 0-3 ran; job 4 (progress_within_2_own) was not run, for lack of time in the session
-# (the core went to study_followup7.yaml's BeTr-GEESE run instead); docs/RESULTS.md says so.
+# Jobs 0-3 ran that session; job 4 (progress_within_2_own) could not, for lack of time (the core
+# went to study_followup7.yaml's BeTr-GEESE run instead), and ran in the next session, from a
+# checkout of ce19308, with the seed and points unchanged; docs/RESULTS.md says so.
 seed: 15421224
 record_every: 500
 sweep:
