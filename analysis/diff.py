@@ -22,16 +22,29 @@ def _digest(path):
     return hashlib.sha256(gzip.decompress(data) if path.suffix == ".gz" else data).hexdigest()
 
 
-def diff_folders(a, b, files=FILES):
+def lone_runs(a, b):
+    """The finished runs below ``a`` that ``b`` lacks and those below ``b`` that ``a`` lacks,
+    as lines ``RUN: only in FOLDER``, sorted."""
+    a, b = pathlib.Path(a), pathlib.Path(b)
+    runs_a, runs_b = _runs(a), _runs(b)
+    return ([f"{rel}: only in {a}" for rel in sorted(runs_a.keys() - runs_b.keys())]
+            + [f"{rel}: only in {b}" for rel in sorted(runs_b.keys() - runs_a.keys())])
+
+
+def _runs(root):
+    return {p.relative_to(root).as_posix() or ".": p for p in find_runs(root)}
+
+
+def diff_folders(a, b, files=FILES, common=False):
     """Compare every finished run below folders ``a`` and ``b``, matched by their path below
     each root. Returns ``(same, problems)``: the number of (run, file) pairs that are
     byte-identical, and one line per difference (a run or file on one side only, or bytes that
-    differ), sorted. No problems and at least one pair compared means the folders agree."""
+    differ), sorted. No problems and at least one pair compared means the folders agree.
+    With ``common``, a run that only one folder holds is no difference: only the runs both
+    hold are compared (a rerun of some jobs of a batch against the batch's record)."""
     a, b = pathlib.Path(a), pathlib.Path(b)
-    runs_a = {p.relative_to(a).as_posix() or ".": p for p in find_runs(a)}
-    runs_b = {p.relative_to(b).as_posix() or ".": p for p in find_runs(b)}
-    problems = [f"{rel}: only in {a}" for rel in sorted(runs_a.keys() - runs_b.keys())]
-    problems += [f"{rel}: only in {b}" for rel in sorted(runs_b.keys() - runs_a.keys())]
+    runs_a, runs_b = _runs(a), _runs(b)
+    problems = [] if common else lone_runs(a, b)
     same = 0
     for rel in sorted(runs_a.keys() & runs_b.keys()):
         for name in files:

@@ -88,3 +88,20 @@ def test_a_gzipped_record_is_compared_by_its_contents(batch, tmp_path, capsys):
     packed.write_bytes(gzip.compress(b"step,fitness\n0,2.1\n"))
     assert main(["diff", str(batch), str(record)]) == 1
     assert capsys.readouterr().out.splitlines()[0] == "runs/task=foraging/seed-1/history.csv: differs"
+
+
+def test_common_compares_only_the_runs_both_hold(batch, tmp_path, capsys):
+    """A rerun of one job of a batch, checked against the batch's record (README)."""
+    other = tmp_path / "b"
+    shutil.copytree(batch, other)
+    shutil.rmtree(other / "runs" / "task=foraging" / "seed-0")
+    assert main(["diff", str(batch), str(other), "--common"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out == [f"left out (--common): 1 run(s) only in {batch}", "identical: 2 file(s)"]
+    (other / "runs" / "task=foraging" / "seed-1" / "history.csv").write_text("step,fitness\n0,2.1\n")
+    assert main(["diff", str(batch), str(other), "--common"]) == 1
+    assert "runs/task=foraging/seed-1/history.csv: differs" in capsys.readouterr().out
+    shutil.rmtree(other / "runs" / "task=foraging" / "seed-1")
+    _run(other / "runs" / "task=maintenance" / "seed-0")
+    assert main(["diff", str(batch), str(other), "--common"]) == 1  # nothing in common: no agreement
+    assert "0 identical" in capsys.readouterr().out
