@@ -16,7 +16,9 @@
 #   - own: O, P and G for the current genome's own loads only (fitness.credit own);
 #   - net: O as the agent's net change to the weight in goal (fitness.delivery net);
 #   - agents100: 100 evolving agents instead of 50 (twice the density, as the paper's swarm);
-#   - stall50: an agent stalls, and breeds, after 50 steps without a genome instead of 100.
+#   - stall50: an agent stalls (adds random genomes and breeds) after 50 steps without a
+#     fitness gain instead of 100 (ge.stall_steps; this comment corrected after the runs,
+#     which it does not change).
 # Nest maintenance runs beside each, since issue 17's 90 % target asks for both tasks.
 #
 # The seed was fixed on 2026-12-24 at 18:15, before any run of this file, after every figure
@@ -55,7 +57,7 @@ sweep:
     set: {arenas: 64, preset: geese2019, ge.min_generation_steps: 0, evolution.agents: 100}
     runs: 1
   - name: g2019_stall50
-    title: "geese2019 without its lifetime, stalling after 50 steps without a genome (ge.stall_steps 50)"
+    title: "geese2019 without its lifetime, stalling after 50 steps without a fitness gain (ge.stall_steps 50)"
     vary:
       task: [foraging, maintenance]
     set: {arenas: 64, preset: geese2019, ge.min_generation_steps: 0, ge.stall_steps: 50}
