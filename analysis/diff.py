@@ -22,17 +22,15 @@ def _digest(path):
     return hashlib.sha256(gzip.decompress(data) if path.suffix == ".gz" else data).hexdigest()
 
 
-def lone_runs(a, b):
-    """The finished runs below ``a`` that ``b`` lacks and those below ``b`` that ``a`` lacks,
-    as lines ``RUN: only in FOLDER``, sorted."""
-    a, b = pathlib.Path(a), pathlib.Path(b)
-    runs_a, runs_b = _runs(a), _runs(b)
-    return ([f"{rel}: only in {a}" for rel in sorted(runs_a.keys() - runs_b.keys())]
-            + [f"{rel}: only in {b}" for rel in sorted(runs_b.keys() - runs_a.keys())])
-
-
 def _runs(root):
     return {p.relative_to(root).as_posix() or ".": p for p in find_runs(root)}
+
+
+def lone_runs(a, b):
+    """The finished runs (their paths below each root) that only ``a`` holds, and those that
+    only ``b`` holds, each sorted."""
+    runs_a, runs_b = _runs(pathlib.Path(a)), _runs(pathlib.Path(b))
+    return sorted(runs_a.keys() - runs_b.keys()), sorted(runs_b.keys() - runs_a.keys())
 
 
 def diff_folders(a, b, files=FILES, common=False):
@@ -44,7 +42,10 @@ def diff_folders(a, b, files=FILES, common=False):
     hold are compared (a rerun of some jobs of a batch against the batch's record)."""
     a, b = pathlib.Path(a), pathlib.Path(b)
     runs_a, runs_b = _runs(a), _runs(b)
-    problems = [] if common else lone_runs(a, b)
+    problems = []
+    if not common:
+        problems += [f"{rel}: only in {a}" for rel in runs_a.keys() - runs_b.keys()]
+        problems += [f"{rel}: only in {b}" for rel in runs_b.keys() - runs_a.keys()]
     same = 0
     for rel in sorted(runs_a.keys() & runs_b.keys()):
         for name in files:

@@ -251,13 +251,13 @@ def node_to_json(node):
     return out
 
 
-def tree_of(data, name):
+def tree_of(data):
     """The canonical tree in a file's JSON ``data``: the data itself, or the ``tree`` of a
     mapper result or of a sampled tree's file (``sampled/*.json`` of a run folder, which adds
-    its fitness and genome). ``name`` names the file in the error of an invalid genome."""
+    its fitness and genome)."""
     if isinstance(data, dict) and "type" not in data and "tree" in data:
         if data.get("invalid") or data["tree"] is None:
-            raise GebtError(f"{name}: the genome is invalid: it has no tree")
+            raise GebtError("the genome is invalid: it has no tree")
         data = data["tree"]
     return data
 
@@ -281,10 +281,9 @@ def read_tree_file(path, other=""):
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise GebtError(f"not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})") from None
-        return from_json(tree_of(data, name))
+        return from_json(tree_of(data))
     except GebtError as exc:
-        message = str(exc)
-        raise GebtError(message if message.startswith(f"{name}: ") else f"{name}: {message}") from None
+        raise GebtError(f"{name}: {exc}") from None
 
 
 def from_json(data):

@@ -43,7 +43,7 @@ _TOKEN = re.compile(
 )
 # A behaviour word inside a terminal, which may glue it to what follows with an underscore (the
 # authors' grammars write ``MoveTowards_<sobjects>``): letters and digits only.
-_ACTION_PART = re.compile(r"[A-Za-z0-9]+")
+_BEHAVIOUR_PART = re.compile(r"[A-Za-z0-9]+")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -169,7 +169,7 @@ class Grammar:
             if sym.nt:
                 got = (tail if last else below)[sym.text]
             else:
-                got = sum(w in ACTIONS for w in _ACTION_PART.findall(sym.text)) if terminals_fit or last else -1
+                got = sum(w in ACTIONS for w in _BEHAVIOUR_PART.findall(sym.text)) if terminals_fit or last else -1
             if got < 0:
                 return -1
             total += got
@@ -236,7 +236,7 @@ class Grammar:
 def _words(alt):
     # Split on underscores too: the authors' grammars glue a behaviour to its object
     # (``MoveTowards_<sobjects>``), and no behaviour name holds one.
-    return [w for s in alt if not s.nt for w in _ACTION_PART.findall(s.text)]
+    return [w for s in alt if not s.nt for w in _BEHAVIOUR_PART.findall(s.text)]
 
 
 def _alt_depth(alt, depth):

@@ -28,11 +28,9 @@ def run(args):
     for line in problems:
         print(line)
     if args.common:
-        lone = lone_runs(args.a, args.b)
-        for root in (args.a, args.b):
-            k = sum(line.endswith(f": only in {pathlib.Path(root)}") for line in lone)
-            if k:
-                print(f"left out (--common): {k} run(s) only in {root}")
+        for root, lone in zip((args.a, args.b), lone_runs(args.a, args.b)):
+            if lone:
+                print(f"left out (--common): {len(lone)} run(s) only in {root}")
     if problems or not same:
         print(f"differ: {len(problems)} difference(s), {same} identical file(s)")
         return 1
