@@ -11,7 +11,7 @@
 # Same protocol and measures as configs/study_evolution.yaml.
 #   gebt batch configs/study_followup15.yaml -o results/study_followup15 && gebt plot results/study_followup15
 #
-# The seed was fixed on 2026-12-24 at 21:37, before any run of this file, after the figures
+# The seed was fixed on 2026-12-24 at 21:34, before any run of this file, after the figures
 # of study_followup13.yaml's jobs 0 and 1 (depth 14 with 50 and 100 codons: 58/64 and 53/64)
 # had been read and before any figure of study_followup14.yaml existed.
 seed: 21371224
