@@ -202,6 +202,34 @@ def test_learning_success_is_judged_per_arena_at_the_end_of_evolution(tmp_path):
     assert "delivered" not in rows[0]
 
 
+def test_arena_history_holds_each_arenas_course(tmp_path):
+    # Food strewn over the world lies in the hub from step 0 in different amounts per arena,
+    # so every row tells the arenas apart: arena_history.csv's rows are each arena's course,
+    # their means are history.csv's task score, and the last rows are summary.json's arenas.
+    p = tmp_path / "tiny.yaml"
+    p.write_text(tiny(steps=25, test_runs=1, tail="arenas: 3\n"))
+    out = tmp_path / "run"
+    strewn = ["--set", "world.items=[{type: food, count: null, weight: 5, placement: uniform}]",
+              "--set", "world.hubs=[{position: [0, 0], radius: 20}]"]
+    assert main(["run", str(p), "-o", str(out), *strewn]) == 0
+    history = [r.split(",") for r in (out / "history.csv").read_text().splitlines()[1:]]
+    lines = (out / "arena_history.csv").read_text().splitlines()
+    assert lines[0] == "step,arena,task_score,delivered"
+    rows = [r.split(",") for r in lines[1:]]
+    assert [(r[0], r[1]) for r in rows] == [(h[0], str(k)) for h in history for k in range(3)]
+    for i, h in enumerate(history):
+        scores = [float(r[2]) for r in rows[3 * i: 3 * i + 3]]
+        assert sum(scores) / 3 == pytest.approx(float(h[1]), abs=1e-6)
+    assert len({r[2] for r in rows[:3]}) > 1  # the arenas differ, so a mix-up would show
+    evo = json.loads((out / "summary.json").read_text())["evolution"]
+    assert [(float(r[2]), float(r[3])) for r in rows[-3:]] == [(a["task_score"], a["delivered"]) for a in evo["arenas"]]
+    # One arena: history.csv says it all, and no arena_history.csv is written.
+    one = tmp_path / "one"
+    p.write_text(tiny(steps=5, test_runs=1))
+    assert main(["run", str(p), "-o", str(one)]) == 0
+    assert not (one / "arena_history.csv").exists()
+
+
 def test_a_learning_trial_succeeds_above_five_percent():
     from gebt.experiments.protocol import learning_summary
 

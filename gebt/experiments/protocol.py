@@ -199,6 +199,13 @@ def _threads(cfg):
     return int(args.get("cpu_max_num_threads") or cfg.threads or os.cpu_count() or 1)
 
 
+def arena_rows(history):
+    """Each arena's course in long form (arena_history.csv): step, arena, task score and weight
+    delivered so far, at every history row. history.csv keeps only their means over arenas."""
+    return [{"step": h["step"], "arena": k, "task_score": score, "delivered": moved}
+            for h in history for k, (score, moved) in enumerate(zip(h["arena_task_scores"], h["arena_delivered"]))]
+
+
 def score_rows(test, every):
     """The test scores in long form: team, arena, run, step, score."""
     return [{"team": team, "arena": r.get("arena", ""), "run": r["run"], "step": (k + 1) * every, "score": v}
@@ -222,6 +229,8 @@ def run_protocol(cfg, out, progress=False):
     hist_fields = ["step", "task_score", "mean_fitness", "best_fitness", "genetic_steps", "exchanges",
                    "distinct_phenotypes", "mean_tree_size"]
     write_csv(out / "history.csv", result["history"], hist_fields)
+    if "arena_task_scores" in result["history"][-1]:
+        write_csv(out / "arena_history.csv", arena_rows(result["history"]), ["step", "arena", "task_score", "delivered"])
     write_csv(out / "test_scores.csv", score_rows(result["test"], cfg.record_every),
               ["team", "arena", "run", "step", "score"])
     from gebt.bt.tree import from_json
