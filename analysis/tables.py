@@ -75,6 +75,16 @@ def learning_trials(runs, key="learning_success"):
     return out
 
 
+def lost_trials(runs):
+    """The learning trials of the loaded runs that delivered more than 5 % during evolution
+    and still ended at 5 % or less (the food they brought in went out of its goal again):
+    (how many, out of how many trials report both measures)."""
+    pairs = [(a["delivered_success"], a["learning_success"]) for r in runs
+             for a in r.get("summary", {}).get("evolution", {}).get("arenas", [])
+             if "delivered_success" in a and "learning_success" in a]
+    return sum(moved and not won for moved, won in pairs), len(pairs)
+
+
 def binomial_interval(k, n):
     """The Wilson score interval, 95 %, of a proportion k / n: (low, high); (None, None) for
     n = 0."""
@@ -105,6 +115,7 @@ def evolution_rows(groups, points):
                 slo, shi = binomial_interval(won, len(trials))
                 moved = learning_trials(points[p], "delivered_success")
                 dlo, dhi = binomial_interval(sum(moved), len(moved))
+                lost, paired = lost_trials(points[p])
                 rows.append({"group": g["name"], "task": task, "point": p, "learning_trials": len(trials),
                              "learning_successes": won, "success_rate": won / len(trials) if trials else None,
                              "success_lo": slo, "success_hi": shi, "evolutions": len(med),
@@ -112,7 +123,8 @@ def evolution_rows(groups, points):
                              "fraction_above_0": k / len(med) if len(med) else None, "fraction_lo": lo,
                              "fraction_hi": hi, "against": pts[0], "mwu_u": mw["u"], "mwu_p": mw["p"],
                              "delivered_trials": len(moved), "delivered_successes": sum(moved),
-                             "delivered_lo": dlo, "delivered_hi": dhi})
+                             "delivered_lo": dlo, "delivered_hi": dhi,
+                             "lost_trials": lost if paired else None})
     return rows
 
 
@@ -180,8 +192,9 @@ def course_markdown(rows):
 
 def evolution_markdown(rows):
     out = ("| group | task | point | learning success (95 % interval) | evolutions | median [IQR] of their test "
-           "medians | above 0 (95 % interval) | against | Mann-Whitney U | p | delivered above 5 % (95 % interval) |\n"
-           "|---|---|---|---|---|---|---|---|---|---|---|\n")
+           "medians | above 0 (95 % interval) | against | Mann-Whitney U | p | delivered above 5 % (95 % interval) | "
+           "delivered above 5 %, ended at 5 % or less |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     for r in rows:
         if not r["evolutions"]:
             continue
@@ -190,8 +203,9 @@ def evolution_markdown(rows):
         vs = "-" if r["mwu_u"] is None else r["against"]
         moved = _fraction(r.get("delivered_successes"), r.get("delivered_trials"), r.get("delivered_lo"),
                           r.get("delivered_hi"))
+        lost = "-" if r.get("lost_trials") in (None, "") else f"{r['lost_trials']}/{r['learning_trials']}"
         out += (f"| {r['group']} | {r['task']} | {r['point']} | {won} | {r['evolutions']} | {r['median']:.1f} "
-                f"[{r['q1']:.1f}-{r['q3']:.1f}] | {frac} | {vs} | {_u(r['mwu_u'])} | {format_p(r['mwu_p'])} | {moved} |\n")
+                f"[{r['q1']:.1f}-{r['q3']:.1f}] | {frac} | {vs} | {_u(r['mwu_u'])} | {format_p(r['mwu_p'])} | {moved} | {lost} |\n")
     return out
 
 

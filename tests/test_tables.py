@@ -387,19 +387,23 @@ def test_plot_evolution_rows_treat_every_arena_as_one_evolution(batch, capsys):
         if moved:
             dci = binomtest(got, len(moved)).proportion_ci(method="wilson")
             assert (float(r["delivered_lo"]), float(r["delivered_hi"])) == pytest.approx((dci.low, dci.high), abs=1e-12)
-            assert md[point][-1] == f"{got}/{len(moved)} = {100 * got / len(moved):.0f} % ({100 * dci.low:.0f}-{100 * dci.high:.0f} %)"
+            assert md[point][-2] == f"{got}/{len(moved)} = {100 * got / len(moved):.0f} % ({100 * dci.low:.0f}-{100 * dci.high:.0f} %)"
+            # Trials that delivered and ended at 5 % or less: both measures of the same arena.
+            lost = sum(v > 5.0 and s <= 5.0 for v, s in zip(moved, ends))
+            assert int(r["lost_trials"]) == lost and md[point][-1] == f"{lost}/{len(ends)}"
         else:
-            assert md[point][-1] == "-"
+            assert md[point][-2:] == ["-", "-"] and r["lost_trials"] == ""
         if point != first:  # against the group's first point of the task
             u, p = _mwu(med, ref)
             assert float(r["mwu_u"]) == u and float(r["mwu_p"]) == pytest.approx(p, rel=1e-9)
-            assert md[point][4:-1] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac, first, f"{u:.0f}", _p(p)]
+            assert md[point][4:-2] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac, first, f"{u:.0f}", _p(p)]
         else:
-            assert r["mwu_u"] == "" and md[point][7:-1] == ["-", "-", "-"]
+            assert r["mwu_u"] == "" and md[point][7:-2] == ["-", "-", "-"]
             assert md[point][4:7] == [str(len(med)), f"{m:.1f} [{q1:.1f}-{q3:.1f}]", frac]
     assert TRIALS["a"] and 0 < sum(s > 5.0 for s in TRIALS["a"]) < len(TRIALS["a"])
     assert 5.0 in [s for v in TRIALS.values() for s in v]
     assert any(sum(v > 5 for v in DELIVERED[p]) != sum(s > 5 for s in TRIALS[p]) for p in DELIVERED)
+    assert any(v > 5 >= s for p in DELIVERED for v, s in zip(DELIVERED[p], TRIALS[p]))  # some trial lost its food
     assert rows["e"]["above_0"] == "2"
 
 
@@ -516,7 +520,7 @@ def test_the_evolution_table_leaves_out_a_point_without_evolutions_wherever_it_s
 
     lines = evolution_markdown([row("a", 2), row("none", 0), row("c", 3)]).splitlines()
     assert [line.split("|")[3].strip() for line in lines[2:]] == ["a", "c"]
-    assert lines[3] == "| g | foraging | c | - | 3 | 1.0 [0.5-2.0] | 3/3 = 100 % (50-100 %) | a | 3 | 0.5 | - |"
+    assert lines[3] == "| g | foraging | c | - | 3 | 1.0 [0.5-2.0] | 3/3 = 100 % (50-100 %) | a | 3 | 0.5 | - | - |"
 
 
 def test_a_batch_whose_csv_files_are_gzipped_gives_the_same_tables(batch, tmp_path, capsys):
