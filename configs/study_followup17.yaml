@@ -7,7 +7,7 @@
 # configs/study_evolution.yaml.
 #   gebt batch configs/study_followup17.yaml -o results/study_followup17 && gebt plot results/study_followup17
 #
-# Written on 2026-12-24 at 22:54, before any run of this file, after study_followup15.yaml's
+# Written on 2026-12-24 at 22:52, before any run of this file, after study_followup15.yaml's
 # net-delivery foraging point (57/64) had been read. The seed is not new: it is the seed of
 # the runs this one is the control of.
 seed: 21371224
