@@ -26,11 +26,14 @@ def _runs(root):
     return {p.relative_to(root).as_posix() or ".": p for p in find_runs(root)}
 
 
+def _lone(runs_a, runs_b):
+    return sorted(runs_a.keys() - runs_b.keys()), sorted(runs_b.keys() - runs_a.keys())
+
+
 def lone_runs(a, b):
     """The finished runs (their paths below each root) that only ``a`` holds, and those that
     only ``b`` holds, each sorted."""
-    runs_a, runs_b = _runs(pathlib.Path(a)), _runs(pathlib.Path(b))
-    return sorted(runs_a.keys() - runs_b.keys()), sorted(runs_b.keys() - runs_a.keys())
+    return _lone(_runs(pathlib.Path(a)), _runs(pathlib.Path(b)))
 
 
 def diff_folders(a, b, files=FILES, common=False):
@@ -44,8 +47,8 @@ def diff_folders(a, b, files=FILES, common=False):
     runs_a, runs_b = _runs(a), _runs(b)
     problems = []
     if not common:
-        problems += [f"{rel}: only in {a}" for rel in runs_a.keys() - runs_b.keys()]
-        problems += [f"{rel}: only in {b}" for rel in runs_b.keys() - runs_a.keys()]
+        only_a, only_b = _lone(runs_a, runs_b)
+        problems += [f"{rel}: only in {a}" for rel in only_a] + [f"{rel}: only in {b}" for rel in only_b]
     same = 0
     for rel in sorted(runs_a.keys() & runs_b.keys()):
         for name in files:

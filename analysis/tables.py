@@ -67,20 +67,19 @@ def learning_trials(runs, key="learning_success"):
     score above 5 % at the end of evolution; ``delivered_success``: the weight it delivered
     during evolution above 5 %, BeTr-GEESE's measure). Runs written before an entry existed
     give none for it."""
-    out = []
-    for r in runs:
-        for a in r.get("summary", {}).get("evolution", {}).get("arenas", []):
-            if key in a:
-                out.append(bool(a[key]))
-    return out
+    return [bool(a[key]) for a in _arenas(runs) if key in a]
+
+
+def _arenas(runs):
+    """summary.json's ``evolution.arenas`` entries of the loaded runs, one per trial."""
+    return [a for r in runs for a in r.get("summary", {}).get("evolution", {}).get("arenas", [])]
 
 
 def lost_trials(runs):
     """The learning trials of the loaded runs that delivered more than 5 % during evolution
     and still ended at 5 % or less (the food they brought in went out of its goal again):
     (how many, out of how many trials report both measures)."""
-    pairs = [(a["delivered_success"], a["learning_success"]) for r in runs
-             for a in r.get("summary", {}).get("evolution", {}).get("arenas", [])
+    pairs = [(a["delivered_success"], a["learning_success"]) for a in _arenas(runs)
              if "delivered_success" in a and "learning_success" in a]
     return sum(moved and not won for moved, won in pairs), len(pairs)
 
@@ -203,7 +202,7 @@ def evolution_markdown(rows):
         vs = "-" if r["mwu_u"] is None else r["against"]
         moved = _fraction(r.get("delivered_successes"), r.get("delivered_trials"), r.get("delivered_lo"),
                           r.get("delivered_hi"))
-        lost = "-" if r.get("lost_trials") in (None, "") else f"{r['lost_trials']}/{r['learning_trials']}"
+        lost = "-" if r.get("lost_trials") in (None, "") else f"{r['lost_trials']}/{r['delivered_trials']}"
         out += (f"| {r['group']} | {r['task']} | {r['point']} | {won} | {r['evolutions']} | {r['median']:.1f} "
                 f"[{r['q1']:.1f}-{r['q3']:.1f}] | {frac} | {vs} | {_u(r['mwu_u'])} | {format_p(r['mwu_p'])} | {moved} | {lost} |\n")
     return out
