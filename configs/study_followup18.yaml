@@ -9,7 +9,7 @@
 # Same protocol and measures as configs/study_evolution.yaml.
 #   gebt batch configs/study_followup18.yaml -o results/study_followup18 && gebt plot results/study_followup18
 #
-# The seed was fixed on 2026-12-25 at 00:19, before any run of this file, after every figure
+# The seed was fixed on 2026-12-25 at 00:18, before any run of this file, after every figure
 # of study_followup13..17.yaml had been read.
 seed: 19001225
 record_every: 500

@@ -8,7 +8,7 @@
 # Same protocol and measures as configs/study_evolution.yaml.
 #   gebt batch configs/study_followup19.yaml -o results/study_followup19 && gebt plot results/study_followup19
 #
-# The seed was fixed on 2026-12-25 at 00:26, before any run of this file, while the first jobs
+# The seed was fixed on 2026-12-25 at 00:19, before any run of this file, while the first jobs
 # of study_followup18.yaml were running and before any of its figures existed.
 seed: 26001225
 record_every: 500
