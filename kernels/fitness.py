@@ -11,7 +11,10 @@ agent adopts a new genome):
                     With fitness.delivery net, O is the agent's net change to the weight in
                     goal: each entry credits the item's weight, and each pick-up of an item
                     lying in its goal (a heavy item pushed out of it) debits it: O can be negative.
-``explore[a]``      E, exploration: distinct cells of its arena visited (bitset ``visited``).
+``explore[a]``      E, exploration: distinct cells of its arena visited (bitset ``visited``; in
+                    arenas of more cells than ``Dims.explore_bits``, the bits set in a hashed
+                    set, which fitness reads through ``explore_of(a)``: the count, or its
+                    linear-counting estimate with ``Dims.explore_estimate`` linear).
 P, prospective      weight carried now (its share, weight / attached agents, of a heavy object
                     it is attached to; with fitness.prospective undelivered, only of items that
                     never reached their goal): not stored, computed where it is read (kernels
@@ -54,6 +57,7 @@ class Fitness:
         self.W = d.explore_words if self.enabled else 1
         self.exact = d.explore_exact
         self.bits = d.explore_bits
+        self.LINEAR = d.explore_linear
         self.task = ti.field(ti.f32, N)
         self.explore = ti.field(ti.i32, N)
         self.visited = ti.field(ti.u32, (N, self.W))
@@ -216,6 +220,27 @@ class Fitness:
     @ti.func
     def progress_of(self, a):
         return ti.cast(self.progress_fx[a], ti.f32) * (1.0 / WEIGHT_SCALE)
+
+    @ti.func
+    def explore_of(self, a):
+        """E of agent ``a`` as fitness reads it: the cells counted, or with a hashed set and
+        ``Dims.explore_estimate`` linear, the linear-counting estimate ``-m ln(z / m)`` of the
+        distinct cells behind its ``m - z`` set bits (``z`` held at 1 or more: a full set reads
+        as ``m ln m``)."""
+        e = ti.cast(self.explore[a], ti.f32)
+        if ti.static(self.LINEAR):
+            m = ti.cast(self.bits, ti.f32)
+            z = ti.max(m - e, 1.0)
+            e = -m * ti.log(z / m)
+        return e
+
+    def explore_numpy(self, counts):
+        """The host's copy of :meth:`explore_of` for an array of ``explore`` counts."""
+        e = np.asarray(counts, np.float32)
+        if self.LINEAR:
+            m = np.float32(self.bits)
+            e = -m * np.log(np.maximum(m - e, np.float32(1.0)) / m)
+        return e
 
     @ti.func
     def account(self, a, cell):

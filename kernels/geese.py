@@ -151,11 +151,11 @@ class GenomeExchange:
 
     @ti.func
     def fitness_of(self, a):
-        e = self.fit.explore[a]
+        e = self.fit.explore_of(a)
         if ti.static(self.E_MINUS_ONE):
-            e = ti.max(e - 1, 0)  # 2019: distinct cells visited minus one (sf/agent.py exploration_fitness)
+            e = ti.max(e - 1.0, 0.0)  # 2019: distinct cells visited minus one (sf/agent.py exploration_fitness)
         out = (self.beta[None] * self.fit_prev[a] + self.w[0] * self.fit.task[a]
-               + self.w[1] * ti.cast(e, ti.f32) + self.w[2] * self.fit.prospective_of(a))
+               + self.w[1] * e + self.w[2] * self.fit.prospective_of(a))
         if ti.static(self.FEEDBACK):
             out += self.w[3] * ti.cast(self.programs.selectors[a], ti.f32)
         if ti.static(self.fit.PROGRESS):

@@ -91,6 +91,7 @@ class Dims:
         heavy_possible=True,
         debris_possible=True,
         explore_bits=None,
+        explore_estimate="count",
         serial=None,
         agent_fitness=True,
         progress=False,
@@ -134,13 +135,22 @@ class Dims:
         # Small worlds step faster on one thread: a parallel loop costs a thread-pool hand-off
         # (tens of microseconds) that a few thousand agents do not repay. Same results.
         self.serial = self.n_agents < SERIAL_STEP_BELOW if serial is None else bool(serial)
-        # Exploration bitset: one bit per cell of the arena, or a hashed 2048-bit set (256
-        # bytes an agent) for arenas with more cells than that: distinct cells are then counted
-        # approximately (about 2.5 % low for 100 cells in a generation, 5 % for 200).
-        bits = self.cells_per_arena if explore_bits is None else int(explore_bits)
-        self.explore_exact = bits <= EXPLORE_BITS_MAX
-        self.explore_bits = bits if self.explore_exact else EXPLORE_BITS_MAX
+        # Exploration bitset: one bit per cell of the arena, or a hashed set of `explore_bits`
+        # bits (at most 2048, 256 bytes an agent) for arenas with more cells than that: distinct
+        # cells are then counted approximately. With explore_estimate "count", E is the number
+        # of bits set (2048 bits: about 2.5 % low for 100 cells in a generation, 5 % for 200);
+        # with "linear", E is the linear-counting estimate -m ln(1 - set/m), unbiased while
+        # the set is far from full (Whang et al. 1990), which lets a small set stand in for a
+        # large one (256 bits: 32 bytes an agent).
+        hashed = EXPLORE_BITS_MAX if explore_bits is None else int(explore_bits)
+        if not 32 <= hashed <= EXPLORE_BITS_MAX:
+            raise ValueError(f"explore_bits must lie in [32, {EXPLORE_BITS_MAX}], got {hashed}")
+        if explore_estimate not in ("count", "linear"):
+            raise ValueError(f"explore_estimate must be 'count' or 'linear', got {explore_estimate!r}")
+        self.explore_exact = self.cells_per_arena <= hashed
+        self.explore_bits = self.cells_per_arena if self.explore_exact else hashed
         self.explore_words = (self.explore_bits + 31) // 32
+        self.explore_linear = explore_estimate == "linear" and not self.explore_exact
         # Per-agent fitness (O, E, P and the visited bitset): the GEESE loop reads it; a
         # test-phase world, which only scores arenas, leaves it out (28+ bytes an agent).
         # Compile-time: without it the accounting is not in the kernels.

@@ -208,3 +208,57 @@ def test_a_world_without_agent_fitness_scores_the_same_and_holds_no_per_agent_fi
     assert worlds[1].invariants.refs is None  # never checked: its scratch counts not allocated
     worlds[1].check_invariants()  # allocated by the first check, and every invariant holds
     assert worlds[1].invariants.refs.shape == (worlds[1].n_items,)
+
+
+def _linear(counts, m):
+    counts = np.asarray(counts, np.float64)
+    return -m * np.log(np.maximum(m - counts, 1.0) / m)
+
+
+def test_a_smaller_hashed_set_takes_its_size_and_words_from_the_config(ti_cpu):
+    w = build({"task": "foraging", "world": {"size": [600, 600], "explore_bits": 256}, "agents": {"count": 2}})
+    assert not w.dims.explore_exact and w.dims.explore_bits == 256 and w.fitness.visited.shape == (2, 8)
+    assert not w.dims.explore_linear  # count, unless asked
+    # An arena of no more cells than the set's bits keeps the exact bitset, estimate or not.
+    small = build({"task": "foraging", "world": {"explore_bits": 128, "explore_estimate": "linear"},
+                   "agents": {"count": 2}})
+    assert small.dims.explore_exact and small.dims.explore_bits == 100 and not small.dims.explore_linear
+
+
+def test_linear_counting_estimates_distinct_cells_where_the_count_runs_low():
+    # The estimator over the world's own hash: 40 disjoint sets of 100 cells, each hashed into
+    # 256 bits. Counting bits runs ~18 % low (collisions); the linear-counting estimate does not.
+    from gebt.kernels.rng import mix32_np
+
+    m, n = 256, 100
+    cells = np.arange(40 * n, dtype=np.uint32).reshape(40, n)
+    bits = mix32_np(cells) % np.uint32(m)
+    counts = np.array([len(set(row.tolist())) for row in bits])
+    assert counts.mean() < 0.85 * n
+    est = _linear(counts, m)
+    assert abs(est.mean() - n) < 0.03 * n
+    assert np.std(est) < 0.12 * n
+
+
+def _evo_big(*overrides):
+    from gebt.evolution.geese import Evolution
+
+    # geese2019: A = E + 4P + 8O, so a fresh world's fitness is E.
+    return Evolution(config_from_dict({"task": "foraging", "world": {"size": [600, 600]}},
+                                      ["preset=geese2019", "arenas=1", "evolution.agents=6", *overrides]))
+
+
+def test_fitness_reads_the_linear_counting_estimate_of_a_hashed_set(ti_cpu):
+    counts = np.array([1, 2, 10, 32, 63, 64], np.int32)
+    counted = _evo_big("world.explore_bits=64")
+    linear = _evo_big("world.explore_bits=64", "world.explore_estimate=linear")
+    minus = _evo_big("world.explore_bits=64", "world.explore_estimate=linear", "compat.details_2019=true")
+    for e in (counted, linear, minus):
+        e.world.fitness.explore.from_numpy(counts)
+    assert counted.fitness().tolist() == counts.tolist()
+    want = _linear(counts, 64)  # a full set (64 of 64) reads as 64 ln 64
+    np.testing.assert_allclose(linear.fitness(), want, rtol=1e-5)
+    np.testing.assert_allclose(minus.fitness(), np.maximum(want - 1, 0), rtol=1e-5)
+    # The host's copy (World.fitness_numpy) reads it the same way.
+    np.testing.assert_allclose(linear.world.fitness_numpy()[1], want, rtol=1e-5)
+    assert counted.world.fitness_numpy()[1].tolist() == counts.tolist()

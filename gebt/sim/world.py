@@ -122,6 +122,8 @@ class World:
             agent_capacity=ag.capacity,
             boundary=cfg.world.boundary,
             sensing_radius=cfg.world.sensing_radius,
+            explore_bits=cfg.world.explore_bits,
+            explore_estimate=cfg.world.explore_estimate,
             ppa_moves=cfg.world.ppa_moves,
             blocking=L.solid_obstacles or len(L.trap_r) > 0,
             heavy_possible=any(g.weight[1] >= ag.capacity for g in L.items),
@@ -367,7 +369,8 @@ class World:
         P = np.empty(self.n_agents, np.float32)
         if self.n_agents:
             f.prospective_into(P)
-        return f.task.to_numpy(), f.explore.to_numpy(), P
+        E = f.explore.to_numpy()
+        return f.task.to_numpy(), (f.explore_numpy(E) if f.LINEAR else E), P
 
     def agents_numpy(self):
         """The agents' state as numpy arrays (a dict by field name)."""
