@@ -401,6 +401,7 @@ class WorldConfig:
     sensing_radius: int = _f(0, Int(0, 8), "cells sensed around the agent's own cell (0 = own cell only)")
     ppa_moves: bool = _f(False, Bool(), "BeTr-GEESE's PPA-style moves: MoveTowards X and MoveAway X succeed without moving when X is sensed (their postcondition, as released, for both)")
     exchange_range: int = _f(0, Int(0, 8), "cells around an agent's cell whose agents exchange genomes with it (0 = same cell)")
+    exact_senders: bool = _f(True, Bool(), "repositories know their senders exactly; false: in arenas of more than 32,767 agents they keep the low 16 bits of a sender's index (2 bytes a slot less; two senders 65,536 apart that meet one receiver in one generation count as one)")
     explore_bits: int = _f(2048, Int(32, 2048), "bits of an agent's hashed exploration set, used in arenas with more cells than this (an exact bitset otherwise): 4 bytes an agent per 32 bits")
     explore_estimate: str = _f("count", Choice(EXPLORE_ESTIMATES), "E from a hashed exploration set: count (bits set; 2.4 % low at 100 cells with 2048 bits) or linear (the linear-counting estimate -m ln(1 - set/m): unbiased, for sets of fewer bits)")
 

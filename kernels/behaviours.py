@@ -318,9 +318,9 @@ class Behaviours:
 
     @ti.func
     def remember(self, a, sid):
-        slot = self.s.memory_slot(self.s.static_type[sid])
+        slot = self.s.memory_slot(self.s.static_type[ti.cast(sid, ti.i32)])
         if slot >= 0:
-            self.s.agent_memory[a, slot] = sid
+            self.s.agent_memory[a, slot] = ti.cast(sid, self.s.SID)
 
     @ti.func
     def holds(self, a, it):
@@ -421,7 +421,7 @@ class Behaviours:
             if sid >= 0:
                 found = 1
                 if s.agent_memory[a, slot] != sid:  # no store (and no dirty line) when known
-                    s.agent_memory[a, slot] = sid
+                    s.agent_memory[a, slot] = ti.cast(sid, s.SID)
         elif obj == bc.OBJ_NONE:
             found = self.sense_anything(a, c)
             for k in ti.static(range(N_MEM)):
@@ -429,7 +429,7 @@ class Behaviours:
                 if sid >= 0:
                     found = 1
                     if s.agent_memory[a, k] != sid:
-                        s.agent_memory[a, k] = sid
+                        s.agent_memory[a, k] = ti.cast(sid, s.SID)
         else:
             found = self.sense_dynamic(a, obj, c)
         return found
@@ -465,7 +465,7 @@ class Behaviours:
         for k in ti.static(range(N_MEM)):
             if best[k] >= 0:
                 if s.agent_memory[a, k] != best[k]:
-                    s.agent_memory[a, k] = best[k]
+                    s.agent_memory[a, k] = ti.cast(best[k], s.SID)
         return found
 
     @ti.func
@@ -594,10 +594,10 @@ class Behaviours:
                 s.agent_pending[a] |= 1 << n
                 s.agent_ncarry[a] = n + 1
                 s.agent_carried_fx[a] += s.item_weight_fx[best]
-                m = s.agent_nclaims[a]
+                m = ti.cast(s.agent_nclaims[a], ti.i32)
                 s.agent_claims[a, m] = best
-                s.agent_nclaims[a] = m + 1
-                s.agent_flags[a] |= F_CLAIM
+                s.agent_nclaims[a] = ti.cast(m + 1, s.agent_nclaims.dtype)
+                s.agent_flags[a] = s.agent_flags[a] | ti.cast(F_CLAIM, ti.i8)  # its own flags: no atomic
                 ti.atomic_min(s.item_claim[best], s.claim_priority(a))
                 ok = 1
         return self.status(ok)
@@ -717,9 +717,9 @@ class Behaviours:
             if not self.cue_sensed(a):
                 c = self.here(a)
                 ti.atomic_min(f.cell_cue_claim[c], s.claim_priority(a))
-                s.agent_flags[a] |= F_CUE
+                s.agent_flags[a] = s.agent_flags[a] | ti.cast(F_CUE, ti.i8)  # its own flags: no atomic
                 s.agent_cue_cell[a] = c
-                s.agent_cue_object[a] = sid
+                s.agent_cue_object[a] = ti.cast(sid, s.SID)
                 s.agent_cue_x[a] = s.agent_x[a]
                 s.agent_cue_y[a] = s.agent_y[a]
                 ok = 1
@@ -754,8 +754,8 @@ class Behaviours:
         sid = self.remembered(a, obj)
         ok = 0
         if sid >= 0 and s.agent_signal[a] < 0 and s.agent_signal_next[a] < 0:
-            s.agent_signal_next[a] = sid
-            s.agent_flags[a] |= F_SIGNAL
+            s.agent_signal_next[a] = ti.cast(sid, s.SID)
+            s.agent_flags[a] = s.agent_flags[a] | ti.cast(F_SIGNAL, ti.i8)  # its own flags: no atomic
             ok = 1
         return self.status(ok)
 

@@ -43,7 +43,7 @@ import numpy as np
 import taichi as ti
 from taichi.lang.util import to_taichi_type
 
-from gebt.kernels.world_state import BLOCK_SOLID, BLOCK_TRAP, CLAIM_NONE, N_ITEM_TYPES, N_MEM, NO_ID
+from gebt.kernels.world_state import BLOCK_SOLID, BLOCK_TRAP, CLAIM_NONE, N_ITEM_TYPES, N_MEM, NO_ID, static_id_dtype
 
 SCAN_BLOCK = 1024
 
@@ -74,7 +74,7 @@ class Field:
         self.cell_type_count = ti.field(ti.i32, (C, N_ITEM_TYPES))  # items lying in the cell, per type
         self.cell_item_end = ti.field(ti.i32, C)  # items of c: cell_items[end - count : end]
         self.cell_signal_count = ti.field(ti.i32, C)  # agents broadcasting a signal
-        self.cell_cue = ti.field(ti.i32, C)  # static object id carried by the cell's cue, or -1
+        self.cell_cue = ti.field(state.SID, C)  # static object id carried by the cell's cue, or -1
         self.cell_cue_x = ti.field(ti.f32, C)
         self.cell_cue_y = ti.field(ti.f32, C)
         self.cell_cue_claim = ti.field(ti.i32, C)
@@ -111,7 +111,7 @@ class Field:
     @ti.kernel
     def clear_cues(self):
         for c in range(self.NC):
-            self.cell_cue[c] = NO_ID
+            self.cell_cue[c] = ti.cast(NO_ID, self.cell_cue.dtype)
             self.cell_cue_x[c] = 0.0
             self.cell_cue_y[c] = 0.0
             self.cell_cue_claim[c] = CLAIM_NONE
@@ -416,8 +416,8 @@ def block_table(cover_obstacles, trap_x, trap_y, trap_r, *, solid, nx, ny, cell_
 
 def cover_dtype(n_static):
     """The cover table's numpy dtype for ``n_static`` static objects: int16 while every id and
-    NO_ID (-1) fit, else int32."""
-    return np.int16 if n_static <= np.iinfo(np.int16).max + 1 else np.int32
+    NO_ID (-1) fit, else int32 (:func:`gebt.kernels.world_state.static_id_dtype`)."""
+    return static_id_dtype(n_static)
 
 
 def static_cover(kinds, xs, ys, radii, *, nx, ny, cell_size, x_min, y_min):

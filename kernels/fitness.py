@@ -59,7 +59,7 @@ class Fitness:
         self.bits = d.explore_bits
         self.LINEAR = d.explore_linear
         self.task = ti.field(ti.f32, N)
-        self.explore = ti.field(ti.i32, N)
+        self.explore = ti.field(ti.i16, N)  # at most explore_bits (2048): 16 bits hold it
         self.visited = ti.field(ti.u32, (N, self.W))
         # task_credit_state: O as a state, summed in fixed point each step.
         self.task_fx = ti.field(ti.i32, N if state.CREDIT_STATE else 1)
@@ -254,7 +254,7 @@ class Fitness:
             old = self.visited[a, w]
             if (old & m) == ti.u32(0):
                 self.visited[a, w] = old | m
-                self.explore[a] += 1
+                self.explore[a] = self.explore[a] + ti.cast(1, ti.i16)  # its own count: no atomic
 
     @ti.func
     def credit_state_loops(self):
@@ -314,7 +314,7 @@ class Fitness:
             if ti.static(self.OWN):
                 self.agent_gen[a] += 1  # what it carries now is an earlier genome's
             self.task[a] = 0.0
-            self.explore[a] = 0
+            self.explore[a] = ti.cast(0, ti.i16)
             if ti.static(self.PROGRESS):
                 self.progress_fx[a] = 0
             for w in range(self.W):

@@ -10,7 +10,9 @@ Per agent (struct of arrays):
 ``repo_fit[a, r]``       ... with the fitness their senders had when they sent them ...
 ``repo_sender[a, r]``    ... and the senders (a sender enters once per receiver generation), by
                          their index in the arena: int16 where an arena holds at most 32767
-                         agents (:meth:`GenomeExchange.senders` gives agent numbers)
+                         agents (:meth:`GenomeExchange.senders` gives agent numbers), else
+                         int32, or with ``low_senders`` (world.exact_senders false) int16
+                         holding the index's low 16 bits
 ``repo_n[a]``            entries in use
 
 Fitness (docs/MODEL.md §5, paper Eq. 1) is computed where it is needed, from the accounting of
@@ -60,7 +62,7 @@ class GenomeExchange:
     breed; the host half is :class:`gebt.evolution.geese.Evolution`."""
 
     def __init__(self, state, field, fitness, repo_size, exchange_range, storage_slots=0, programs=None,
-                 local_senders=None):
+                 local_senders=None, low_senders=False):
         N = max(state.dims.n_agents, 1)
         # Compile-time: the 2019 storage (storage_slots > 0), E counted minus one (details_2019),
         # the fitness kept in the world's stamps.
@@ -84,12 +86,18 @@ class GenomeExchange:
         self.A = state.dims.agents_per_arena
         fits = self.A <= np.iinfo(np.int16).max
         self.SENDER_LOCAL = fits if local_senders is None else bool(local_senders) and fits
-        self.repo_sender = ti.field(ti.i16 if self.SENDER_LOCAL else ti.i32, (N, self.R))
-        self.repo_n = ti.field(ti.i32, N)
+        # Arenas too large for that (world.exact_senders false): the low 16 bits of the index,
+        # 2 bytes a slot less. Two senders whose indices differ by a multiple of 65,536 then
+        # look alike, and the second to meet a receiver in one generation is taken as known.
+        self.SENDER_LOW = bool(low_senders) and not fits
+        self.repo_sender = ti.field(ti.i16 if self.SENDER_LOCAL or self.SENDER_LOW else ti.i32, (N, self.R))
+        # Counts of at most R entries in 8 bits where R allows: same values.
+        count = ti.i8 if self.R <= 127 else ti.i32
+        self.repo_n = ti.field(count, N)
         # What the agent saw at its last exchange: a hash of the set of agents around it and
         # its repository count. Both unchanged: nobody new to receive from (a skip).
         self.seen_hash = ti.field(ti.u64, N)
-        self.seen_n = ti.field(ti.i32, N)
+        self.seen_n = ti.field(count, N)
         self.flagged = ti.field(ti.i32, N)
         self.flag_kind = ti.field(ti.i8, N)  # 1: repository full, 2: stalled (geese2019)
         S, NS = (self.S2019, N) if self.S2019 else (1, 1)
@@ -176,11 +184,17 @@ class GenomeExchange:
     def sender_code(self, agents):
         """What ``repo_sender`` holds for these agent numbers (host side)."""
         agents = np.asarray(agents)
+        if self.SENDER_LOW:
+            return (agents % self.A).astype(np.uint16).view(np.int16)
         return (agents % self.A).astype(np.int16) if self.SENDER_LOCAL else agents.astype(np.int32)
 
     def senders(self):
-        """``repo_sender`` as agent numbers, [N, R] (entries past ``repo_n`` are stale)."""
-        got = self.repo_sender.to_numpy().astype(np.int64)
+        """``repo_sender`` as agent numbers, [N, R] (entries past ``repo_n`` are stale); with
+        low senders, the low 16 bits of their arena index (all that is kept)."""
+        got = self.repo_sender.to_numpy()
+        if self.SENDER_LOW:
+            return got.view(np.uint16).astype(np.int64)
+        got = got.astype(np.int64)
         if self.SENDER_LOCAL:
             got += (np.arange(self.N, dtype=np.int64) // self.A * self.A)[:, None]
         return got
@@ -190,6 +204,8 @@ class GenomeExchange:
         key = b
         if ti.static(self.SENDER_LOCAL):
             key = self.s.local_agent(b)
+        if ti.static(self.SENDER_LOW):
+            key = ((self.s.local_agent(b) + 32768) & 0xFFFF) - 32768  # the low 16 bits, as int16 reads them
         return key
 
     @ti.func
@@ -231,12 +247,12 @@ class GenomeExchange:
     @ti.func
     def loops_repository(self, step):
         for a in range(self.N):
-            n = self.repo_n[a]
+            n = ti.cast(self.repo_n[a], ti.i32)
             trig = self.trigger[None]
             added = 0
             if n < trig:
                 added = self._receive(a, n, trig, step)
-                self.repo_n[a] = n + added
+                self.repo_n[a] = ti.cast(n + added, self.repo_n.dtype)
                 if added > 0:  # spares the shared counter an atomic add of 0
                     ti.atomic_add(self.exchanges[None], ti.cast(added, ti.i64))
             kind = 0
@@ -430,7 +446,7 @@ class GenomeExchange:
                 self.repo_fit[a, slot] = self.fitness_of(b)
                 self.repo_sender[a, slot] = ti.cast(self._sender_key(b), self.repo_sender.dtype)
             added = m
-        self.seen_n[a] = n + added
+        self.seen_n[a] = ti.cast(n + added, self.seen_n.dtype)
         return added
 
     @ti.kernel
@@ -451,7 +467,7 @@ class GenomeExchange:
         genome and current fitness in column R, entries in use (without the own genome)."""
         for k in range(n):
             a = ids[k]
-            m = self.repo_n[a]
+            m = ti.cast(self.repo_n[a], ti.i32)
             out_n[k] = m
             for r in range(self.R):
                 out_id[k, r] = self.repo_id[a, r] if r < m else NO_GENOME
@@ -468,7 +484,7 @@ class GenomeExchange:
             a = ids[k]
             self.fit_prev[a] = self.fitness_of(a)
             self.genome[a] = genomes[k]
-            self.repo_n[a] = 0
+            self.repo_n[a] = ti.cast(0, self.repo_n.dtype)
             if ti.static(self.S2019):
                 self.st_n[a] = 0
                 self.st_total[a] = 0
@@ -481,7 +497,7 @@ class GenomeExchange:
         many were written (duplicates included)."""
         self.n_live[None] = 0
         for a in range(self.N):
-            m = self.repo_n[a]
+            m = ti.cast(self.repo_n[a], ti.i32)
             if ti.static(self.S2019):
                 m = self.st_n[a]
             k = ti.atomic_add(self.n_live[None], 1 + m)

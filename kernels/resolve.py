@@ -77,7 +77,7 @@ class Resolver:
     def grant(self, a):
         """Resolve agent ``a``'s claims of this tick and accumulate its pull on a heavy item."""
         s, f = self.s, self.f
-        flags = s.agent_flags[a]
+        flags = ti.cast(s.agent_flags[a], ti.i32)
         if flags != 0:
             pri = s.claim_priority(a)
             if flags & F_CLAIM:
@@ -133,17 +133,17 @@ class Resolver:
                 if ti.static(s.NET):
                     if s.item_left_step[att] == step:  # pushed out of its goal: every pusher pays
                         self.fit.add_task(a, -s.item_weight[att])
-        flags = s.agent_flags[a]
+        flags = ti.cast(s.agent_flags[a], ti.i32)
         if flags != 0:
             if flags & F_CLAIM:
                 # Every claimant has compared by now (grant loop): reset the claims it made.
                 for k in range(s.MAXC):
                     if k < s.agent_nclaims[a]:
                         s.item_claim[s.agent_claims[a, k]] = CLAIM_NONE
-                s.agent_nclaims[a] = 0
+                s.agent_nclaims[a] = ti.cast(0, s.agent_nclaims.dtype)
             if flags & F_CUE:
                 f.cell_cue_claim[s.agent_cue_cell[a]] = CLAIM_NONE
-            s.agent_flags[a] = 0
+            s.agent_flags[a] = ti.cast(0, ti.i8)
         c = f.cell_of(s.arena_of(a), s.agent_x[a], s.agent_y[a])
         if c != f.agent_cell[a]:  # most steps an agent stays in its cell: no stores then
             f.agent_cell[a] = c

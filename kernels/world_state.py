@@ -25,7 +25,9 @@ The stored position of a single-carried item is brought up to date with its carr
 between.
 """
 
+import numpy as np
 import taichi as ti
+from taichi.lang.util import to_taichi_type
 
 from gebt.kernels import bytecode as bc
 from gebt.kernels import rng
@@ -35,6 +37,14 @@ CLAIM_NONE = 0x7FFFFFFF
 EXPLORE_BITS_MAX = 2048  # exploration bitset cap per agent (see Dims)
 WEIGHT_SCALE = 1000  # weights in fixed point (milli-units) where sums must be exact
 HEADING_SCALE = 65536.0  # heading vectors in fixed point for exact heavy-object sums
+
+
+
+def static_id_dtype(n_static):
+    """The numpy dtype of a field that holds static object ids or NO_ID (-1): int16 while
+    every id fits, else int32 (the cover table, memory, signals, cues)."""
+    return np.int16 if n_static <= np.iinfo(np.int16).max + 1 else np.int32
+
 
 # Memory slots of the static object types an agent can remember.
 MEM_HUB = 0
@@ -196,6 +206,8 @@ class WorldState:
         self.M = d.n_items
         self.K = K
         self.S = d.n_static
+        # Static object ids (memory, signals, cues) in 16 bits while they fit: same values.
+        self.SID = to_taichi_type(static_id_dtype(d.n_static))
         self.MAXC = C
         self.HEAVY = d.heavy_possible
         self.DEBRIS = d.debris_possible
@@ -224,14 +236,14 @@ class WorldState:
         self.agent_pending = ti.field(ti.i32, N)  # bit s set: slot s is an unconfirmed pick-up claim
         self.agent_carried_fx = ti.field(ti.i32, N)  # carried weight, fixed point
         self.agent_attached = ti.field(ti.i32, N)  # heavy item the agent is attached to, or -1
-        self.agent_memory = ti.field(ti.i32, (N, N_MEM))  # remembered static object per type, or -1
-        self.agent_signal = ti.field(ti.i32, N)  # broadcast static object id, or -1 (read by others)
-        self.agent_signal_next = ti.field(ti.i32, N)  # set in the tick, published by resolve
-        self.agent_flags = ti.field(ti.i32, N)  # F_* bits set during the tick
-        self.agent_nclaims = ti.field(ti.i32, N)
+        self.agent_memory = ti.field(self.SID, (N, N_MEM))  # remembered static object per type, or -1
+        self.agent_signal = ti.field(self.SID, N)  # broadcast static object id, or -1 (read by others)
+        self.agent_signal_next = ti.field(self.SID, N)  # set in the tick, published by resolve
+        self.agent_flags = ti.field(ti.i8, N)  # F_* bits set during the tick
+        self.agent_nclaims = ti.field(ti.i8 if C <= 127 else ti.i32, N)
         self.agent_claims = ti.field(ti.i32, (N, C))  # items claimed this tick (to reset their claim)
         self.agent_cue_cell = ti.field(ti.i32, N)  # cell of a cue claim made this tick
-        self.agent_cue_object = ti.field(ti.i32, N)
+        self.agent_cue_object = ti.field(self.SID, N)
         self.agent_cue_x = ti.field(ti.f32, N)
         self.agent_cue_y = ti.field(ti.f32, N)
         # pickup_needs_sense: the item types the agent's latest NeighbourObjects sensed, and in
@@ -435,19 +447,19 @@ class WorldState:
             self.agent_y[a] = y[a]
             self.agent_hx[a] = hx[a]
             self.agent_hy[a] = hy[a]
-            self.agent_memory[a, 0] = home[a]
+            self.agent_memory[a, 0] = ti.cast(home[a], self.SID)
             for k in ti.static(range(1, N_MEM)):
-                self.agent_memory[a, k] = NO_ID
+                self.agent_memory[a, k] = ti.cast(NO_ID, self.SID)
             self.agent_ncarry[a] = 0
             self.agent_pending[a] = 0
             self.agent_carried_fx[a] = 0
             self.agent_attached[a] = NO_ID
-            self.agent_signal[a] = NO_ID
-            self.agent_signal_next[a] = NO_ID
-            self.agent_flags[a] = 0
-            self.agent_nclaims[a] = 0
+            self.agent_signal[a] = ti.cast(NO_ID, self.SID)
+            self.agent_signal_next[a] = ti.cast(NO_ID, self.SID)
+            self.agent_flags[a] = ti.cast(0, ti.i8)
+            self.agent_nclaims[a] = ti.cast(0, self.agent_nclaims.dtype)
             self.agent_cue_cell[a] = NO_ID
-            self.agent_cue_object[a] = NO_ID
+            self.agent_cue_object[a] = ti.cast(NO_ID, self.SID)
             for k in range(self.MAXC):
                 self.agent_carry[a, k] = NO_ID
                 self.agent_claims[a, k] = NO_ID

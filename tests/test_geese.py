@@ -473,3 +473,45 @@ def _diversity_of(codons, length):
     from _marked import diversity
 
     return diversity(codons, int(length))
+
+
+def test_low_senders_take_a_sender_65536_places_on_for_one_already_met(ti_cpu):
+    # world.exact_senders false: in arenas of more than 32,767 agents a repository keeps the low
+    # 16 bits of its senders' indices. Receiver 0 meets sender 1 at step 1 and sender 65,537
+    # (the same low bits) at step 2: exact senders store both; low senders take the second for
+    # the first, already received this generation.
+    import taichi as ti
+
+    from gebt.kernels.geese import GenomeExchange
+    from gebt.sim.world import World
+
+    n = 65_540
+    w = World(config_from_dict({"task": "foraging", "world": {"size": [2600, 2600]}}, ["world.items.0.count=1"]),
+              runs=[0], agents=n)
+    d = w.dims
+    assert d.agents_per_arena == n and d.nx * d.ny >= n
+    cells = np.arange(n)
+    home = np.stack([d.x_min + (cells % d.nx + 0.5) * 10, d.y_min + (cells // d.nx + 0.5) * 10], axis=1)
+
+    def meet(b):
+        xy = home.copy()
+        xy[b] = xy[0]  # b joins agent 0 in its cell; everyone else is alone in a cell of its own
+        w.state.agent_x.from_numpy(np.ascontiguousarray(xy[:, 0], np.float32))
+        w.state.agent_y.from_numpy(np.ascontiguousarray(xy[:, 1], np.float32))
+        w.field.rebuild()
+
+    got = {}
+    for low in (False, True):
+        g = GenomeExchange(w.state, w.field, w.fitness, repo_size=4, exchange_range=0, low_senders=low)
+        g.configure(0.9, 1.0, 1.0, 1.0, 4, 7, **_PLAIN)
+        assert g.SENDER_LOW == low and g.repo_sender.dtype == (ti.i16 if low else ti.i32)
+        g.start(np.arange(n, dtype=np.int32), 0)
+        for step, b in ((1, 1), (2, 65_537)):
+            meet(b)
+            g.exchange(step)
+        repo_n, senders = g.repo_n.to_numpy(), g.senders()
+        got[low] = senders[0, : repo_n[0]].tolist()
+        assert senders[65_537, : repo_n[65_537]].tolist() == [0]  # it had not met agent 0 before
+        assert g.repo_id.to_numpy()[0, : repo_n[0]].tolist() == got[low]  # genome ids = agent numbers here
+    assert got[False] == [1, 65_537]
+    assert got[True] == [1]  # 65,537 & 0xFFFF == 1: taken as known

@@ -161,7 +161,8 @@ class Evolution:
         f = cfg.fitness
         self.geese = GenomeExchange(self.world.state, self.world.field, self.world.fitness, repo_size=self.trigger,
                                     exchange_range=cfg.world.exchange_range, storage_slots=self.storage_slots,
-                                    programs=self.store.programs if f.feedback_weight > 0 else None)
+                                    programs=self.store.programs if f.feedback_weight > 0 else None,
+                                    low_senders=not cfg.world.exact_senders)
         self.geese.configure(f.beta, f.task_weight, f.exploration_weight, f.prospective_weight, self.trigger,
                              self.seed, rule=rule, stall_steps=ge.stall_steps,
                              min_generation_steps=ge.min_generation_steps, lifetime=ge.lifetime,
