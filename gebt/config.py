@@ -453,6 +453,7 @@ class GEConfig:
     elite_size: int = _f(1, Int(1), "best parents kept unchanged (candidates for adoption)")
     parent_fraction: float = _f(0.5, Float(0, 1, lo_open=True), "fraction of the repository kept as parents (truncation)")
     genome_selection: str = _f("diversity", Choice(GENOME_SELECTIONS), "how the adopted genome is chosen among the new population")
+    keep_fittest: bool = _f(False, Bool(), "an agent whose own genome is fitter than every other candidate of its genetic step keeps it (a new generation of the same genome), as a (1+lambda) strategy keeps a parent no child has beaten (a variant of this project's own; repository exchange only)")
     adoption: str = _f("breed", Choice(ADOPTIONS), "breed: a genetic step breeds a new population and adopts by genome_selection (GEESE); fittest: social learning as in embodied evolution (mEDEA, odNEAT): adopt the candidate of highest fitness (own genome included), mutated with mutation_p (an invalid mutant: the candidate itself)")
 
 

@@ -515,3 +515,10 @@ def test_low_senders_take_a_sender_65536_places_on_for_one_already_met(ti_cpu):
         assert g.repo_id.to_numpy()[0, : repo_n[0]].tolist() == got[low]  # genome ids = agent numbers here
     assert got[False] == [1, 65_537]
     assert got[True] == [1]  # 65,537 & 0xFFFF == 1: taken as known
+
+
+def test_keep_fittest_reaches_the_plan_and_needs_the_repository_exchange(ti_cpu):
+    assert Evolution(_cfg("ge.keep_fittest=true")).plan_settings.keep_fittest
+    assert not Evolution(_cfg()).plan_settings.keep_fittest
+    with pytest.raises(GebtError, match="keep_fittest needs the repository exchange"):
+        Evolution(_cfg("ge.keep_fittest=true", "ge.exchange=storage"))

@@ -120,3 +120,29 @@ def test_plan_runs_without_taichi():
     assert set(got["kernels"]) <= PURE_KERNELS, got["kernels"]
     settings, g = make_step(stalls=True, stalled=(1,))
     assert got["digest"] == json.loads(json.dumps(digest(plan_genetic_step(g, np.random.default_rng(9), settings))))
+
+
+@pytest.mark.parametrize("variant", [{}, {"stalls": True, "stalled": (0, 5)}])
+def test_keep_fittest_keeps_an_own_genome_no_candidate_beats(variant):
+    # ge.keep_fittest: rows whose own genome (last column) is strictly fitter than every other
+    # valid candidate adopt it; every other row adopts what the same draws gave without it.
+    import dataclasses
+
+    settings, g = make_step(**variant)
+    fit = g.fitness.copy()
+    own = fit.shape[1] - 1
+    fit[::2, own] = 2.0  # above every other candidate (drawn in [0, 1)): kept
+    fit[1::4, own] = -1.0  # below them all: breeds
+    fit[3, :] = 0.0  # a tie: breeds too
+    g = dataclasses.replace(g, fitness=fit)
+    plain = plan_genetic_step(g, np.random.default_rng(9), settings)
+    kept = plan_genetic_step(g, np.random.default_rng(9), dataclasses.replace(settings, keep_fittest=True))
+    keep = np.zeros(len(g.ids), bool)
+    keep[::2] = True
+    keep[3] = False
+    assert (kept.adopted[keep] == g.cand_id[keep, own]).all()
+    assert set(kept.old_rows.tolist()) >= set(np.flatnonzero(keep).tolist())
+    rest = np.flatnonzero(~keep)
+    assert kept.adopted[rest].tolist() == plain.adopted[rest].tolist()
+    assert sorted(kept.new_rows.tolist()) == sorted(set(plain.new_rows.tolist()) - set(np.flatnonzero(keep).tolist()))
+    assert not np.array_equal(kept.adopted, plain.adopted)  # some kept row had bred a child

@@ -156,6 +156,9 @@ class Evolution:
         if storage and cfg.world.exchange_range > 0:
             raise GebtError("the storage exchange (ge.exchange: storage or compat.exchange_2019) stores cellmates "
                             "only: world.exchange_range must be 0")
+        if ge.keep_fittest and storage:
+            raise GebtError("ge.keep_fittest needs the repository exchange (ge.exchange: repository, no "
+                            "compat.exchange_2019): the storage holds the own genome only when it was stored")
         if cfg.compat.exchange_2019 and rule != RULE_2019:
             raise GebtError("compat.exchange_2019 needs ge.trigger_rule: geese2019 (the 2019 triggers)")
         f = cfg.fitness
@@ -185,7 +188,7 @@ class Evolution:
             random_max_length=self.pool.max_length if cfg.compat.details_2019 else ge.max_genome_length,
             stall_genomes=ge.stall_genomes, stalls=rule != RULE_REPOSITORY,
             adoption_2019=cfg.compat.adoption_2019,
-            names_2019=self.names_2019, fittest=ge.adoption == "fittest")
+            names_2019=self.names_2019, fittest=ge.adoption == "fittest", keep_fittest=ge.keep_fittest)
         self.genetic_steps = 0
         self.history = []
         self.host_seconds = 0.0

@@ -36,7 +36,9 @@ class PlanSettings:
     ``stall_genomes``: random candidates per stalled agent (where the rule has stalls,
     ``stalls``: geese2019 and betr);
     ``adoption_2019``: the 2019 genetic step, with ``names_2019`` its behaviour names;
-    ``fittest``: social learning instead of breeding (:func:`gebt.evolution.breed.adopt_fittest`)."""
+    ``fittest``: social learning instead of breeding (:func:`gebt.evolution.breed.adopt_fittest`);
+    ``keep_fittest``: an agent whose own genome (the repository's last column) is fitter than
+    every other candidate keeps it, whatever the breeding chose."""
 
     grammar: object
     mapper: object
@@ -50,6 +52,7 @@ class PlanSettings:
     adoption_2019: bool = False
     names_2019: object = None
     fittest: bool = False
+    keep_fittest: bool = False
 
 
 @dataclasses.dataclass(frozen=True)
@@ -125,6 +128,19 @@ def add_random_candidates(rng, settings, rows, codons, lengths, used, mask, fitn
             widen(valid, False, np.ones(rows.size * s, bool)))
 
 
+def keep_own_if_fittest(res, fitness, valid, own):
+    """``ge.keep_fittest``: where column ``own`` (the agent's own genome) is valid and strictly
+    fitter than every other valid candidate (received genomes, stall genomes), ``res`` (a
+    :class:`BreedResult`) adopts it instead of what the breeding chose. A tie keeps the choice:
+    an agent that gained nothing (a stalled one, fitness 0) breeds as before."""
+    others = np.where(valid, fitness, -np.inf)
+    others[:, own] = -np.inf
+    keep = valid[:, own] & (fitness[:, own] > others.max(axis=1))
+    res.from_child = res.from_child & ~keep
+    res.candidate = np.where(keep, own, res.candidate)
+    return keep
+
+
 def plan_genetic_step(gathered, rng, settings):
     """The genetic step of the agents in ``gathered`` (a :class:`Gathered`), drawing from
     ``rng`` (a numpy Generator): which genome each adopts, as a :class:`Plan`. Pure: arrays
@@ -143,6 +159,8 @@ def plan_genetic_step(gathered, rng, settings):
                          settings.names_2019)
     else:
         res = breed(rng, codons, lengths, used, fitness, valid, mask, settings.child_mapper, settings.params)
+    if settings.keep_fittest:
+        keep_own_if_fittest(res, fitness, valid, own=g.cand_id.shape[1] - 1)
     n = len(g.ids)
     rows = np.arange(n)
     stored = g.cand_id.shape[1]  # candidate columns from the pool; those beyond are stall genomes
