@@ -414,10 +414,8 @@ def block_table(cover_obstacles, trap_x, trap_y, trap_r, *, solid, nx, ny, cell_
     return block
 
 
-def cover_dtype(n_static):
-    """The cover table's numpy dtype for ``n_static`` static objects: int16 while every id and
-    NO_ID (-1) fit, else int32 (:func:`gebt.kernels.world_state.static_id_dtype`)."""
-    return static_id_dtype(n_static)
+# The cover table's numpy dtype for n static objects: it holds static ids (int16 while they fit).
+cover_dtype = static_id_dtype
 
 
 def static_cover(kinds, xs, ys, radii, *, nx, ny, cell_size, x_min, y_min):

@@ -235,12 +235,12 @@ class Fitness:
         return e
 
     def explore_numpy(self, counts):
-        """The host's copy of :meth:`explore_of` for an array of ``explore`` counts."""
-        e = np.asarray(counts, np.float32)
-        if self.LINEAR:
-            m = np.float32(self.bits)
-            e = -m * np.log(np.maximum(m - e, np.float32(1.0)) / m)
-        return e
+        """The host's copy of :meth:`explore_of` for an array of ``explore`` counts (returned as
+        they are unless the estimate is linear)."""
+        if not self.LINEAR:
+            return counts
+        m = np.float32(self.bits)
+        return -m * np.log(np.maximum(m - np.asarray(counts, np.float32), np.float32(1.0)) / m)
 
     @ti.func
     def account(self, a, cell):

@@ -201,19 +201,19 @@ class GenomeExchange:
 
     @ti.func
     def _sender_key(self, b):
+        """What ``repo_sender`` holds for sender ``b``, in its dtype: the arena index (its low 16
+        bits with low senders: the cast to int16 drops the rest) or the agent number."""
         key = b
-        if ti.static(self.SENDER_LOCAL):
+        if ti.static(self.SENDER_LOCAL or self.SENDER_LOW):
             key = self.s.local_agent(b)
-        if ti.static(self.SENDER_LOW):
-            key = ((self.s.local_agent(b) + 32768) & 0xFFFF) - 32768  # the low 16 bits, as int16 reads them
-        return key
+        return ti.cast(key, self.repo_sender.dtype)
 
     @ti.func
     def _known(self, a, b, n):
         key = self._sender_key(b)
         known = 0
         for r in range(n):
-            if ti.cast(self.repo_sender[a, r], ti.i32) == key:
+            if self.repo_sender[a, r] == key:
                 known = 1
         return known
 
@@ -444,7 +444,7 @@ class GenomeExchange:
                 slot = n + j
                 self.repo_id[a, slot] = self.genome[b]
                 self.repo_fit[a, slot] = self.fitness_of(b)
-                self.repo_sender[a, slot] = ti.cast(self._sender_key(b), self.repo_sender.dtype)
+                self.repo_sender[a, slot] = self._sender_key(b)
             added = m
         self.seen_n[a] = ti.cast(n + added, self.seen_n.dtype)
         return added

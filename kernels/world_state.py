@@ -39,7 +39,6 @@ WEIGHT_SCALE = 1000  # weights in fixed point (milli-units) where sums must be e
 HEADING_SCALE = 65536.0  # heading vectors in fixed point for exact heavy-object sums
 
 
-
 def static_id_dtype(n_static):
     """The numpy dtype of a field that holds static object ids or NO_ID (-1): int16 while
     every id fits, else int32 (the cover table, memory, signals, cues)."""

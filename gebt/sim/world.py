@@ -369,8 +369,7 @@ class World:
         P = np.empty(self.n_agents, np.float32)
         if self.n_agents:
             f.prospective_into(P)
-        E = f.explore.to_numpy()
-        return f.task.to_numpy(), (f.explore_numpy(E) if f.LINEAR else E), P
+        return f.task.to_numpy(), f.explore_numpy(f.explore.to_numpy()), P
 
     def agents_numpy(self):
         """The agents' state as numpy arrays (a dict by field name)."""
