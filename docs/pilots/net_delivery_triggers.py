@@ -1,0 +1,47 @@
+"""Pilot (not a study figure): why net delivery cuts the genetic steps of the 2019 triggers.
+
+Under the 2019 triggers an agent whose storage is full breeds only while it has delivered
+nothing this generation (O <= 0), so one guess was that net delivery leaves more agents with
+O > 0. This counts, over a short foraging evolution (``geese2019`` without its minimum
+lifetime, 4 arenas of 50 agents, seed 1), the share of agent-steps with O above, below and at
+0, and the genetic steps by trigger (storage full, or stalled), for the paper's first delivery
+and for net delivery.
+
+    python docs/pilots/net_delivery_triggers.py first 4000
+    python docs/pilots/net_delivery_triggers.py net 4000
+"""
+
+import sys
+
+import numpy as np
+
+from gebt.config import config_from_dict
+from gebt.sim.runtime import init_taichi
+
+
+def main(delivery, steps):
+    init_taichi("cpu", 1)
+    from gebt.evolution.geese import Evolution
+
+    cfg = config_from_dict({"task": "foraging"}, ["seed=1", "arenas=4", "preset=geese2019",
+                                                  "ge.min_generation_steps=0", f"fitness.delivery={delivery}"])
+    evo = Evolution(cfg)
+    fitness, exchange = evo.world.fitness, evo.geese
+    signs = np.zeros(3, np.int64)  # O > 0, O < 0, O == 0
+    kinds = np.zeros(3, np.int64)  # by flag kind: 1 storage full, 2 stalled
+    for s in range(steps):
+        evo.step()
+        o = fitness.task.to_numpy()
+        signs += (o > 0).sum(), (o < 0).sum(), (o == 0).sum()
+        n = exchange.n_flagged[None]
+        if n:
+            kinds += np.bincount(exchange.flag_kind.to_numpy()[:n].astype(np.int64), minlength=3)[:3]
+        if (s + 1) % 1000 == 0:
+            share = signs / signs.sum()
+            print(f"delivery {delivery}, step {s + 1}: agent-steps with O > 0 {share[0]:.3f}, O < 0 {share[1]:.3f}, "
+                  f"O = 0 {share[2]:.3f}; genetic steps {kinds[1] + kinds[2]} ({kinds[1]} storage full, "
+                  f"{kinds[2]} stalled)", flush=True)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], int(sys.argv[2]))
