@@ -4,8 +4,9 @@ Under the 2019 triggers an agent whose storage is full breeds only while it has 
 nothing this generation (O <= 0), so one guess was that net delivery leaves more agents with
 O > 0. This counts, over a short foraging evolution (``geese2019`` without its minimum
 lifetime, 4 arenas of 50 agents, seed 1), the share of agent-steps with O above, below and at
-0, and the genetic steps by trigger (storage full, or stalled), for the paper's first delivery
-and for net delivery.
+0, the genetic steps by trigger (storage full, or stalled), and from step 2,000 on the mean
+number of agents in an agent's cell (the 2019 storage fills with cellmates) and of items
+carried, for the paper's first delivery and for net delivery.
 
     python docs/pilots/net_delivery_triggers.py first 4000
     python docs/pilots/net_delivery_triggers.py net 4000
@@ -26,7 +27,8 @@ def main(delivery, steps):
     cfg = config_from_dict({"task": "foraging"}, ["seed=1", "arenas=4", "preset=geese2019",
                                                   "ge.min_generation_steps=0", f"fitness.delivery={delivery}"])
     evo = Evolution(cfg)
-    fitness, exchange = evo.world.fitness, evo.geese
+    fitness, exchange, field, state = evo.world.fitness, evo.geese, evo.world.field, evo.world.state
+    crowd = carried = late = 0
     signs = np.zeros(3, np.int64)  # O > 0, O < 0, O == 0
     kinds = np.zeros(3, np.int64)  # by flag kind: 1 storage full, 2 stalled
     for s in range(steps):
@@ -36,11 +38,17 @@ def main(delivery, steps):
         n = exchange.n_flagged[None]
         if n:
             kinds += np.bincount(exchange.flag_kind.to_numpy()[:n].astype(np.int64), minlength=3)[:3]
+        if s >= 2000:
+            crowd += field.cell_agent_count.to_numpy()[field.agent_cell.to_numpy()].mean()
+            carried += (state.item_carrier.to_numpy() >= 0).sum()
+            late += 1
         if (s + 1) % 1000 == 0:
             share = signs / signs.sum()
             print(f"delivery {delivery}, step {s + 1}: agent-steps with O > 0 {share[0]:.3f}, O < 0 {share[1]:.3f}, "
                   f"O = 0 {share[2]:.3f}; genetic steps {kinds[1] + kinds[2]} ({kinds[1]} storage full, "
                   f"{kinds[2]} stalled)", flush=True)
+    if late:
+        print(f"steps 2,000-{steps}: {crowd / late:.2f} agents in an agent's cell, {carried / late:.1f} items carried")
 
 
 if __name__ == "__main__":
