@@ -15,18 +15,11 @@ carried, for the paper's first delivery and for net delivery.
 import sys
 
 import numpy as np
-
-from gebt.config import config_from_dict
-from gebt.sim.runtime import init_taichi
+from pilot import pilot_evolution
 
 
 def main(delivery, steps):
-    init_taichi("cpu", 1)
-    from gebt.evolution.geese import Evolution
-
-    cfg = config_from_dict({"task": "foraging"}, ["seed=1", "arenas=4", "preset=geese2019",
-                                                  "ge.min_generation_steps=0", f"fitness.delivery={delivery}"])
-    evo = Evolution(cfg)
+    cfg, evo = pilot_evolution(f"fitness.delivery={delivery}")
     fitness, exchange, field, state = evo.world.fitness, evo.geese, evo.world.field, evo.world.state
     crowd = carried = late = 0
     signs = np.zeros(3, np.int64)  # O > 0, O < 0, O == 0

@@ -14,18 +14,11 @@ and under own credit.
 import sys
 
 import numpy as np
-
-from gebt.config import config_from_dict
-from gebt.sim.runtime import init_taichi
+from pilot import pilot_evolution
 
 
 def main(credit, steps):
-    init_taichi("cpu", 1)
-    from gebt.evolution.geese import Evolution
-
-    cfg = config_from_dict({"task": "foraging"}, ["seed=1", "arenas=4", "preset=geese2019",
-                                                  "ge.min_generation_steps=0", f"fitness.credit={credit}"])
-    evo = Evolution(cfg)
+    cfg, evo = pilot_evolution(f"fitness.credit={credit}")
     state, exchange = evo.world.state, evo.geese
     prev = state.item_carrier.to_numpy()
     picked = np.full(prev.shape, -1)
