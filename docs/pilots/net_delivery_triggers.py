@@ -19,7 +19,7 @@ from pilot import pilot_evolution
 
 
 def main(delivery, steps):
-    cfg, evo = pilot_evolution(f"fitness.delivery={delivery}")
+    _, evo = pilot_evolution(f"fitness.delivery={delivery}")
     fitness, exchange, field, state = evo.world.fitness, evo.geese, evo.world.field, evo.world.state
     crowd = carried = late = 0
     signs = np.zeros(3, np.int64)  # O > 0, O < 0, O == 0
