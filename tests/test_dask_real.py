@@ -55,9 +55,9 @@ def cluster(tmp_path_factory):
         log.close()
 
 
-def _cfg(tmp_path, steps=20):
+def _cfg(tmp_path, steps=20, seeds=4):
     p = tmp_path / f"tiny{steps}.yaml"
-    p.write_text(TINY.replace("STEPS", str(steps)))
+    p.write_text(TINY.replace("STEPS", str(steps)).replace("[1, 2, 3, 4]", str(list(range(1, seeds + 1)))))
     return p
 
 
@@ -93,7 +93,9 @@ def test_a_run_past_its_time_is_killed_retried_and_reported(tmp_path, cluster, c
 def test_a_batch_survives_a_worker_killed_mid_batch(tmp_path, cluster):
     address, workers = cluster
     out = tmp_path / "b"
-    cmd = [sys.executable, "-m", "gebt", "batch", str(_cfg(tmp_path, steps=150)), "--dask", address, "-o", str(out)]
+    # Three runs on two workers: one is in flight on the killed worker, and the other runs it again.
+    cmd = [sys.executable, "-m", "gebt", "batch", str(_cfg(tmp_path, steps=150, seeds=3)), "--dask", address, "-o",
+           str(out)]
     batch = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         # Kill a worker while it runs a job: once a run folder exists and is not finished.
@@ -107,7 +109,7 @@ def test_a_batch_survives_a_worker_killed_mid_batch(tmp_path, cluster):
         if batch.poll() is None:
             os.killpg(batch.pid, signal.SIGKILL)
     assert batch.returncode == 0, stderr
-    assert _folders(out) == [f"runs/seed={s}/seed-{s}" for s in (1, 2, 3, 4)]
+    assert _folders(out) == [f"runs/seed={s}/seed-{s}" for s in (1, 2, 3)]
     for f in _folders(out):
         assert (out / f / "DONE").exists() and (out / f / "test_scores.csv").exists()
     assert not list(out.rglob(".*.*.tmp*")) and not [p for p in out.rglob(".*") if p.name.startswith((".test", ".hist"))]

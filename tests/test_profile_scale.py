@@ -10,10 +10,15 @@ TINY = ["--set", "arenas=2", "--set", "evolution.agents=20", "--set", "preset=ge
         "--set", "world.size=[60,60]"]
 
 
-def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, capsys):
+def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, monkeypatch, capsys):
     png = tmp_path / "p.png"
-    assert main(["profile", "configs/foraging.yaml", "--steps", "30", "--warmup", "5", "--repeats", "1",
+    cwd = tmp_path / "cwd"  # the profile writes where it is asked (--plot, -o) and nowhere else
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    cfg = str(pathlib.Path(__file__).parents[1] / "configs" / "foraging.yaml")
+    assert main(["profile", cfg, "--steps", "30", "--warmup", "5", "--repeats", "1",
                  "--plot", str(png), "--json", "-o", str(tmp_path / "profile"), *TINY]) == 0
+    assert sorted(cwd.iterdir()) == []
     res = json.loads(capsys.readouterr().out)
     names = [k["name"] for k in res["kernels"]]
     assert "step" in names and all(k["seconds_per_step"] >= 0 for k in res["kernels"])
@@ -45,10 +50,14 @@ def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, capsys):
     assert json.loads((out / "meta.json").read_text())["steps"] == 30
 
 
-def test_scale_points_in_both_modes(tmp_path, capsys):
+def test_scale_points_in_both_modes(tmp_path, monkeypatch, capsys):
     png = tmp_path / "s.png"
-    assert main(["scale", "configs/foraging.yaml", "--agents", "200,800", "--plot", str(png), "--json",
-                 "--set", "world.size=[60,60]"]) == 0
+    cwd = tmp_path / "cwd"  # --json prints the rows and writes only the --plot asked for
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    cfg = str(pathlib.Path(__file__).parents[1] / "configs" / "foraging.yaml")
+    assert main(["scale", cfg, "--agents", "200,800", "--plot", str(png), "--json", "--set", "world.size=[60,60]"]) == 0
+    assert sorted(cwd.iterdir()) == [] and png.stat().st_size > 1000
     rows = json.loads(capsys.readouterr().out)
     assert [(r["phase"], r["agents"]) for r in rows] == [("evolve", 200), ("evolve", 800), ("test", 200), ("test", 800)]
     for r in rows:
@@ -58,18 +67,12 @@ def test_scale_points_in_both_modes(tmp_path, capsys):
             r["agent_steps_per_s"] / (r["steps_per_s"] * r["agents"]) - 1) < 1e-9
 
 
-def test_json_writes_nothing_into_the_cwd(tmp_path, monkeypatch, capsys):
-    # --json prints the JSON and writes no file unless asked (no profile.png, no scale.png).
+def test_scale_writes_nothing_into_the_cwd_unless_asked(tmp_path, monkeypatch, capsys):
+    # (With --json: the two tests above.) Without --json, nothing is written unless asked.
     cfg = str(pathlib.Path("configs/foraging.yaml").resolve())
     cwd = tmp_path / "cwd"
     cwd.mkdir()
     monkeypatch.chdir(cwd)
-    assert main(["profile", cfg, "--steps", "5", "--warmup", "1", "--repeats", "1", "--json", *TINY]) == 0
-    assert json.loads(capsys.readouterr().out)["steps"] == 5
-    assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--json", "--set", "world.size=[60,60]"]) == 0
-    assert len(json.loads(capsys.readouterr().out)) == 1
-    assert sorted(p.name for p in cwd.iterdir()) == []
-    # Without --json too, nothing is written unless asked.
     assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--set", "world.size=[60,60]"]) == 0
     assert "wrote" not in capsys.readouterr().out and sorted(cwd.iterdir()) == []
     # Asked with -o/--out DIR: a result folder (here of a point in one large world: --mode world
