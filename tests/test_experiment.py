@@ -179,40 +179,23 @@ def test_labelled_sweep_values_name_their_points(tmp_path):
         expand(yaml.safe_load(TINY), load_config(clash).sweep, 1, tmp_path)
 
 
-def test_learning_success_is_judged_per_arena_at_the_end_of_evolution(tmp_path):
-    # 25 steps, records every 10: the end of evolution (step 25) is a record of its own, and
-    # summary.json judges each of the two arenas there (learning_summary's rule is tested
-    # below; the arenas' scores are the world's, tests/test_fitness.py).
-    p = tmp_path / "tiny.yaml"
-    p.write_text(tiny(steps=25, test_runs=1, tail="arenas: 2\n"))
-    out = tmp_path / "run"
-    assert main(["run", str(p), "-o", str(out)]) == 0
-    evo = json.loads((out / "summary.json").read_text())["evolution"]
-    rows = [r.split(",") for r in (out / "history.csv").read_text().splitlines()]
-    assert [r[0] for r in rows[1:]] == ["0", "10", "20", "25"] and rows[0][1] == "task_score"
-    scores = [a["task_score"] for a in evo["arenas"]]
-    assert [a["arena"] for a in evo["arenas"]] == [0, 1] and all(0 <= s <= 100 for s in scores)
-    assert [a["learning_success"] for a in evo["arenas"]] == [s > 5.0 for s in scores]
-    assert evo["task_score"] == pytest.approx(sum(scores) / 2) == pytest.approx(float(rows[-1][1]), abs=1e-6)
-    assert evo["learning_success"] == (evo["task_score"] > 5)
-    # The weight delivered rides along: per arena, its mean, and history.csv keeps its columns.
-    moved = [a["delivered"] for a in evo["arenas"]]
-    assert all(0 <= v <= 100 for v in moved) and evo["delivered"] == pytest.approx(sum(moved) / 2)
-    assert [a["delivered_success"] for a in evo["arenas"]] == [v > 5.0 for v in moved]
-    assert "delivered" not in rows[0]
-
-
-def test_arena_history_holds_each_arenas_course(tmp_path):
+def test_each_arena_is_judged_and_recorded_at_the_end_of_evolution(tmp_path):
     # Food strewn over the world lies in the hub from step 0 in different amounts per arena,
     # so every row tells the arenas apart: arena_history.csv's rows are each arena's course,
     # their means are history.csv's task score, and the last rows are summary.json's arenas.
+    # 25 steps, records every 10: the end of evolution (step 25) is a record of its own, and
+    # summary.json judges each arena there (learning_summary's rule is tested below; the
+    # arenas' scores are the world's, tests/test_fitness.py).
     p = tmp_path / "tiny.yaml"
     p.write_text(tiny(steps=25, test_runs=1, tail="arenas: 3\n"))
     out = tmp_path / "run"
     strewn = ["--set", "world.items=[{type: food, count: null, weight: 5, placement: uniform}]",
               "--set", "world.hubs=[{position: [0, 0], radius: 20}]"]
     assert main(["run", str(p), "-o", str(out), *strewn]) == 0
-    history = [r.split(",") for r in (out / "history.csv").read_text().splitlines()[1:]]
+    table = [r.split(",") for r in (out / "history.csv").read_text().splitlines()]
+    assert [r[0] for r in table[1:]] == ["0", "10", "20", "25"] and table[0][1] == "task_score"
+    assert "delivered" not in table[0]  # history.csv keeps its columns
+    history = table[1:]
     lines = (out / "arena_history.csv").read_text().splitlines()
     assert lines[0] == "step,arena,task_score,delivered"
     rows = [r.split(",") for r in lines[1:]]
@@ -223,6 +206,16 @@ def test_arena_history_holds_each_arenas_course(tmp_path):
     assert len({r[2] for r in rows[:3]}) > 1  # the arenas differ, so a mix-up would show
     evo = json.loads((out / "summary.json").read_text())["evolution"]
     assert [(float(r[2]), float(r[3])) for r in rows[-3:]] == [(a["task_score"], a["delivered"]) for a in evo["arenas"]]
+    # Each arena judged at the end, and the run by the mean of its arenas.
+    scores = [a["task_score"] for a in evo["arenas"]]
+    assert [a["arena"] for a in evo["arenas"]] == [0, 1, 2] and all(0 <= s <= 100 for s in scores)
+    assert [a["learning_success"] for a in evo["arenas"]] == [s > 5.0 for s in scores]
+    assert evo["task_score"] == pytest.approx(sum(scores) / 3) == pytest.approx(float(history[-1][1]), abs=1e-6)
+    assert evo["learning_success"] == (evo["task_score"] > 5)
+    # The weight delivered rides along: per arena, and its mean.
+    moved = [a["delivered"] for a in evo["arenas"]]
+    assert all(0 <= v <= 100 for v in moved) and evo["delivered"] == pytest.approx(sum(moved) / 3)
+    assert [a["delivered_success"] for a in evo["arenas"]] == [v > 5.0 for v in moved]
     # One arena: history.csv says it all, and no arena_history.csv is written.
     one = tmp_path / "one"
     p.write_text(tiny(steps=5, test_runs=1))

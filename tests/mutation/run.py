@@ -50,7 +50,7 @@ MODULES = {
     "geese": ("gebt/evolution/geese.py", ["tests/test_geese_host.py", "tests/test_betr.py",
                                 "tests/test_fitness.py::test_bt_feedback_adds_the_selectors_of_the_last_tick",
                                 "tests/test_geese.py", "tests/test_compat.py", "tests/test_breed.py", "tests/test_store.py",
-                                "tests/test_experiment.py::test_learning_success_is_judged_per_arena_at_the_end_of_evolution",
+                                "tests/test_experiment.py::test_each_arena_is_judged_and_recorded_at_the_end_of_evolution",
                                 f"{GOLDEN}[maintenance-paper]", f"{GOLDEN}[foraging-geese2019]"]),
     "kernels.geese": ("kernels/geese.py", ["tests/test_betr.py", "tests/test_geese.py", "tests/test_compat.py", "tests/test_radius.py",
                                            "tests/test_geese_host.py::test_stamped_sampling_reads_each_arena_s_own_items_and_agents",
