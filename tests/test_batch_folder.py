@@ -140,14 +140,15 @@ def test_list_and_job_index_run_exactly_one_job_each(tmp_path, capsys):
     assert "finished before" in capsys.readouterr().out
     assert main(["batch", str(cfg), "--job-index", "2", "-o", str(out)]) == 2
     assert "jobs 0-1" in capsys.readouterr().err
-    # The indexed run is the run the whole batch would make: the batch finishes the other three
-    # and its result for job 2 is the same file.
-    kept = (out / "runs/ge.genome_selection=random/seed-5/test_scores.csv").read_text()
-    whole = tmp_path / "whole"
-    assert main(["batch", str(cfg), "--workers", "2", "-o", str(whole)]) == 0
-    assert (whole / "runs/ge.genome_selection=random/seed-5/test_scores.csv").read_text() == kept
+    # The indexed run is the run the whole batch would make: the whole batch takes it as
+    # finished (a resume refuses a finished run whose config it would not run now; the
+    # bytes of a config's run are the same in any process, tests/test_golden.py), leaves it
+    # alone and runs the other job only.
+    before = _done_times(out)
     assert main(["batch", str(cfg), "--workers", "2", "-o", str(out)]) == 0
-    assert len(_done_times(out)) == 2
+    after = _done_times(out)
+    assert sorted(after) == sorted(f"runs/ge.genome_selection={s}/seed-5" for s in ("diversity", "random"))
+    assert after["runs/ge.genome_selection=random/seed-5"] == before["runs/ge.genome_selection=random/seed-5"]
 
 
 def test_kernel_caches_live_under_gebt_kernel_cache_else_in_the_batch_folder(tmp_path, monkeypatch):
