@@ -39,14 +39,10 @@ def pytest_configure(config):
 
 # The slowest files first (pytest-xdist with --dist loadfile hands out whole files in this
 # order), so that the quick ones fill in at the end instead of one long file running alone
-# while the other worker idles. Ordered by the files' time in a quiet `--durations=80` run on
-# the 2-core AMD EPYC VM, 2026-12-25 (test_bench_paper.py by its time after the trim of that
-# day); the files not named here had no test over 8 s.
-SLOW_FILES_FIRST = ("test_geese.py", "test_profile_scale.py", "test_experiment.py", "test_dask_real.py",
-                    "test_golden.py", "test_batch_folder.py", "test_replay.py", "test_fitness.py", "test_bench_paper.py",
-                    "test_compat.py", "test_runs_table.py", "test_determinism.py", "test_report.py", "test_progress.py",
-                    "test_bench_memcopy.py", "test_provenance.py", "test_undelivered_prospective.py",
-                    "test_own_credit.py", "test_cli_evolve.py", "test_geese_host.py", "test_radius.py")
+# while the other worker idles. Measured with --durations on the 2-core VM, 2026-12-21.
+SLOW_FILES_FIRST = ("test_experiment.py", "test_golden.py", "test_batch_folder.py", "test_profile_scale.py",
+                    "test_dask_real.py", "test_compat.py", "test_runs_table.py", "test_geese.py", "test_replay.py",
+                    "test_betr.py", "test_determinism.py", "test_report.py")
 
 
 def pytest_collection_modifyitems(session, config, items):
