@@ -17,9 +17,6 @@ from tests._tiny import tiny
 
 DASK = shutil.which("dask") or pytest.fail("the dask CLI is part of the dev extra")
 
-TINY = tiny(steps="STEPS", tail="sweep:\n  seed: [1, 2, 3, 4]\n")
-
-
 def _start(cmd, log):
     return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
 
@@ -57,7 +54,7 @@ def cluster(tmp_path_factory):
 
 def _cfg(tmp_path, steps=20, seeds=4):
     p = tmp_path / f"tiny{steps}.yaml"
-    p.write_text(TINY.replace("STEPS", str(steps)).replace("[1, 2, 3, 4]", str(list(range(1, seeds + 1)))))
+    p.write_text(tiny(steps=steps, tail=f"sweep:\n  seed: {list(range(1, seeds + 1))}\n"))
     return p
 
 

@@ -8,15 +8,21 @@ from gebt.evolution.geese import HOST_PHASES
 
 TINY = ["--set", "arenas=2", "--set", "evolution.agents=20", "--set", "preset=geese2019", "--set", "ge.stall_steps=5",
         "--set", "world.size=[60,60]"]
+FORAGING = str(pathlib.Path(__file__).parents[1] / "configs" / "foraging.yaml")  # found from any working folder
 
 
-def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, monkeypatch, capsys):
+@pytest.fixture
+def cwd(tmp_path, monkeypatch):
+    """An empty working folder: the commands write where they are asked and nowhere else."""
+    d = tmp_path / "cwd"
+    d.mkdir()
+    monkeypatch.chdir(d)
+    return d
+
+
+def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, cwd, capsys):
     png = tmp_path / "p.png"
-    cwd = tmp_path / "cwd"  # the profile writes where it is asked (--plot, -o) and nowhere else
-    cwd.mkdir()
-    monkeypatch.chdir(cwd)
-    cfg = str(pathlib.Path(__file__).parents[1] / "configs" / "foraging.yaml")
-    assert main(["profile", cfg, "--steps", "30", "--warmup", "5", "--repeats", "1",
+    assert main(["profile", FORAGING, "--steps", "30", "--warmup", "5", "--repeats", "1",
                  "--plot", str(png), "--json", "-o", str(tmp_path / "profile"), *TINY]) == 0
     assert sorted(cwd.iterdir()) == []
     res = json.loads(capsys.readouterr().out)
@@ -50,13 +56,9 @@ def test_profile_reports_kernels_host_phases_and_overhead(tmp_path, monkeypatch,
     assert json.loads((out / "meta.json").read_text())["steps"] == 30
 
 
-def test_scale_points_in_both_modes(tmp_path, monkeypatch, capsys):
-    png = tmp_path / "s.png"
-    cwd = tmp_path / "cwd"  # --json prints the rows and writes only the --plot asked for
-    cwd.mkdir()
-    monkeypatch.chdir(cwd)
-    cfg = str(pathlib.Path(__file__).parents[1] / "configs" / "foraging.yaml")
-    assert main(["scale", cfg, "--agents", "200,800", "--plot", str(png), "--json", "--set", "world.size=[60,60]"]) == 0
+def test_scale_points_in_both_modes(tmp_path, cwd, capsys):
+    png = tmp_path / "s.png"  # --json prints the rows and writes only the --plot asked for
+    assert main(["scale", FORAGING, "--agents", "200,800", "--plot", str(png), "--json", "--set", "world.size=[60,60]"]) == 0
     assert sorted(cwd.iterdir()) == [] and png.stat().st_size > 1000
     rows = json.loads(capsys.readouterr().out)
     assert [(r["phase"], r["agents"]) for r in rows] == [("evolve", 200), ("evolve", 800), ("test", 200), ("test", 800)]
@@ -67,12 +69,9 @@ def test_scale_points_in_both_modes(tmp_path, monkeypatch, capsys):
             r["agent_steps_per_s"] / (r["steps_per_s"] * r["agents"]) - 1) < 1e-9
 
 
-def test_scale_writes_nothing_into_the_cwd_unless_asked(tmp_path, monkeypatch, capsys):
+def test_scale_writes_nothing_into_the_cwd_unless_asked(tmp_path, cwd, capsys):
     # (With --json: the two tests above.) Without --json, nothing is written unless asked.
-    cfg = str(pathlib.Path("configs/foraging.yaml").resolve())
-    cwd = tmp_path / "cwd"
-    cwd.mkdir()
-    monkeypatch.chdir(cwd)
+    cfg = FORAGING
     assert main(["scale", cfg, "--agents", "200", "--phase", "test", "--set", "world.size=[60,60]"]) == 0
     assert "wrote" not in capsys.readouterr().out and sorted(cwd.iterdir()) == []
     # Asked with -o/--out DIR: a result folder (here of a point in one large world: --mode world
