@@ -71,6 +71,22 @@ def provenance(cfg=None, arch=None):
     return block
 
 
+def git_revision():
+    """The checkout's git revision (with ``-dirty`` when tracked files changed), or None outside one."""
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parents[1]  # gebt/ is at the top of the checkout
+    try:
+        out = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
+        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if out.returncode != 0:
+        return None
+    return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
+
+
 def versions():
     """The versions of gebt, Taichi, numpy and Python."""
     import numpy

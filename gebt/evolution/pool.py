@@ -57,6 +57,17 @@ class GenomePool:
         self.flat = np.zeros(self.words + self.max_length, self.codon_dtype)
         self._windows = np.lib.stride_tricks.sliding_window_view(self.flat, self.max_length)
 
+    def __getstate__(self):
+        # The codon windows are a strided view of the flat array: pickled, numpy would copy
+        # every window (max_length times the array). They are made again on unpickling.
+        state = dict(self.__dict__)
+        del state["_windows"]
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        self._windows = np.lib.stride_tricks.sliding_window_view(self.flat, self.max_length)
+
     @property
     def capacity(self):
         return len(self.alive)

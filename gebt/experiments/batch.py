@@ -41,6 +41,7 @@ class Job:
     cache_root: str = ""  # Taichi kernel caches, one per worker (see execute)
     cache_shared: bool = False  # every worker uses cache_root itself ($GEBT_KERNEL_CACHE)
     cost: float = 0.0  # estimated work (see job_cost): the longest jobs start first
+    checkpoint_minutes: float = -1.0  # how often the run saves its evolution (-1: the default; see execute)
 
 
 def job_cost(cfg):
@@ -150,14 +151,17 @@ def execute(job, slot=None):
     (about 15 s on the 2-core VM for a small world) per worker and batch.
     """
     from gebt.config import config_from_dict
+    from gebt.evolution.checkpoint import FILE
     from gebt.experiments.protocol import run_protocol
     from gebt.sim.runtime import init_taichi, set_offline_cache
 
     out = pathlib.Path(job.out)
     if is_done(out):
         return {"out": str(out), "skipped": True}
-    if out.exists():
-        shutil.rmtree(out)  # a run that died midway: start it again
+    if out.exists():  # a run that died midway: start it again, from its checkpoint if it has one
+        for path in out.iterdir():
+            if path.name != FILE:
+                shutil.rmtree(path) if path.is_dir() else path.unlink()
     cfg = config_from_dict(job.config, overrides=list(job.overrides) + [f"seed={job.seed}", f"threads={job.threads}"])
     if job.cache_root:
         folder = pathlib.Path(job.cache_root)
@@ -165,7 +169,8 @@ def execute(job, slot=None):
             folder /= f"slot{slot}" if slot is not None else os.environ.get(_CACHE_SLOT_ENV) or f"pid{os.getpid()}"
         set_offline_cache(folder)
     init_taichi(cfg.arch, cfg.threads, reinit=True)  # a fresh runtime per job, also on Dask
-    summary = run_protocol(cfg, out, progress=False)
+    minutes = None if job.checkpoint_minutes < 0 else job.checkpoint_minutes
+    summary = run_protocol(cfg, out, progress=False, checkpoint_minutes=minutes)
     return {"out": str(out), "skipped": False, "point": job.point, "seed": job.seed, "summary": summary}
 
 
@@ -498,14 +503,18 @@ def kernel_cache_root(out):
     return os.environ.get(KERNEL_CACHE_ENV) or str(pathlib.Path(out) / ".ticache")
 
 
-def batch_jobs(config, sweep, runs, out, threads=None, overrides=(), workers=1):
+def batch_jobs(config, sweep, runs, out, threads=None, overrides=(), workers=1, checkpoint_minutes=None):
     """The batch's jobs in their fixed order (the sweep's, seeds innermost) and its groups:
-    ``gebt batch --list`` numbers them, ``--job-index I`` runs the I-th."""
+    ``gebt batch --list`` numbers them, ``--job-index I`` runs the I-th. ``checkpoint_minutes``:
+    how often each run saves its evolution (None: the default, see
+    :func:`gebt.experiments.protocol.run_protocol`)."""
     if threads is None:
         threads = max(1, (os.cpu_count() or 1) // max(1, workers))
     jobs, groups = expand(config, sweep, runs, pathlib.Path(out), threads, overrides)
     shared = bool(os.environ.get(KERNEL_CACHE_ENV))
-    return [dataclasses.replace(j, cache_root=kernel_cache_root(out), cache_shared=shared) for j in jobs], groups
+    minutes = -1.0 if checkpoint_minutes is None else float(checkpoint_minutes)
+    return [dataclasses.replace(j, cache_root=kernel_cache_root(out), cache_shared=shared, checkpoint_minutes=minutes)
+            for j in jobs], groups
 
 
 def _check_changed(jobs, rerun_changed):
@@ -520,14 +529,15 @@ def _check_changed(jobs, rerun_changed):
         (pathlib.Path(job.out) / DONE).unlink()  # execute starts an unfinished folder afresh
 
 
-def run_job_index(config, sweep, runs, out, index, threads=None, overrides=(), rerun_changed=False):
+def run_job_index(config, sweep, runs, out, index, threads=None, overrides=(), rerun_changed=False,
+                  checkpoint_minutes=None):
     """Run exactly job ``index`` of the batch into the (shared) batch folder ``out``, in a
     spawned process with the local path's crash retry: one task of a scheduler's job array.
     Many such tasks run in one folder at once, so each locks its own run (``seed-N.lock``
     beside the run folder), not the folder; a finished run is skipped, a changed one refused
     as in a resume."""
     out = pathlib.Path(out)
-    jobs, groups = batch_jobs(config, sweep, runs, out, threads, overrides)
+    jobs, groups = batch_jobs(config, sweep, runs, out, threads, overrides, checkpoint_minutes=checkpoint_minutes)
     if not 0 <= index < len(jobs):
         raise GebtError(f"--job-index {index}: the batch has jobs 0-{len(jobs) - 1} (gebt batch CONFIG --list)")
     job = jobs[index]
@@ -556,7 +566,7 @@ def write_runs_table(out):
 
 
 def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, overrides=(), rerun_changed=False,
-              retries=1, job_timeout=None):
+              retries=1, job_timeout=None, checkpoint_minutes=None):
     """Run (or finish) a batch into ``out``; returns the results of the jobs it ran.
 
     A resume checks every finished run's config against the one it would run now: a change
@@ -564,7 +574,7 @@ def run_batch(config, sweep, runs, out, workers=1, dask=None, threads=None, over
     key), unless ``rerun_changed``, which runs exactly the changed runs again."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    jobs, groups = batch_jobs(config, sweep, runs, out, threads, overrides, workers)
+    jobs, groups = batch_jobs(config, sweep, runs, out, threads, overrides, workers, checkpoint_minutes)
     with folder_lock(out):
         _check_changed(jobs, rerun_changed)
         write_json(out / "batch.json", {"config": config, "sweep": sweep, "runs": runs, "jobs": len(jobs),

@@ -86,12 +86,20 @@ def _progress(total, desc, enabled):
     return tqdm(total=total, desc=desc, unit="step", disable=not enabled, file=sys.stderr, mininterval=0.5)
 
 
-def evolve(cfg, steps=None, arenas=None, progress=False):
-    """Run the evolution phase; returns the Evolution (history, population, sampling)."""
+def evolve(cfg, steps=None, arenas=None, progress=False, checkpointer=None):
+    """Run the evolution phase; returns the Evolution (history, population, sampling).
+
+    ``checkpointer`` (a :class:`gebt.evolution.checkpoint.Checkpointer`): resume from its
+    checkpoint if it holds one of this evolution, and save one every so often."""
+    from gebt.evolution.checkpoint import run_in_chunks
+
     steps = cfg.evolution.steps if steps is None else int(steps)
     evo = Evolution(cfg, arenas=arenas)
+    start = checkpointer.resume(evo) if checkpointer is not None else 0
     with _progress(steps, f"evolve {cfg.task}", progress) as bar:
-        evo.run(steps, progress=bar)
+        if start:
+            bar.update(min(start, steps))
+        run_in_chunks(evo, steps, progress=bar, checkpointer=checkpointer)
     if evo.history[-1]["step"] != evo.world.step_index:
         evo.record()  # the end of evolution is always a row: learning success is judged there
     return evo
@@ -148,11 +156,15 @@ def handcoded_test_config(cfg):
     return apply_overrides(cfg, [f"world.{k}={json.dumps(v)}" for k, v in world.items()])
 
 
-def run_all(cfg, steps=None, arenas=None, progress=False):
-    """Evolution, sampling and the test phase: the ``gebt evolve --json`` object, plus timings."""
+def run_all(cfg, steps=None, arenas=None, progress=False, checkpointer=None):
+    """Evolution, sampling and the test phase: the ``gebt evolve --json`` object, plus timings
+    (``checkpointer``: see :func:`evolve`; the evolution's time then includes the time spent
+    on it before a resume)."""
     t0 = time.perf_counter()
-    evo = evolve(cfg, steps, arenas, progress)
+    evo = evolve(cfg, steps, arenas, progress, checkpointer)
     t1 = time.perf_counter()
+    if checkpointer is not None:
+        t0 -= checkpointer.before_s
     sampled = evo.sample()
     test = run_test_phase(cfg, sampled)
     t2 = time.perf_counter()
@@ -172,22 +184,6 @@ def run_all(cfg, steps=None, arenas=None, progress=False):
 
 
 # -- run folders -------------------------------------------------------------------------------
-
-
-def _git_revision():
-    import pathlib
-    import subprocess
-
-    root = pathlib.Path(__file__).resolve().parents[2]
-    try:
-        out = subprocess.run(["git", "-C", str(root), "rev-parse", "HEAD"], capture_output=True, text=True, timeout=5)
-        dirty = subprocess.run(["git", "-C", str(root), "status", "--porcelain", "--untracked-files=no"],
-                               capture_output=True, text=True, timeout=5)
-    except (OSError, subprocess.SubprocessError):
-        return None
-    if out.returncode != 0:
-        return None
-    return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
 
 
 def _threads(cfg):
@@ -212,20 +208,31 @@ def score_rows(test, every):
             for team, res in test.items() for r in res["runs"] for k, v in enumerate(r["scores"])]
 
 
-def run_protocol(cfg, out, progress=False):
-    """The whole protocol into run folder ``out``; returns its summary (also summary.json)."""
+def run_protocol(cfg, out, progress=False, checkpoint_minutes=None):
+    """The whole protocol into run folder ``out``; returns its summary (also summary.json).
+
+    The evolution is saved into the folder (``evolution.ckpt.npz``) every
+    ``checkpoint_minutes`` minutes of wall time (default
+    :data:`gebt.evolution.checkpoint.DEFAULT_MINUTES`; 0: never), and a folder that holds such
+    a checkpoint of the same config and code goes on from it: a run interrupted after hours
+    loses at most those minutes, and ends exactly as it would have. The checkpoint is removed
+    once the run is done."""
     import pathlib
 
     from gebt.analysis.stats import compare
     from gebt.config import dump_yaml
+    from gebt.evolution.checkpoint import DEFAULT_MINUTES, FILE, Checkpointer
     from gebt.runfolder import atomic_write, mark_done, write_csv, write_json
 
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write(out / "config.yaml", dump_yaml(cfg))
     t0 = time.time()
-    git = _git_revision()  # the code that runs: read before, as a checkout may move meanwhile
-    result = run_all(cfg, progress=progress)
+    from gebt.provenance import git_revision
+
+    git = git_revision()  # the code that runs: read before, as a checkout may move meanwhile
+    checkpointer = Checkpointer(out / FILE, DEFAULT_MINUTES if checkpoint_minutes is None else checkpoint_minutes)
+    result = run_all(cfg, progress=progress, checkpointer=checkpointer)
     hist_fields = ["step", "task_score", "mean_fitness", "best_fitness", "genetic_steps", "exchanges",
                    "distinct_phenotypes", "mean_tree_size"]
     write_csv(out / "history.csv", result["history"], hist_fields)
@@ -256,8 +263,10 @@ def run_protocol(cfg, out, progress=False):
 
     write_json(out / "meta.json", {
         "seed": cfg.seed, "task": cfg.task, "preset": cfg.preset, "versions": versions(), "git": git,
-        "threads": _threads(cfg), "arch": cfg.arch, "started": t0, "wall_s": time.time() - t0,
+        "threads": _threads(cfg), "arch": cfg.arch, "started": t0, "wall_s": time.time() - t0 + checkpointer.before_s,
+        "resumed_at_step": checkpointer.resumed_step,
         "timings": result["timings"], **provenance(cfg),
     })
     mark_done(out)
+    checkpointer.discard()
     return summary

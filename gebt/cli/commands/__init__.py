@@ -18,6 +18,29 @@ def add_threads_argument(parser):
     parser.add_argument("--threads", type=int, metavar="K", help="CPU threads (default: threads)")
 
 
+def checkpoint_minutes(text):
+    """``--checkpoint-minutes`` values: minutes, at least 0; an argparse ``type``."""
+    import argparse
+
+    try:
+        minutes = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number of minutes: {text!r}") from None
+    if not minutes >= 0 or minutes == float("inf"):
+        raise argparse.ArgumentTypeError(f"expected minutes of at least 0 (0: no checkpoints), got {text!r}")
+    return minutes
+
+
+def add_checkpoint_argument(parser):
+    """``--checkpoint-minutes M``, the same on every command that writes run folders."""
+    from gebt.evolution.checkpoint import DEFAULT_MINUTES
+
+    parser.add_argument("--checkpoint-minutes", type=checkpoint_minutes, default=None, metavar="M",
+                        help=f"save the evolution into its run folder every M minutes, and go on from there when "
+                             f"the run is started again after an interruption (default {DEFAULT_MINUTES:g}; "
+                             "0: no checkpoints)")
+
+
 def agent_counts(text):
     """``--agents`` values: swarm sizes separated by commas or spaces, in any number notation
     (``1e3,1e4`` or ``1000 10000``); an argparse ``type``."""

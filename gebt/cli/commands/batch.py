@@ -5,7 +5,7 @@ import sys
 
 import yaml
 
-from gebt.cli.commands import add_set_argument
+from gebt.cli.commands import add_checkpoint_argument, add_set_argument
 
 NAME = "batch"
 HELP = "run a batch: the config's sweep (cartesian product) x seeds, locally or on Dask; reruns skip finished runs"
@@ -31,6 +31,7 @@ def add_arguments(parser):
     parser.add_argument("--job-index", type=int, metavar="I",
                         help="run exactly job I (see --list) into the batch folder: one task of a SLURM array "
                              "or any scheduler; many may run in one shared folder at once")
+    add_checkpoint_argument(parser)
     add_set_argument(parser)
 
 
@@ -64,14 +65,16 @@ def run(args):
         from gebt.experiments.batch import run_job_index
 
         results = run_job_index(raw, cfg.sweep, runs, out, args.job_index, threads=args.threads,
-                                overrides=args.set, rerun_changed=args.rerun_changed)
+                                overrides=args.set, rerun_changed=args.rerun_changed,
+                                checkpoint_minutes=args.checkpoint_minutes)
         failed = [r for r in results if r.get("ok") is False]
         state = "failed" if failed else ("done now" if results else "finished before")
         print(f"job {args.job_index}: {state}")
         return 1 if failed else 0
     results = run_batch(raw, cfg.sweep, runs, out, workers=workers, dask=args.dask, threads=args.threads,
                         overrides=args.set, rerun_changed=args.rerun_changed,
-                        retries=args.retries, job_timeout=args.job_timeout)
+                        retries=args.retries, job_timeout=args.job_timeout,
+                        checkpoint_minutes=args.checkpoint_minutes)
     done = sum(1 for r in results if not r.get("skipped") and r.get("ok", True))
     failed = [r for r in results if r.get("ok") is False]
     print(f"batch folder: {out}: {done} run(s) done now, the others were finished before")

@@ -3,7 +3,7 @@
 import pathlib
 import time
 
-from gebt.cli.commands import add_set_argument, add_threads_argument
+from gebt.cli.commands import add_checkpoint_argument, add_set_argument, add_threads_argument
 
 NAME = "run"
 HELP = "run the protocol (evolution, sampling, test, hand-coded baseline) into a run folder"
@@ -14,6 +14,7 @@ def add_arguments(parser):
     parser.add_argument("-o", "--out", metavar="DIR", help="run folder (default: results/<config name>-seed<seed>)")
     parser.add_argument("--seed", type=int, metavar="X", help="master seed (default: seed)")
     add_threads_argument(parser)
+    add_checkpoint_argument(parser)
     add_set_argument(parser)
     parser.add_argument("--no-plots", action="store_true", help="do not draw the figures")
 
@@ -32,7 +33,7 @@ def run(args):
     if is_done(out):
         raise GebtError(f"{out} already holds a finished run (remove it or choose another -o)")
     t0 = time.time()
-    summary = run_protocol(cfg, out, progress=True)
+    summary = run_protocol(cfg, out, progress=True, checkpoint_minutes=args.checkpoint_minutes)
     f = summary["final_scores"]
     print(f"run folder: {out}  ({time.time() - t0:.0f} s)")
     print(f"{cfg.task}, preset {cfg.preset}, seed {cfg.seed}: final task score over {f['evolved']['n']} test runs")
