@@ -201,7 +201,7 @@ def test_the_jobs_of_one_dask_worker_share_its_kernel_cache(tmp_path, monkeypatc
     caches = []
     monkeypatch.setattr(runtime, "set_offline_cache", lambda path: caches.append(str(path)))
     monkeypatch.setattr(runtime, "init_taichi", lambda *a, **k: None)
-    monkeypatch.setattr(protocol, "run_protocol", lambda cfg, out, progress=False: {})
+    monkeypatch.setattr(protocol, "run_protocol", lambda cfg, out, progress=False, checkpoint_minutes=None: {})
     from gebt.config import default_config, to_dict
 
     job = batch.Job(config=to_dict(default_config("foraging")), overrides=(), seed=1,

@@ -288,9 +288,10 @@ def test_sampled_trees_combined_under_a_parallel_root(tmp_path, monkeypatch):
 def test_meta_records_the_revision_the_run_started_with(tmp_path, monkeypatch):
     # A checkout may move while a long run goes on: the revision is the one read at the start.
     import gebt.experiments.protocol as protocol
+    import gebt.provenance as provenance
 
     checkout = {"rev": "at-start"}
-    monkeypatch.setattr(protocol, "_git_revision", lambda: checkout["rev"])
+    monkeypatch.setattr(provenance, "git_revision", lambda: checkout["rev"])
     run_all = protocol.run_all
 
     def moving(*args, **kw):  # the checkout moves while the run goes on
