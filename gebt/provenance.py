@@ -41,6 +41,33 @@ def cpu_model():
     return platform.processor() or platform.machine()
 
 
+# The vector instruction sets whose presence changes the machine code the JIT emits.
+_VECTOR_FLAGS = ("sse4_2", "avx", "avx2", "fma", "avx512f", "avx512vl", "avx512bw", "avx512dq")
+
+
+def cpu_target():
+    """How the JIT compilers see this CPU: LLVM's name for it (the code is tuned for it, e.g.
+    ``znver2``) and its vector instruction sets. Two runs of the same code and config on CPUs
+    that differ here may differ in their last bits (docs/RELIABILITY.md, determinism)."""
+    target = {"llvm": None, "vector": []}
+    try:
+        from llvmlite import binding  # numba's LLVM binding: installed with gebt
+
+        target["llvm"] = binding.get_host_cpu_name()
+    except Exception:  # noqa: BLE001 - only a record: leave it unknown  # pragma: no cover
+        pass
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("flags"):
+                    flags = set(line.split(":", 1)[1].split())
+                    target["vector"] = [f for f in _VECTOR_FLAGS if f in flags]
+                    break
+    except OSError:  # pragma: no cover - not Linux
+        pass
+    return target
+
+
 def gpu():
     """{name, driver} of the first NVIDIA GPU (nvidia-smi), or None."""
     try:
@@ -55,9 +82,10 @@ def gpu():
 
 
 def machine(arch="cpu"):
-    """The host, OS, CPU model and core count; the GPU's name and driver for a GPU arch."""
+    """The host, OS, CPU model, how the JIT sees the CPU (:func:`cpu_target`) and core count;
+    the GPU's name and driver for a GPU arch."""
     info = {"host": socket.gethostname(), "os": platform.platform(), "cpu": cpu_model(),
-            "cores": os.cpu_count()}
+            "cpu_target": cpu_target(), "cores": os.cpu_count()}
     if arch != "cpu":
         info["gpu"] = gpu()
     return info

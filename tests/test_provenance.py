@@ -2,6 +2,7 @@
 
 import json
 import os
+import platform
 import subprocess
 import sys
 
@@ -24,6 +25,12 @@ def test_machine_names_the_cpu_and_its_cores():
     m = machine("cpu")
     assert m["cores"] == os.cpu_count() and m["cpu"] and m["host"] and "gpu" not in m
     assert "gpu" in machine("cuda")  # None where there is no NVIDIA GPU
+    # What the JIT tunes its code for, read from LLVM and the kernel, not made up: every x86-64
+    # CPU this runs on has SSE4.2, and LLVM names a real model (never its fallback "generic").
+    target = m["cpu_target"]
+    if platform.machine() == "x86_64":
+        assert "sse4_2" in target["vector"] and target["llvm"] not in (None, "", "generic")
+    assert set(target["vector"]) <= {"sse4_2", "avx", "avx2", "fma", "avx512f", "avx512vl", "avx512bw", "avx512dq"}
 
 
 def test_a_batch_run_records_the_batch_command_its_overrides_and_the_machine(tmp_path):
