@@ -115,6 +115,30 @@ def git_revision():
     return out.stdout.strip() + ("-dirty" if dirty.stdout.strip() else "")
 
 
+def code_digest():
+    """A digest of gebt's own code: every ``.py`` file of ``gebt``, ``gebt.kernels`` and
+    ``gebt.analysis`` (their paths and bytes). Unlike the git revision it ignores commits of
+    docs, tests and configs, and it sees uncommitted edits."""
+    import hashlib
+    import pathlib
+
+    import gebt
+    import gebt.analysis
+    import gebt.kernels
+
+    h = hashlib.sha256()
+    for name, package in (("gebt", gebt), ("kernels", gebt.kernels), ("analysis", gebt.analysis)):
+        for root in package.__path__:
+            root = pathlib.Path(root)
+            for path in sorted(root.rglob("*.py")):
+                rel = path.relative_to(root)
+                if name == "gebt" and rel.parts[0] in ("kernels", "analysis"):
+                    continue  # the two mapped packages are read as their own (a checkout's symlinks)
+                h.update(f"{name}/{rel.as_posix()}\0".encode())
+                h.update(path.read_bytes())
+    return h.hexdigest()[:16]
+
+
 def versions():
     """The versions of gebt, Taichi, numpy and Python."""
     import numpy

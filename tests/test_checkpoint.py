@@ -48,7 +48,7 @@ def test_an_interrupted_run_goes_on_from_its_checkpoint_to_the_same_results(ti_c
         run_protocol(cfg, out, checkpoint_minutes=1e-9)  # due after every chunk
     assert (out / checkpoint.FILE).exists() and not (out / "DONE").exists()
     monkeypatch.setattr(checkpoint, "save", saved)
-    _refused_and_unchanged(out / checkpoint.FILE, tmp_path, capsys)
+    _refused_and_unchanged(out / checkpoint.FILE, tmp_path, capsys, monkeypatch)
 
 
     run_protocol(cfg, out, checkpoint_minutes=1e-9)
@@ -61,15 +61,20 @@ def test_an_interrupted_run_goes_on_from_its_checkpoint_to_the_same_results(ti_c
         assert resumed[name] == whole[name], name
 
 
-def _refused_and_unchanged(path, tmp_path, capsys):
-    """A checkpoint of another config, or a broken one, is refused before anything changes; a
-    run folder's stale checkpoint is said, dropped, and the evolution starts at step 0."""
+def _refused_and_unchanged(path, tmp_path, capsys, monkeypatch):
+    """A checkpoint of another config or code, or a broken one, is refused before anything
+    changes; a run folder's stale checkpoint is said, dropped, and the evolution starts at step 0."""
+    import gebt.provenance as provenance
     from gebt.evolution.geese import Evolution
 
     other = Evolution(_cfg("seed=6"))
     genomes = other.genomes().copy()
     with pytest.raises(checkpoint.CheckpointMismatch, match="another config"):
         checkpoint.restore(other, path)
+    with monkeypatch.context() as m:  # the same config, but the source has changed since
+        m.setattr(provenance, "code_digest", lambda: "edited")
+        with pytest.raises(checkpoint.CheckpointMismatch, match="another code"):
+            checkpoint.restore(Evolution(_cfg()), path)
     broken = tmp_path / "broken.npz"
     broken.write_bytes(path.read_bytes()[:1000])
     with pytest.raises(checkpoint.CheckpointMismatch, match="cannot be read"):

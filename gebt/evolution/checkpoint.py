@@ -18,8 +18,8 @@ What the state is:
 The mapper's caches are left out: they only make mapping faster, never change its result.
 The file is one ``.npz`` (numpy arrays, no pickled code objects): arrays by field path, plus
 the host state as a pickle in one byte array, plus a header that names the config, the
-format and the code revision. A checkpoint of another config, format or revision is refused
-(:class:`CheckpointMismatch`): the caller starts afresh.
+format and the code (versions and a digest of gebt's source). A checkpoint of another config,
+format or code is refused (:class:`CheckpointMismatch`): the caller starts afresh.
 """
 
 import io
@@ -92,13 +92,14 @@ def _host_state(evo):
 
 def header(cfg, n_agents):
     """What a checkpoint must match to be resumed: the format, the config (as YAML), the
-    number of agents and the code (the versions of gebt, Taichi and numpy, and the git
-    revision of a checkout): a run is never finished by other code than started it."""
+    number of agents and the code (the versions of gebt, Taichi and numpy, and a digest of
+    gebt's source files, :func:`gebt.provenance.code_digest`): a run is never finished by
+    other code than started it, while a commit of docs or tests leaves its checkpoint good."""
     from gebt.config import dump_yaml
-    from gebt.provenance import git_revision, versions
+    from gebt.provenance import code_digest, versions
 
     v = versions()
-    code = {"gebt": v["gebt"], "taichi": v["taichi"], "numpy": v["numpy"], "git": git_revision()}
+    code = {"gebt": v["gebt"], "taichi": v["taichi"], "numpy": v["numpy"], "source": code_digest()}
     return {"format": FORMAT, "config": dump_yaml(cfg), "agents": int(n_agents), "code": code}
 
 
