@@ -71,10 +71,10 @@ def _refused_and_unchanged(path, tmp_path, capsys, monkeypatch):
     genomes = other.genomes().copy()
     with pytest.raises(checkpoint.CheckpointMismatch, match="another config"):
         checkpoint.restore(other, path)
-    with monkeypatch.context() as m:  # the same config, but the source has changed since
+    with monkeypatch.context() as m:  # the source has changed since (the code is checked first)
         m.setattr(provenance, "code_digest", lambda: "edited")
         with pytest.raises(checkpoint.CheckpointMismatch, match="another code"):
-            checkpoint.restore(Evolution(_cfg()), path)
+            checkpoint.restore(other, path)
     broken = tmp_path / "broken.npz"
     broken.write_bytes(path.read_bytes()[:1000])
     with pytest.raises(checkpoint.CheckpointMismatch, match="cannot be read"):
