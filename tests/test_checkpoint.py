@@ -52,7 +52,9 @@ def test_an_interrupted_run_goes_on_from_its_checkpoint_to_the_same_results(ti_c
 
 
     run_protocol(cfg, out, checkpoint_minutes=1e-9)
-    assert "resuming the evolution at step 100" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "resuming the evolution at step 100" in err
+    assert "checkpoint at step 200" in err and "checkpoint at step 300" in err
     assert (out / "DONE").exists() and not (out / checkpoint.FILE).exists()
     assert json.loads((out / "meta.json").read_text())["resumed_at_step"] == 100
     whole, resumed = _results(tmp_path / "whole"), _results(out)

@@ -234,10 +234,15 @@ class Checkpointer:
         return self.before_s + self._clock() - self._started
 
     def maybe_save(self, evo):
-        """Save when ``minutes`` have passed since the last save (or the start)."""
+        """Save when ``minutes`` have passed since the last save (or the start), and say so
+        (a line on the stream: a long run's log shows how far it has come)."""
         if self.enabled and self._clock() - self._last >= 60 * self.minutes:
+            t0 = self._clock()
             save(evo, self.path, extra={"evolution_s": self.elapsed_s()})
             self._last = self._clock()
+            size = self.path.stat().st_size / 1e6
+            print(f"gebt: checkpoint at step {evo.world.step_index} ({size:.1f} MB in {self._last - t0:.1f} s): "
+                  f"{self.path}", file=self.stream, flush=True)
 
     def discard(self):
         """Remove the checkpoint (the run it belongs to is finished)."""
