@@ -47,8 +47,9 @@ _VECTOR_FLAGS = ("sse4_2", "avx", "avx2", "fma", "avx512f", "avx512vl", "avx512b
 
 def cpu_target():
     """How the JIT compilers see this CPU: LLVM's name for it (the code is tuned for it, e.g.
-    ``znver2``) and its vector instruction sets. Two runs of the same code and config on CPUs
-    that differ here may differ in their last bits (docs/RELIABILITY.md, determinism)."""
+    ``znver2``) and its vector instruction sets: Taichi compiles for the host CPU with fast
+    math on, so when two runs of the same code and config differ, this tells whether the CPU
+    could be why."""
     target = {"llvm": None, "vector": []}
     try:
         from llvmlite import binding  # numba's LLVM binding: installed with gebt
