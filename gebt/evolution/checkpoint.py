@@ -130,11 +130,6 @@ def _read(path):
         raise CheckpointMismatch(f"{path} cannot be read ({exc})") from None
 
 
-def read_header(path):
-    """The header of checkpoint ``path`` (see :func:`header`)."""
-    return pickle.loads(_read(path)[_HEADER].tobytes())
-
-
 def restore(evo, path):
     """Load checkpoint ``path`` into ``evo``, a freshly built Evolution of the same config;
     returns the ``extra`` it was saved with. Raises :class:`CheckpointMismatch` (before

@@ -41,7 +41,7 @@ class Job:
     cache_root: str = ""  # Taichi kernel caches, one per worker (see execute)
     cache_shared: bool = False  # every worker uses cache_root itself ($GEBT_KERNEL_CACHE)
     cost: float = 0.0  # estimated work (see job_cost): the longest jobs start first
-    checkpoint_minutes: float = -1.0  # how often the run saves its evolution (-1: the default; see execute)
+    checkpoint_minutes: float | None = None  # how often the run saves its evolution (None: run_protocol's default)
 
 
 def job_cost(cfg):
@@ -169,8 +169,7 @@ def execute(job, slot=None):
             folder /= f"slot{slot}" if slot is not None else os.environ.get(_CACHE_SLOT_ENV) or f"pid{os.getpid()}"
         set_offline_cache(folder)
     init_taichi(cfg.arch, cfg.threads, reinit=True)  # a fresh runtime per job, also on Dask
-    minutes = None if job.checkpoint_minutes < 0 else job.checkpoint_minutes
-    summary = run_protocol(cfg, out, progress=False, checkpoint_minutes=minutes)
+    summary = run_protocol(cfg, out, progress=False, checkpoint_minutes=job.checkpoint_minutes)
     return {"out": str(out), "skipped": False, "point": job.point, "seed": job.seed, "summary": summary}
 
 
@@ -512,9 +511,8 @@ def batch_jobs(config, sweep, runs, out, threads=None, overrides=(), workers=1, 
         threads = max(1, (os.cpu_count() or 1) // max(1, workers))
     jobs, groups = expand(config, sweep, runs, pathlib.Path(out), threads, overrides)
     shared = bool(os.environ.get(KERNEL_CACHE_ENV))
-    minutes = -1.0 if checkpoint_minutes is None else float(checkpoint_minutes)
-    return [dataclasses.replace(j, cache_root=kernel_cache_root(out), cache_shared=shared, checkpoint_minutes=minutes)
-            for j in jobs], groups
+    return [dataclasses.replace(j, cache_root=kernel_cache_root(out), cache_shared=shared,
+                                checkpoint_minutes=checkpoint_minutes) for j in jobs], groups
 
 
 def _check_changed(jobs, rerun_changed):

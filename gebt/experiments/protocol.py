@@ -222,14 +222,13 @@ def run_protocol(cfg, out, progress=False, checkpoint_minutes=None):
     from gebt.analysis.stats import compare
     from gebt.config import dump_yaml
     from gebt.evolution.checkpoint import DEFAULT_MINUTES, FILE, Checkpointer
+    from gebt.provenance import git_revision, provenance, versions
     from gebt.runfolder import atomic_write, mark_done, write_csv, write_json
 
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write(out / "config.yaml", dump_yaml(cfg))
     t0 = time.time()
-    from gebt.provenance import git_revision
-
     git = git_revision()  # the code that runs: read before, as a checkout may move meanwhile
     checkpointer = Checkpointer(out / FILE, DEFAULT_MINUTES if checkpoint_minutes is None else checkpoint_minutes)
     result = run_all(cfg, progress=progress, checkpointer=checkpointer)
@@ -259,7 +258,6 @@ def run_protocol(cfg, out, progress=False, checkpoint_minutes=None):
         "timings": result["timings"],
     }
     write_json(out / "summary.json", summary)
-    from gebt.provenance import provenance, versions
 
     write_json(out / "meta.json", {
         "seed": cfg.seed, "task": cfg.task, "preset": cfg.preset, "versions": versions(), "git": git,
